@@ -1,0 +1,651 @@
+//! `spider-ik`: leg IK, FK, reach and robot checks.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use nalgebra::Point3;
+use serde::Serialize;
+
+use super::{
+    CliError, Exit, FormatArg, KneeArg, Output, RobotArgs, UnitsArg, is_broken_pipe, open_input,
+    parse_leg, progress_bar, write_error,
+};
+use crate::batch::{self, BatchError, BatchFormat, BatchOptions, BatchSummary, Frame};
+use crate::kinematics::{IkError, foot_leg, solve_leg};
+use crate::reach::{Direction, reach_along};
+use crate::robot::{Knee, LegId, Robot};
+use crate::units::{AngleUnit, rad_to_deg};
+
+/// Leg inverse and forward kinematics for the spider robot.
+#[derive(Debug, Parser)]
+#[command(name = "spider-ik", version, about, long_about = None)]
+pub struct Cli {
+    #[command(flatten)]
+    robot: RobotArgs,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Joint angles for a foot position (one target, or a CSV batch).
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Examples:\n  spider-ik solve --leg 1 190 0 -110\n  spider-ik solve --leg FL --frame body 150 160 -110 --format json\n  spider-ik solve --input targets.csv --output angles.csv"
+    )]
+    Solve(SolveArgs),
+    /// Foot position for joint angles (one set, or a CSV batch).
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Examples:\n  spider-ik fk --leg 1 0 20 -30\n  spider-ik fk --input angles.csv --format json"
+    )]
+    Fk(FkArgs),
+    /// The reachable segment of a straight foot path through the neutral foot position.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  spider-ik reach --leg 1 --direction forward --height -110"
+    )]
+    Reach(ReachArgs),
+    /// Validate a robot file and print a summary (or the resolved robot as JSON).
+    CheckRobot(CheckRobotArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SolveArgs {
+    /// Leg: 1..4 or FR, FL, BL, BR (required for a single target).
+    #[arg(long, value_parser = parse_leg)]
+    leg: Option<LegId>,
+    /// Frame of the target: the leg's DH base frame or the body frame.
+    #[arg(long, value_enum, default_value_t = FrameArg::Leg)]
+    frame: FrameArg,
+    /// Knee branch (default: the robot's `default_knee`).
+    #[arg(long, value_enum)]
+    knee: Option<KneeArg>,
+    /// Angle unit of the output.
+    #[arg(long, value_enum, default_value_t = UnitsArg::Deg)]
+    units: UnitsArg,
+    /// Output format (text for one target; csv or json lines for a batch).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    /// Batch input: CSV with header `leg,x,y,z`, or `-` for stdin.
+    #[arg(long, value_name = "FILE|-", conflicts_with_all = ["x", "y", "z"])]
+    input: Option<PathBuf>,
+    /// Batch output file (default stdout); written only when complete.
+    #[arg(long, value_name = "FILE", requires = "input")]
+    output: Option<PathBuf>,
+    /// Batch: stop at the first malformed or unreachable row.
+    #[arg(long, requires = "input")]
+    strict: bool,
+    /// Target x (mm).
+    #[arg(required_unless_present = "input")]
+    x: Option<f64>,
+    /// Target y (mm).
+    #[arg(required_unless_present = "input")]
+    y: Option<f64>,
+    /// Target z (mm).
+    #[arg(required_unless_present = "input")]
+    z: Option<f64>,
+}
+
+#[derive(Debug, clap::Args)]
+struct FkArgs {
+    /// Leg: 1..4 or FR, FL, BL, BR (required for a single set of angles).
+    #[arg(long, value_parser = parse_leg)]
+    leg: Option<LegId>,
+    /// Angle unit of the input and output angles.
+    #[arg(long, value_enum, default_value_t = UnitsArg::Deg)]
+    units: UnitsArg,
+    /// Output format (text for one set; csv or json lines for a batch).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    /// Batch input: CSV with header `leg,q1,q2,q3`, or `-` for stdin.
+    #[arg(long, value_name = "FILE|-", conflicts_with_all = ["q1", "q2", "q3"])]
+    input: Option<PathBuf>,
+    /// Batch output file (default stdout); written only when complete.
+    #[arg(long, value_name = "FILE", requires = "input")]
+    output: Option<PathBuf>,
+    /// Batch: stop at the first malformed row or angle outside the limits.
+    #[arg(long, requires = "input")]
+    strict: bool,
+    /// Coxa angle q1.
+    #[arg(required_unless_present = "input")]
+    q1: Option<f64>,
+    /// Femur angle q2.
+    #[arg(required_unless_present = "input")]
+    q2: Option<f64>,
+    /// Tibia angle q3.
+    #[arg(required_unless_present = "input")]
+    q3: Option<f64>,
+}
+
+#[derive(Debug, clap::Args)]
+struct ReachArgs {
+    /// Leg: 1..4 or FR, FL, BL, BR.
+    #[arg(long, value_parser = parse_leg)]
+    leg: LegId,
+    /// Direction of the line in the body frame.
+    #[arg(long, value_enum)]
+    direction: DirectionArg,
+    /// Body-frame height z of the line (mm), e.g. -110.
+    #[arg(long, allow_hyphen_values = true)]
+    height: f64,
+    /// Knee branch (default: the robot's `default_knee`).
+    #[arg(long, value_enum)]
+    knee: Option<KneeArg>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    format: FormatArg,
+}
+
+#[derive(Debug, clap::Args)]
+struct CheckRobotArgs {
+    /// `text` for a summary, `json` for the fully resolved robot.
+    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    format: FormatArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FrameArg {
+    /// The leg's DH base frame.
+    Leg,
+    /// The body frame.
+    Body,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum DirectionArg {
+    Forward,
+    Backward,
+    Left,
+    Right,
+}
+
+impl From<DirectionArg> for Direction {
+    fn from(d: DirectionArg) -> Self {
+        match d {
+            DirectionArg::Forward => Direction::Forward,
+            DirectionArg::Backward => Direction::Backward,
+            DirectionArg::Left => Direction::Left,
+            DirectionArg::Right => Direction::Right,
+        }
+    }
+}
+
+/// Runs `spider-ik` with parsed arguments.
+pub fn run(cli: &Cli) -> Result<Exit, CliError> {
+    let robot = cli.robot.load()?;
+    let mut text = String::new();
+    match &cli.command {
+        Command::Solve(a) if a.input.is_some() => return solve_batch(&robot, a),
+        Command::Fk(a) if a.input.is_some() => return fk_batch(&robot, a),
+        Command::Solve(a) => solve_one(&robot, a, &mut text)?,
+        Command::Fk(a) => fk_one(&robot, a, &mut text)?,
+        Command::Reach(a) => reach(&robot, a, &mut text)?,
+        Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
+    }
+    print_stdout(&text)?;
+    Ok(Exit::Success)
+}
+
+fn print_stdout(text: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if is_broken_pipe(&e) => Ok(()),
+        Err(e) => Err(write_error("stdout", e)),
+    }
+}
+
+fn need_leg(leg: Option<LegId>) -> Result<LegId, CliError> {
+    leg.ok_or_else(|| CliError::usage("--leg is required for a single target (1..4 or FR, FL, BL, BR)"))
+}
+
+fn ik_error(e: IkError) -> CliError {
+    match e {
+        IkError::NonFinite { .. } => CliError::usage(e.to_string()),
+        IkError::Unreachable { .. } => CliError::failure(e.to_string()),
+    }
+}
+
+fn json_line(value: &impl Serialize) -> String {
+    // Serialising plain structs of numbers and strings cannot fail.
+    let mut s = serde_json::to_string(value).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+fn fmt_f(v: f64) -> String {
+    ryu::Buffer::new().format(v).to_string()
+}
+
+#[derive(Serialize)]
+struct SolveJson<'a> {
+    leg: u8,
+    frame: &'a str,
+    x: f64,
+    y: f64,
+    z: f64,
+    knee: &'a str,
+    coxa_turned: bool,
+    units: &'a str,
+    q1: f64,
+    q2: f64,
+    q3: f64,
+    fk_error_mm: f64,
+    status: &'a str,
+}
+
+fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<(), CliError> {
+    let leg_id = need_leg(a.leg)?;
+    let leg = robot.leg(leg_id);
+    let (x, y, z) = (a.x.unwrap_or(0.0), a.y.unwrap_or(0.0), a.z.unwrap_or(0.0));
+    let target = Point3::new(x, y, z);
+    for (axis, v) in ['x', 'y', 'z'].into_iter().zip([x, y, z]) {
+        if !v.is_finite() {
+            return Err(ik_error(IkError::NonFinite {
+                leg: leg_id,
+                axis,
+                value: v,
+            }));
+        }
+    }
+    let target_leg = match a.frame {
+        FrameArg::Leg => target,
+        FrameArg::Body => leg.leg_from_body_point(&target),
+    };
+    let knee: Knee = a.knee.map(Knee::from).unwrap_or(robot.default_knee);
+    let sol = solve_leg(leg, &target_leg, knee).map_err(ik_error)?;
+    let fk_error_mm = (foot_leg(leg, &sol.q_rad) - target_leg).norm();
+    let unit: AngleUnit = a.units.into();
+    let q = sol.q_rad.map(|v| unit.from_rad(v));
+    match a.format.unwrap_or(FormatArg::Text) {
+        FormatArg::Text => {
+            let _ = writeln!(
+                out,
+                "{leg_id}, knee {knee}{}: q1 = {:.6}, q2 = {:.6}, q3 = {:.6} {} (FK check {:.1e} mm)",
+                if sol.coxa_turned { ", coxa turned" } else { "" },
+                q[0],
+                q[1],
+                q[2],
+                unit.name(),
+                fk_error_mm
+            );
+        }
+        FormatArg::Csv => {
+            let _ = writeln!(out, "leg,x,y,z,q1,q2,q3,status");
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},ok",
+                leg_id.number(),
+                fmt_f(x),
+                fmt_f(y),
+                fmt_f(z),
+                fmt_f(q[0]),
+                fmt_f(q[1]),
+                fmt_f(q[2])
+            );
+        }
+        FormatArg::Json => out.push_str(&json_line(&SolveJson {
+            leg: leg_id.number(),
+            frame: match a.frame {
+                FrameArg::Leg => "leg",
+                FrameArg::Body => "body",
+            },
+            x,
+            y,
+            z,
+            knee: knee.name(),
+            coxa_turned: sol.coxa_turned,
+            units: unit.name(),
+            q1: q[0],
+            q2: q[1],
+            q3: q[2],
+            fk_error_mm,
+            status: "ok",
+        })),
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct FkJson<'a> {
+    leg: u8,
+    units: &'a str,
+    q1: f64,
+    q2: f64,
+    q3: f64,
+    x: f64,
+    y: f64,
+    z: f64,
+    x_body: f64,
+    y_body: f64,
+    z_body: f64,
+    within_limits: bool,
+}
+
+fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
+    let leg_id = need_leg(a.leg)?;
+    let leg = robot.leg(leg_id);
+    let unit: AngleUnit = a.units.into();
+    let qin = [a.q1.unwrap_or(0.0), a.q2.unwrap_or(0.0), a.q3.unwrap_or(0.0)];
+    if let Some(i) = qin.iter().position(|v| !v.is_finite()) {
+        return Err(CliError::usage(format!(
+            "{leg_id}: q{} = {} is not a finite number",
+            i + 1,
+            qin[i]
+        )));
+    }
+    let q_rad = qin.map(|v| unit.to_rad(v));
+    let p_leg = foot_leg(leg, &q_rad);
+    let p_body = leg.body_from_leg_point(&p_leg);
+    let outside: Vec<String> = (0..3)
+        .filter(|&j| !leg.limits[j].contains(q_rad[j]))
+        .map(|j| {
+            format!(
+                "{} = {:.3} deg outside [{:.3}, {:.3}]",
+                leg_id.joint_name(j + 1),
+                rad_to_deg(q_rad[j]),
+                rad_to_deg(leg.limits[j].min_rad),
+                rad_to_deg(leg.limits[j].max_rad)
+            )
+        })
+        .collect();
+    match a.format.unwrap_or(FormatArg::Text) {
+        FormatArg::Text => {
+            let _ = writeln!(
+                out,
+                "{leg_id} leg frame:  x = {:.6}, y = {:.6}, z = {:.6} mm",
+                p_leg.x, p_leg.y, p_leg.z
+            );
+            let _ = writeln!(
+                out,
+                "{leg_id} body frame: x = {:.6}, y = {:.6}, z = {:.6} mm",
+                p_body.x, p_body.y, p_body.z
+            );
+            if !outside.is_empty() {
+                let _ = writeln!(out, "warning: {}", outside.join("; "));
+            }
+        }
+        FormatArg::Csv => {
+            let _ = writeln!(out, "leg,q1,q2,q3,x,y,z,x_body,y_body,z_body,status");
+            let status = if outside.is_empty() {
+                "ok".to_string()
+            } else {
+                (0..3)
+                    .find(|&j| !leg.limits[j].contains(q_rad[j]))
+                    .map(|j| format!("limit_{}", leg_id.joint_name(j + 1)))
+                    .unwrap_or_default()
+            };
+            let row: Vec<String> = [qin[0], qin[1], qin[2], p_leg.x, p_leg.y, p_leg.z, p_body.x, p_body.y, p_body.z]
+                .iter()
+                .map(|v| fmt_f(*v))
+                .collect();
+            let _ = writeln!(out, "{},{},{status}", leg_id.number(), row.join(","));
+        }
+        FormatArg::Json => out.push_str(&json_line(&FkJson {
+            leg: leg_id.number(),
+            units: unit.name(),
+            q1: qin[0],
+            q2: qin[1],
+            q3: qin[2],
+            x: p_leg.x,
+            y: p_leg.y,
+            z: p_leg.z,
+            x_body: p_body.x,
+            y_body: p_body.y,
+            z_body: p_body.z,
+            within_limits: outside.is_empty(),
+        })),
+    }
+    Ok(())
+}
+
+fn batch_format(f: Option<FormatArg>) -> Result<BatchFormat, CliError> {
+    match f {
+        None | Some(FormatArg::Csv) => Ok(BatchFormat::Csv),
+        Some(FormatArg::Json) => Ok(BatchFormat::JsonLines),
+        Some(FormatArg::Text) => Err(CliError::usage(
+            "--format text is for a single target; a batch writes csv or json (JSON lines)",
+        )),
+    }
+}
+
+type StreamFn = fn(
+    &Robot,
+    Box<dyn std::io::Read>,
+    &mut Output,
+    &BatchOptions,
+    &mut dyn FnMut(u64),
+) -> Result<BatchSummary, BatchError>;
+
+fn run_batch(
+    robot: &Robot,
+    input: &std::path::Path,
+    output: Option<&std::path::Path>,
+    opts: BatchOptions,
+    stream: StreamFn,
+) -> Result<Exit, CliError> {
+    let name = if input.as_os_str() == "-" {
+        "<stdin>".to_string()
+    } else {
+        input.display().to_string()
+    };
+    let (reader, len) = open_input(input)?;
+    let mut out = Output::open(output)?;
+    let bar = progress_bar(len);
+    let result = stream(robot, reader, &mut out, &opts, &mut |b| bar.set_position(b));
+    bar.finish_and_clear();
+    let summary = match result {
+        Ok(s) => s,
+        Err(BatchError::Io(e)) if is_broken_pipe(&e) => return Ok(Exit::Success),
+        Err(BatchError::Row(f)) => {
+            let exit = if f.status == "malformed" || f.status == "non_finite" {
+                Exit::Usage
+            } else {
+                Exit::Failure
+            };
+            return Err(CliError {
+                message: format!("{name}:{}: {}", f.line, f.message),
+                exit,
+            });
+        }
+        Err(e @ BatchError::Io(_)) => return Err(CliError::usage(format!("{name}: {e}"))),
+        Err(e) => return Err(CliError::usage(format!("{name}: {e}"))),
+    };
+    match out.commit() {
+        Ok(()) => {}
+        Err(e) => return Err(e),
+    }
+    if summary.failed == 0 {
+        return Ok(Exit::Success);
+    }
+    let mut err = std::io::stderr().lock();
+    for f in &summary.first_failures {
+        let _ = writeln!(err, "{name}:{}: {} ({})", f.line, f.message, f.status);
+    }
+    let _ = writeln!(
+        err,
+        "{} of {} rows failed (marked in the status column)",
+        summary.failed, summary.rows
+    );
+    Ok(Exit::Failure)
+}
+
+fn solve_batch(robot: &Robot, a: &SolveArgs) -> Result<Exit, CliError> {
+    let opts = BatchOptions {
+        frame: match a.frame {
+            FrameArg::Leg => Frame::Leg,
+            FrameArg::Body => Frame::Body,
+        },
+        knee: a.knee.map(Knee::from),
+        unit: a.units.into(),
+        format: batch_format(a.format)?,
+        strict: a.strict,
+    };
+    let input = a.input.as_deref().unwrap_or(std::path::Path::new("-"));
+    run_batch(robot, input, a.output.as_deref(), opts, |r, i, o, opts, p| {
+        batch::solve_stream(r, i, o, opts, p)
+    })
+}
+
+fn fk_batch(robot: &Robot, a: &FkArgs) -> Result<Exit, CliError> {
+    let opts = BatchOptions {
+        frame: Frame::Leg,
+        knee: None,
+        unit: a.units.into(),
+        format: batch_format(a.format)?,
+        strict: a.strict,
+    };
+    let input = a.input.as_deref().unwrap_or(std::path::Path::new("-"));
+    run_batch(robot, input, a.output.as_deref(), opts, |r, i, o, opts, p| {
+        batch::fk_stream(r, i, o, opts, p)
+    })
+}
+
+#[derive(Serialize)]
+struct ReachJson<'a> {
+    leg: u8,
+    direction: &'a str,
+    height_mm: f64,
+    knee: &'a str,
+    through_mm: [f64; 3],
+    start_mm: [f64; 3],
+    end_mm: [f64; 3],
+    length_mm: f64,
+}
+
+fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<(), CliError> {
+    if !a.height.is_finite() {
+        return Err(CliError::usage(format!(
+            "--height {} is not a finite number",
+            a.height
+        )));
+    }
+    let knee = a.knee.map(Knee::from).unwrap_or(robot.default_knee);
+    let dir: Direction = a.direction.into();
+    let seg = reach_along(robot, a.leg, dir, a.height, Some(knee))
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    let p3 = |p: Point3<f64>| [p.x, p.y, p.z];
+    match a.format {
+        FormatArg::Text => {
+            let (t, s, e) = (seg.through_body, seg.start_body(), seg.end_body());
+            let _ = writeln!(
+                out,
+                "{} {dir} at z = {:.3} mm (body frame, knee {knee}), through ({:.3}, {:.3}, {:.3}):",
+                a.leg, a.height, t.x, t.y, t.z
+            );
+            let _ = writeln!(out, "  start  ({:.3}, {:.3}, {:.3}) mm", s.x, s.y, s.z);
+            let _ = writeln!(out, "  end    ({:.3}, {:.3}, {:.3}) mm", e.x, e.y, e.z);
+            let _ = writeln!(out, "  length {:.3} mm", seg.length_mm());
+        }
+        FormatArg::Csv => {
+            let _ = writeln!(out, "leg,direction,height,start_x,start_y,start_z,end_x,end_y,end_z,length");
+            let (s, e) = (seg.start_body(), seg.end_body());
+            let _ = writeln!(
+                out,
+                "{},{dir},{},{},{},{},{},{},{},{}",
+                a.leg.number(),
+                fmt_f(a.height),
+                fmt_f(s.x),
+                fmt_f(s.y),
+                fmt_f(s.z),
+                fmt_f(e.x),
+                fmt_f(e.y),
+                fmt_f(e.z),
+                fmt_f(seg.length_mm())
+            );
+        }
+        FormatArg::Json => out.push_str(&json_line(&ReachJson {
+            leg: a.leg.number(),
+            direction: dir.name(),
+            height_mm: a.height,
+            knee: knee.name(),
+            through_mm: p3(seg.through_body),
+            start_mm: p3(seg.start_body()),
+            end_mm: p3(seg.end_body()),
+            length_mm: seg.length_mm(),
+        })),
+    }
+    Ok(())
+}
+
+fn check_robot(
+    robot: &Robot,
+    path: &std::path::Path,
+    a: &CheckRobotArgs,
+    out: &mut String,
+) -> Result<(), CliError> {
+    match a.format {
+        FormatArg::Json => {
+            let mut s = serde_json::to_string_pretty(&robot.document()).unwrap_or_default();
+            s.push('\n');
+            out.push_str(&s);
+        }
+        FormatArg::Csv => {
+            return Err(CliError::usage(
+                "check-robot prints text or json, not csv",
+            ));
+        }
+        FormatArg::Text => {
+            let c = robot.body.com_body_mm;
+            let _ = writeln!(
+                out,
+                "{}: robot '{}' is valid: 4 legs, mass {:.3} kg, CoM ({:.1}, {:.1}, {:.1}) mm, default knee {}",
+                path.display(),
+                robot.name,
+                robot.body.mass_kg,
+                c.x,
+                c.y,
+                c.z,
+                robot.default_knee
+            );
+            let _ = writeln!(
+                out,
+                "leg        mount x, y, z (mm)   yaw   L1/L2/L3 (mm)         reach   q1 limits    q2 limits    q3 limits    channels"
+            );
+            for leg in &robot.legs {
+                let m = &leg.mount;
+                let lim = |j: usize| {
+                    format!(
+                        "[{:.0}, {:.0}]",
+                        rad_to_deg(leg.limits[j].min_rad),
+                        rad_to_deg(leg.limits[j].max_rad)
+                    )
+                };
+                let _ = writeln!(
+                    out,
+                    "{:<10} {:>6.1} {:>6.1} {:>5.1}  {:>6.1}  {:>5.1} {:>5.1} {:>5.1}  {:>7.1}  {:<12} {:<12} {:<12} {},{},{}",
+                    format!("{} {}", leg.id.number(), leg.name),
+                    m.x_mm,
+                    m.y_mm,
+                    m.z_mm,
+                    rad_to_deg(m.yaw_rad),
+                    leg.l1_mm(),
+                    leg.l2_mm(),
+                    leg.l3_mm(),
+                    leg.reach_radius_mm(),
+                    lim(0),
+                    lim(1),
+                    lim(2),
+                    leg.servo[0].channel,
+                    leg.servo[1].channel,
+                    leg.servo[2].channel
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn verify_cli() {
+        Cli::command().debug_assert();
+    }
+}

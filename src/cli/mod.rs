@@ -1,0 +1,286 @@
+//! The command-line layer: clap argument structs, their conversion into
+//! validated settings, printing, and exit statuses. The only module that
+//! uses clap; the binaries in `src/bin/` are one-line doors into it.
+//!
+//! Exit statuses (the same in every binary, documented in README):
+//!
+//! | status | meaning |
+//! |---|---|
+//! | 0 | success |
+//! | 1 | a target is unreachable, or some batch rows failed |
+//! | 2 | bad usage or bad input file (robot file, CSV header, I/O) |
+
+pub mod ik;
+
+use std::fs::File;
+use std::io::{self, BufReader, BufWriter, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+
+use crate::robot::{self, Knee, LegId, Robot, RobotError};
+use crate::units::AngleUnit;
+
+/// The default robot file, relative to the working directory.
+pub const DEFAULT_ROBOT: &str = "robots/spider.yaml";
+
+/// Exit status of a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// 0: everything succeeded.
+    Success = 0,
+    /// 1: a target was unreachable or some rows failed.
+    Failure = 1,
+    /// 2: bad usage or a bad input file.
+    Usage = 2,
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> Self {
+        ExitCode::from(e as u8)
+    }
+}
+
+/// An error that ends a command: one line for stderr and an exit status.
+#[derive(Debug)]
+pub struct CliError {
+    /// The message (one line).
+    pub message: String,
+    /// The status to exit with.
+    pub exit: Exit,
+}
+
+impl CliError {
+    /// A usage or input error (status 2).
+    pub fn usage(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            exit: Exit::Usage,
+        }
+    }
+    /// A failure such as an unreachable target (status 1).
+    pub fn failure(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            exit: Exit::Failure,
+        }
+    }
+}
+
+impl From<RobotError> for CliError {
+    fn from(e: RobotError) -> Self {
+        CliError::usage(e.to_string())
+    }
+}
+
+/// Prints the error (if any) as one line on stderr and turns the outcome
+/// into the process exit status. A closed stdout (broken pipe, e.g. piping
+/// into `head`) ends quietly with status 0.
+pub fn finish(program: &str, outcome: Result<Exit, CliError>) -> ExitCode {
+    match outcome {
+        Ok(exit) => exit.into(),
+        Err(e) => {
+            let line = e.message.replace(['\n', '\r'], " ");
+            let _ = writeln!(io::stderr(), "{program}: error: {line}");
+            e.exit.into()
+        }
+    }
+}
+
+/// `--robot FILE`, shared by every subcommand.
+#[derive(Debug, Clone, Args)]
+pub struct RobotArgs {
+    /// Robot description (YAML).
+    #[arg(long, value_name = "FILE", default_value = DEFAULT_ROBOT, global = true)]
+    pub robot: PathBuf,
+}
+
+impl RobotArgs {
+    /// Loads and validates the robot file.
+    pub fn load(&self) -> Result<Robot, CliError> {
+        Ok(robot::load(&self.robot)?)
+    }
+}
+
+/// A leg on the command line: `1`..`4` or `FR`/`FL`/`BL`/`BR`.
+pub fn parse_leg(s: &str) -> Result<LegId, String> {
+    s.parse::<LegId>().map_err(|e| e.to_string())
+}
+
+/// `--knee up|down`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KneeArg {
+    /// Knee above the femur-joint-to-foot line.
+    Up,
+    /// Knee below it.
+    Down,
+}
+
+impl From<KneeArg> for Knee {
+    fn from(k: KneeArg) -> Self {
+        match k {
+            KneeArg::Up => Knee::Up,
+            KneeArg::Down => Knee::Down,
+        }
+    }
+}
+
+/// `--units deg|rad`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum UnitsArg {
+    /// Degrees.
+    #[default]
+    Deg,
+    /// Radians.
+    Rad,
+}
+
+impl From<UnitsArg> for AngleUnit {
+    fn from(u: UnitsArg) -> Self {
+        match u {
+            UnitsArg::Deg => AngleUnit::Degrees,
+            UnitsArg::Rad => AngleUnit::Radians,
+        }
+    }
+}
+
+/// `--format text|csv|json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Human-readable text.
+    Text,
+    /// CSV with a header.
+    Csv,
+    /// JSON (JSON lines for batches).
+    Json,
+}
+
+/// Opens `--input`: a file, or `-` for stdin. Returns the reader and the
+/// file's length (for progress), if known.
+pub fn open_input(path: &Path) -> Result<(Box<dyn Read>, Option<u64>), CliError> {
+    if path.as_os_str() == "-" {
+        return Ok((Box::new(io::stdin().lock()), None));
+    }
+    let file = File::open(path).map_err(|e| {
+        CliError::usage(format!("cannot open input '{}': {e}", path.display()))
+    })?;
+    let len = file.metadata().ok().map(|m| m.len());
+    Ok((Box::new(BufReader::with_capacity(1 << 16, file)), len))
+}
+
+/// Where output goes: stdout, or a file written beside its target and
+/// renamed into place only when the command succeeds (no half-written file).
+pub enum Output {
+    /// Standard output.
+    Stdout(io::StdoutLock<'static>),
+    /// A temporary file next to `target`.
+    File {
+        /// Buffered temporary file.
+        writer: BufWriter<tempfile::NamedTempFile>,
+        /// Final path.
+        target: PathBuf,
+    },
+}
+
+impl Output {
+    /// Opens stdout (`None` or `-`) or a temporary file beside `path`.
+    pub fn open(path: Option<&Path>) -> Result<Output, CliError> {
+        match path {
+            None => Ok(Output::Stdout(io::stdout().lock())),
+            Some(p) if p.as_os_str() == "-" => Ok(Output::Stdout(io::stdout().lock())),
+            Some(p) => {
+                let dir = match p.parent() {
+                    Some(d) if !d.as_os_str().is_empty() => d,
+                    _ => Path::new("."),
+                };
+                let tmp = tempfile::Builder::new()
+                    .prefix(".spider-kit-")
+                    .suffix(".tmp")
+                    .tempfile_in(dir)
+                    .map_err(|e| {
+                        CliError::usage(format!(
+                            "cannot write output '{}': {e}",
+                            p.display()
+                        ))
+                    })?;
+                Ok(Output::File {
+                    writer: BufWriter::with_capacity(1 << 16, tmp),
+                    target: p.to_path_buf(),
+                })
+            }
+        }
+    }
+
+    /// Flushes and, for a file, renames it into place.
+    pub fn commit(self) -> Result<(), CliError> {
+        match self {
+            Output::Stdout(mut s) => s.flush().map_err(|e| write_error("stdout", e)),
+            Output::File { writer, target } => {
+                let name = target.display().to_string();
+                let tmp = writer
+                    .into_inner()
+                    .map_err(|e| write_error(&name, e.into_error()))?;
+                tmp.as_file()
+                    .sync_all()
+                    .map_err(|e| write_error(&name, e))?;
+                tmp.persist(&target)
+                    .map_err(|e| write_error(&name, e.error))?;
+                Ok(())
+            }
+        }
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match self {
+            Output::Stdout(s) => s.write(buf),
+            Output::File { writer, .. } => writer.write(buf),
+        }
+    }
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        match self {
+            Output::Stdout(s) => s.write_all(buf),
+            Output::File { writer, .. } => writer.write_all(buf),
+        }
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Output::Stdout(s) => s.flush(),
+            Output::File { writer, .. } => writer.flush(),
+        }
+    }
+}
+
+/// An error writing `what`.
+pub fn write_error(what: &str, e: io::Error) -> CliError {
+    CliError::usage(format!("cannot write {what}: {e}"))
+}
+
+/// True when the error is a closed pipe on stdout.
+pub fn is_broken_pipe(e: &io::Error) -> bool {
+    e.kind() == io::ErrorKind::BrokenPipe
+}
+
+/// A progress bar over input bytes, drawn only when stderr is a terminal and
+/// the input is large; never in pipes.
+pub fn progress_bar(len: Option<u64>) -> indicatif::ProgressBar {
+    const LARGE_INPUT_BYTES: u64 = 4 << 20;
+    match len {
+        Some(n) if n >= LARGE_INPUT_BYTES && io::stderr().is_terminal() => {
+            let bar = indicatif::ProgressBar::with_draw_target(
+                Some(n),
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {bytes}/{total_bytes} {bytes_per_sec} eta {eta}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        }
+        _ => indicatif::ProgressBar::hidden(),
+    }
+}

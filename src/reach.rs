@@ -1,0 +1,216 @@
+//! The reachable segment of a straight foot path.
+//!
+//! For a leg, a point (usually its neutral foot position) and a direction in
+//! the body frame, [`reach_segment`] finds the longest piece of the straight
+//! line `p(t) = through + t · direction` around `t = 0` on which the IK of
+//! [`crate::kinematics::solve_body`] succeeds: inside the workspace
+//! annulus and inside all three joint limits, for the chosen knee branch.
+//!
+//! Method: the line is walked outward from `t = 0` in steps of
+//! [`SCAN_STEP_MM`] until the first infeasible sample, then the boundary is
+//! bisected to [`BOUNDARY_TOLERANCE_MM`]. The end points returned are
+//! themselves reachable. A gap in the reachable set narrower than the scan
+//! step could be stepped over; the reachable set of a straight line in this
+//! leg's workspace has no such gaps unless joint limits are narrower than
+//! the scan step resolves (documented in docs/kinematics.md).
+
+use std::fmt;
+
+use nalgebra::{Point3, Vector3};
+
+use crate::kinematics::{IkError, solve_body};
+use crate::robot::{Knee, LegId, Robot};
+use crate::units::Millimetres;
+
+/// Step of the outward scan (mm).
+pub const SCAN_STEP_MM: Millimetres = 0.25;
+/// Accuracy of the end points (mm).
+pub const BOUNDARY_TOLERANCE_MM: Millimetres = 1e-9;
+
+/// A named travel direction in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// +x.
+    Forward,
+    /// −x.
+    Backward,
+    /// +y.
+    Left,
+    /// −y.
+    Right,
+}
+
+impl Direction {
+    /// The unit vector of this direction in the body frame.
+    pub fn unit_body(self) -> Vector3<f64> {
+        match self {
+            Direction::Forward => Vector3::new(1.0, 0.0, 0.0),
+            Direction::Backward => Vector3::new(-1.0, 0.0, 0.0),
+            Direction::Left => Vector3::new(0.0, 1.0, 0.0),
+            Direction::Right => Vector3::new(0.0, -1.0, 0.0),
+        }
+    }
+
+    /// `forward`, `backward`, `left` or `right`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Forward => "forward",
+            Direction::Backward => "backward",
+            Direction::Left => "left",
+            Direction::Right => "right",
+        }
+    }
+}
+
+impl fmt::Display for Direction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The reachable piece of a straight foot path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachSegment {
+    /// The leg.
+    pub leg: LegId,
+    /// The point the line passes through (body frame, mm); `t = 0`.
+    pub through_body: Point3<f64>,
+    /// Unit direction of the line (body frame).
+    pub direction_body: Vector3<f64>,
+    /// Signed distance (mm) from `through_body` to the start (≤ 0).
+    pub t_start_mm: Millimetres,
+    /// Signed distance (mm) from `through_body` to the end (≥ 0).
+    pub t_end_mm: Millimetres,
+}
+
+impl ReachSegment {
+    /// The point at signed distance `t` (mm) along the line.
+    pub fn point_at(&self, t_mm: Millimetres) -> Point3<f64> {
+        self.through_body + self.direction_body * t_mm
+    }
+    /// The start point (body frame): the end opposite to `direction_body`.
+    pub fn start_body(&self) -> Point3<f64> {
+        self.point_at(self.t_start_mm)
+    }
+    /// The end point (body frame), in `direction_body`.
+    pub fn end_body(&self) -> Point3<f64> {
+        self.point_at(self.t_end_mm)
+    }
+    /// Length of the segment (mm).
+    pub fn length_mm(&self) -> Millimetres {
+        self.t_end_mm - self.t_start_mm
+    }
+}
+
+/// Why no segment could be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReachError {
+    /// The direction is zero, not finite, or not in the body x–y plane.
+    #[error("direction ({x}, {y}, {z}) must be a finite, non-zero vector in the body x-y plane")]
+    BadDirection {
+        /// x component.
+        x: f64,
+        /// y component.
+        y: f64,
+        /// z component.
+        z: f64,
+    },
+    /// The point the line should pass through is itself unreachable.
+    #[error("{leg}: the line's base point ({:.3}, {:.3}, {:.3}) mm (body frame) is not reachable: {source}", point_body_mm[0], point_body_mm[1], point_body_mm[2])]
+    BaseUnreachable {
+        /// The leg.
+        leg: LegId,
+        /// The base point (body frame, mm).
+        point_body_mm: [f64; 3],
+        /// The IK failure at the base point.
+        source: IkError,
+    },
+}
+
+/// The reachable segment of the line through `through_body` along
+/// `direction_body` (normalised here; must lie in the body x–y plane).
+pub fn reach_segment(
+    robot: &Robot,
+    leg: LegId,
+    through_body: Point3<f64>,
+    direction_body: Vector3<f64>,
+    knee: Knee,
+) -> Result<ReachSegment, ReachError> {
+    let bad = ReachError::BadDirection {
+        x: direction_body.x,
+        y: direction_body.y,
+        z: direction_body.z,
+    };
+    let norm = direction_body.norm();
+    if !norm.is_finite() || norm == 0.0 || direction_body.z.abs() > 1e-12 * norm {
+        return Err(bad);
+    }
+    let dir = direction_body / norm;
+    if let Err(source) = solve_body(robot, leg, &through_body, knee) {
+        return Err(ReachError::BaseUnreachable {
+            leg,
+            point_body_mm: [through_body.x, through_body.y, through_body.z],
+            source,
+        });
+    }
+    let ok = |t: f64| solve_body(robot, leg, &(through_body + dir * t), knee).is_ok();
+    let l = robot.leg(leg);
+    // No reachable point lies farther from the base point than twice the
+    // leg's full length plus the mount height difference.
+    let limit = 2.0 * (l.reach_radius_mm() + l.dh[0].d_mm.abs()) + 2.0 * SCAN_STEP_MM;
+    let boundary = |sign: f64| -> f64 {
+        let mut inside = 0.0;
+        let mut k = 1.0;
+        loop {
+            let t = k * SCAN_STEP_MM;
+            if t > limit {
+                return sign * inside;
+            }
+            if !ok(sign * t) {
+                break;
+            }
+            inside = t;
+            k += 1.0;
+        }
+        let mut outside = inside + SCAN_STEP_MM;
+        while outside - inside > BOUNDARY_TOLERANCE_MM {
+            let mid = 0.5 * (inside + outside);
+            if mid <= inside || mid >= outside {
+                break;
+            }
+            if ok(sign * mid) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        sign * inside
+    };
+    Ok(ReachSegment {
+        leg,
+        through_body,
+        direction_body: dir,
+        t_start_mm: boundary(-1.0),
+        t_end_mm: boundary(1.0),
+    })
+}
+
+/// The reachable segment through the leg's neutral foot position at
+/// body-frame height `z_body_mm` along a named direction, with the robot's
+/// default knee branch unless one is given.
+pub fn reach_along(
+    robot: &Robot,
+    leg: LegId,
+    direction: Direction,
+    z_body_mm: Millimetres,
+    knee: Option<Knee>,
+) -> Result<ReachSegment, ReachError> {
+    let through = robot.leg(leg).neutral_foot_body(z_body_mm);
+    reach_segment(
+        robot,
+        leg,
+        through,
+        direction.unit_body(),
+        knee.unwrap_or(robot.default_knee),
+    )
+}

@@ -1,0 +1,162 @@
+//! The fully resolved robot as a serialisable document.
+//!
+//! Field names and units are those of the robot file (docs/robot-format.md),
+//! with every leg written out in full (no template), so the JSON that
+//! `spider-ik check-robot --format json` prints loads back as a robot file.
+
+use serde::Serialize;
+
+use super::{Leg, Robot};
+use crate::units::rad_to_deg;
+
+/// The resolved robot, ready to serialise.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotDocument {
+    /// Robot name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// `up` or `down`.
+    pub default_knee: &'static str,
+    /// Body.
+    pub body: BodyDocument,
+    /// The four legs, Leg1 first.
+    pub legs: Vec<LegDocument>,
+}
+
+/// Body fields.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyDocument {
+    /// mm.
+    pub length_mm: f64,
+    /// mm.
+    pub width_mm: f64,
+    /// kg.
+    pub mass_kg: f64,
+    /// Body frame, mm.
+    pub com_mm: [f64; 3],
+}
+
+/// One leg, fully resolved.
+#[derive(Debug, Clone, Serialize)]
+pub struct LegDocument {
+    /// 1..=4.
+    pub id: u8,
+    /// Display name.
+    pub name: String,
+    /// Mount pose.
+    pub mount: MountDocument,
+    /// DH parameters per joint.
+    pub dh: [DhDocument; 3],
+    /// [min, max] per joint, degrees.
+    pub limits_deg: [[f64; 2]; 3],
+    /// °/s per joint.
+    pub max_speed_deg_s: [f64; 3],
+    /// mm.
+    pub neutral_reach_mm: f64,
+    /// Servo calibration per joint.
+    pub servo: [ServoDocument; 3],
+}
+
+/// Mount pose.
+#[derive(Debug, Clone, Serialize)]
+pub struct MountDocument {
+    /// mm.
+    pub x_mm: f64,
+    /// mm.
+    pub y_mm: f64,
+    /// mm.
+    pub z_mm: f64,
+    /// degrees.
+    pub yaw_deg: f64,
+}
+
+/// DH parameters of one joint.
+#[derive(Debug, Clone, Serialize)]
+pub struct DhDocument {
+    /// mm.
+    pub a_mm: f64,
+    /// degrees.
+    pub alpha_deg: f64,
+    /// mm.
+    pub d_mm: f64,
+    /// degrees.
+    pub theta_offset_deg: f64,
+}
+
+/// Servo calibration of one joint.
+#[derive(Debug, Clone, Serialize)]
+pub struct ServoDocument {
+    /// PWM channel.
+    pub channel: u8,
+    /// µs at q = 0.
+    pub centre_us: f64,
+    /// µs per degree.
+    pub us_per_deg: f64,
+    /// +1 or −1.
+    pub direction: i8,
+    /// µs.
+    pub min_us: f64,
+    /// µs.
+    pub max_us: f64,
+}
+
+/// Rounds a value converted from radians back to degrees so that the
+/// degrees written in the file come back exactly (1e-9 ° resolution).
+fn deg(rad: f64) -> f64 {
+    let d = rad_to_deg(rad);
+    let r = (d * 1e9).round() / 1e9;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+fn leg_document(leg: &Leg) -> LegDocument {
+    LegDocument {
+        id: leg.id.number(),
+        name: leg.name.clone(),
+        mount: MountDocument {
+            x_mm: leg.mount.x_mm,
+            y_mm: leg.mount.y_mm,
+            z_mm: leg.mount.z_mm,
+            yaw_deg: deg(leg.mount.yaw_rad),
+        },
+        dh: leg.dh.map(|j| DhDocument {
+            a_mm: j.a_mm,
+            alpha_deg: deg(j.alpha_rad),
+            d_mm: j.d_mm,
+            theta_offset_deg: deg(j.theta_offset_rad),
+        }),
+        limits_deg: leg.limits.map(|l| [deg(l.min_rad), deg(l.max_rad)]),
+        max_speed_deg_s: leg.max_speed_deg_s,
+        neutral_reach_mm: leg.neutral_reach_mm,
+        servo: leg.servo.map(|s| ServoDocument {
+            channel: s.channel,
+            centre_us: s.centre_us,
+            us_per_deg: s.us_per_deg,
+            direction: s.direction,
+            min_us: s.min_us,
+            max_us: s.max_us,
+        }),
+    }
+}
+
+impl Robot {
+    /// The resolved robot in the robot-file layout (every leg in full).
+    pub fn document(&self) -> RobotDocument {
+        RobotDocument {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            default_knee: self.default_knee.name(),
+            body: BodyDocument {
+                length_mm: self.body.length_mm,
+                width_mm: self.body.width_mm,
+                mass_kg: self.body.mass_kg,
+                com_mm: [
+                    self.body.com_body_mm.x,
+                    self.body.com_body_mm.y,
+                    self.body.com_body_mm.z,
+                ],
+            },
+            legs: self.legs.iter().map(leg_document).collect(),
+        }
+    }
+}

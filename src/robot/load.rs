@@ -1,0 +1,637 @@
+//! Robot file (YAML) → validated [`Robot`].
+//!
+//! The format is documented field by field in `docs/robot-format.md`.
+//! Loading is strict: unknown fields, missing fields, wrong types, non-finite
+//! numbers, non-positive lengths, inverted limits, duplicate leg ids and
+//! duplicate servo channels are each an error naming the file, line and
+//! column and what was expected.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Point3;
+use serde::Deserialize;
+
+use super::{Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, ServoCalibration};
+use crate::units::deg_to_rad;
+use crate::yaml::{self, Spanned, position};
+
+/// Why a robot file could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// The file could not be read.
+    #[error("cannot read robot file '{path}': {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The YAML is malformed or does not match the format (unknown field,
+    /// missing field, wrong type).
+    #[error("{path}:{line}:{column}: {message}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// 1-based column.
+        column: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// The YAML is well formed but a value is not acceptable.
+    #[error("{path}:{line}:{column}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the offending value.
+        line: u64,
+        /// 1-based column of the offending value.
+        column: u64,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+}
+
+/// Loads and validates a robot file.
+pub fn load(path: &Path) -> Result<Robot, RobotError> {
+    let text = std::fs::read_to_string(path).map_err(|source| RobotError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    load_str(&text, path)
+}
+
+/// Validates a robot description given as text; `path` is only used in
+/// error messages.
+pub fn load_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
+    let raw: RawRobot = yaml::from_str(text).map_err(|e| RobotError::Syntax {
+        path: path.to_path_buf(),
+        line: e.line,
+        column: e.column,
+        message: e.message,
+    })?;
+    Validator { path }.robot(raw)
+}
+
+type Num = Spanned<f64>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    default_knee: Option<RawKnee>,
+    body: Spanned<RawBody>,
+    #[serde(default)]
+    template: Option<RawTemplate>,
+    legs: Spanned<Vec<Spanned<RawLeg>>>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum RawKnee {
+    Up,
+    Down,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBody {
+    length_mm: Num,
+    width_mm: Num,
+    mass_kg: Num,
+    com_mm: Spanned<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMount {
+    x_mm: Num,
+    y_mm: Num,
+    #[serde(default)]
+    z_mm: Option<Num>,
+    yaw_deg: Num,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDh {
+    a_mm: Num,
+    alpha_deg: Num,
+    #[serde(default)]
+    d_mm: Option<Num>,
+    #[serde(default)]
+    theta_offset_deg: Option<Num>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawServo {
+    #[serde(default)]
+    channel: Option<Spanned<u8>>,
+    #[serde(default)]
+    centre_us: Option<Num>,
+    #[serde(default)]
+    us_per_deg: Option<Num>,
+    #[serde(default)]
+    direction: Option<Spanned<i8>>,
+    #[serde(default)]
+    min_us: Option<Num>,
+    #[serde(default)]
+    max_us: Option<Num>,
+}
+
+/// Fields every leg may take from the template.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTemplate {
+    #[serde(default)]
+    mount_symmetric: Option<Spanned<RawMount>>,
+    #[serde(default)]
+    dh: Option<Spanned<[Spanned<RawDh>; 3]>>,
+    #[serde(default)]
+    limits_deg: Option<Spanned<[Spanned<[f64; 2]>; 3]>>,
+    #[serde(default)]
+    max_speed_deg_s: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    neutral_reach_mm: Option<Num>,
+    #[serde(default)]
+    servo: Option<Spanned<[Spanned<RawServo>; 3]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLeg {
+    id: Spanned<u8>,
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    mount: Option<Spanned<RawMount>>,
+    #[serde(default)]
+    dh: Option<Spanned<[Spanned<RawDh>; 3]>>,
+    #[serde(default)]
+    limits_deg: Option<Spanned<[Spanned<[f64; 2]>; 3]>>,
+    #[serde(default)]
+    max_speed_deg_s: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    neutral_reach_mm: Option<Num>,
+    #[serde(default)]
+    servo: Option<Spanned<[Spanned<RawServo>; 3]>>,
+}
+
+const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
+
+struct Validator<'a> {
+    path: &'a Path,
+}
+
+impl Validator<'_> {
+    fn err<T>(&self, at: (u64, u64), message: String) -> Result<T, RobotError> {
+        Err(RobotError::Invalid {
+            path: self.path.to_path_buf(),
+            line: at.0,
+            column: at.1,
+            message,
+        })
+    }
+
+    fn finite(&self, v: &Num, what: &str) -> Result<f64, RobotError> {
+        if v.value.is_finite() {
+            Ok(v.value)
+        } else {
+            self.err(
+                position(v),
+                format!("{what} must be a finite number, got {}", v.value),
+            )
+        }
+    }
+
+    fn positive(&self, v: &Num, what: &str) -> Result<f64, RobotError> {
+        let x = self.finite(v, what)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            self.err(
+                position(v),
+                format!("{what} must be positive, got {x}"),
+            )
+        }
+    }
+
+    fn robot(&self, raw: RawRobot) -> Result<Robot, RobotError> {
+        let body = self.body(&raw.body)?;
+        let default_knee = match raw.default_knee {
+            Some(RawKnee::Down) => Knee::Down,
+            Some(RawKnee::Up) | None => Knee::Up,
+        };
+        let template = raw.template.as_ref();
+
+        let mut slots: [Option<Leg>; 4] = [None, None, None, None];
+        let mut channels: BTreeMap<u8, (String, (u64, u64))> = BTreeMap::new();
+        for raw_leg in &raw.legs.value {
+            let at = position(&raw_leg.value.id);
+            let Some(id) = LegId::from_number(raw_leg.value.id.value) else {
+                return self.err(
+                    at,
+                    format!(
+                        "leg id must be 1 (FR), 2 (FL), 3 (BL) or 4 (BR), got {}",
+                        raw_leg.value.id.value
+                    ),
+                );
+            };
+            if slots[id.index()].is_some() {
+                return self.err(
+                    at,
+                    format!("duplicate leg id {}: each of 1..4 must appear once", id.number()),
+                );
+            }
+            let leg = self.leg(id, raw_leg, template)?;
+            for (j, servo) in leg.servo.iter().enumerate() {
+                let joint = id.joint_name(j + 1);
+                if let Some((other, _)) = channels.get(&servo.channel) {
+                    let at = self.servo_position(raw_leg, template, j);
+                    return self.err(
+                        at,
+                        format!(
+                            "servo channel {} of {joint} is already used by {other}; channels must be unique",
+                            servo.channel
+                        ),
+                    );
+                }
+                channels.insert(servo.channel, (joint, at));
+            }
+            slots[id.index()] = Some(leg);
+        }
+        let missing: Vec<String> = LegId::ALL
+            .iter()
+            .filter(|id| slots[id.index()].is_none())
+            .map(|id| format!("{} ({})", id.number(), id.short_name()))
+            .collect();
+        if !missing.is_empty() {
+            return self.err(
+                position(&raw.legs),
+                format!(
+                    "the robot needs exactly four legs with ids 1..4; missing leg {}",
+                    missing.join(", ")
+                ),
+            );
+        }
+        let legs = slots.map(|s| s.expect("every slot was filled above"));
+        Ok(Robot {
+            name: raw.name,
+            description: raw.description,
+            default_knee,
+            body,
+            legs,
+        })
+    }
+
+    fn servo_position(
+        &self,
+        leg: &Spanned<RawLeg>,
+        template: Option<&RawTemplate>,
+        joint: usize,
+    ) -> (u64, u64) {
+        let from_leg = leg
+            .value
+            .servo
+            .as_ref()
+            .and_then(|s| s.value[joint].value.channel.as_ref().map(position));
+        let from_template = template
+            .and_then(|t| t.servo.as_ref())
+            .and_then(|s| s.value[joint].value.channel.as_ref().map(position));
+        from_leg
+            .or(from_template)
+            .unwrap_or_else(|| position(leg))
+    }
+
+    fn body(&self, raw: &Spanned<RawBody>) -> Result<Body, RobotError> {
+        let b = &raw.value;
+        let length_mm = self.positive(&b.length_mm, "body.length_mm")?;
+        let width_mm = self.positive(&b.width_mm, "body.width_mm")?;
+        let mass_kg = self.positive(&b.mass_kg, "body.mass_kg")?;
+        let com = b.com_mm.value;
+        if com.iter().any(|v| !v.is_finite()) {
+            return self.err(
+                position(&b.com_mm),
+                format!("body.com_mm must be three finite numbers [x, y, z], got {com:?}"),
+            );
+        }
+        Ok(Body {
+            length_mm,
+            width_mm,
+            mass_kg,
+            com_body_mm: Point3::new(com[0], com[1], com[2]),
+        })
+    }
+
+    fn leg(
+        &self,
+        id: LegId,
+        raw: &Spanned<RawLeg>,
+        template: Option<&RawTemplate>,
+    ) -> Result<Leg, RobotError> {
+        let leg_at = position(raw);
+        let r = &raw.value;
+        let label = format!("leg {} ({})", id.number(), id.short_name());
+        let missing = |field: &str| -> Result<Leg, RobotError> {
+            self.err(
+                leg_at,
+                format!("{label}: `{field}` is missing; give it in the leg or in `template`"),
+            )
+        };
+
+        // Mount: the leg's own, else mirrored from the template.
+        let mount = match (&r.mount, template.and_then(|t| t.mount_symmetric.as_ref())) {
+            (Some(m), _) => self.mount(m, &label, None)?,
+            (None, Some(m)) => self.mount(m, &label, Some(id))?,
+            (None, None) => return missing("mount"),
+        };
+
+        let Some(dh_raw) = r.dh.as_ref().or(template.and_then(|t| t.dh.as_ref())) else {
+            return missing("dh");
+        };
+        let dh = self.dh(dh_raw, &label)?;
+
+        let Some(lim_raw) = r
+            .limits_deg
+            .as_ref()
+            .or(template.and_then(|t| t.limits_deg.as_ref()))
+        else {
+            return missing("limits_deg");
+        };
+        let mut limits = [JointLimits {
+            min_rad: 0.0,
+            max_rad: 0.0,
+        }; 3];
+        for (j, pair) in lim_raw.value.iter().enumerate() {
+            let [lo, hi] = pair.value;
+            let name = format!("{label} {} limits_deg", JOINT_NAMES[j]);
+            if !lo.is_finite() || !hi.is_finite() {
+                return self.err(
+                    position(pair),
+                    format!("{name} must be finite [min, max], got [{lo}, {hi}]"),
+                );
+            }
+            if lo >= hi {
+                return self.err(
+                    position(pair),
+                    format!("{name} are inverted or empty: min {lo} must be below max {hi}"),
+                );
+            }
+            if lo < -180.0 || hi > 180.0 {
+                return self.err(
+                    position(pair),
+                    format!("{name} must lie within [-180, 180], got [{lo}, {hi}]"),
+                );
+            }
+            limits[j] = JointLimits {
+                min_rad: deg_to_rad(lo),
+                max_rad: deg_to_rad(hi),
+            };
+        }
+
+        let Some(speed_raw) = r
+            .max_speed_deg_s
+            .as_ref()
+            .or(template.and_then(|t| t.max_speed_deg_s.as_ref()))
+        else {
+            return missing("max_speed_deg_s");
+        };
+        let max_speed_deg_s = speed_raw.value;
+        if max_speed_deg_s.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+            return self.err(
+                position(speed_raw),
+                format!(
+                    "{label} max_speed_deg_s must be three positive finite numbers, got {max_speed_deg_s:?}"
+                ),
+            );
+        }
+
+        let Some(reach_raw) = r
+            .neutral_reach_mm
+            .as_ref()
+            .or(template.and_then(|t| t.neutral_reach_mm.as_ref()))
+        else {
+            return missing("neutral_reach_mm");
+        };
+        let neutral_reach_mm = self.positive(reach_raw, &format!("{label} neutral_reach_mm"))?;
+
+        let servo = self.servos(
+            r.servo.as_ref(),
+            template.and_then(|t| t.servo.as_ref()),
+            &label,
+            leg_at,
+        )?;
+
+        Ok(Leg::new(
+            id,
+            r.name.clone().unwrap_or_else(|| id.short_name().to_string()),
+            mount,
+            dh,
+            limits,
+            max_speed_deg_s,
+            neutral_reach_mm,
+            servo,
+        ))
+    }
+
+    /// With `mirror_for = Some(leg)`, `m` holds magnitudes for a symmetric
+    /// layout: FR (+x, −y, −yaw), FL (+x, +y, +yaw), BL (−x, +y, 180 − yaw),
+    /// BR (−x, −y, yaw − 180).
+    fn mount(
+        &self,
+        m: &Spanned<RawMount>,
+        label: &str,
+        mirror_for: Option<LegId>,
+    ) -> Result<Mount, RobotError> {
+        let v = &m.value;
+        let x = self.finite(&v.x_mm, &format!("{label} mount x_mm"))?;
+        let y = self.finite(&v.y_mm, &format!("{label} mount y_mm"))?;
+        let z = match &v.z_mm {
+            Some(z) => self.finite(z, &format!("{label} mount z_mm"))?,
+            None => 0.0,
+        };
+        let yaw = self.finite(&v.yaw_deg, &format!("{label} mount yaw_deg"))?;
+        let Some(id) = mirror_for else {
+            return Ok(Mount {
+                x_mm: x,
+                y_mm: y,
+                z_mm: z,
+                yaw_rad: deg_to_rad(yaw),
+            });
+        };
+        if x < 0.0 || y < 0.0 || !(0.0..=90.0).contains(&yaw) {
+            return self.err(
+                position(m),
+                format!(
+                    "template mount_symmetric gives magnitudes for the front-left leg: x_mm and y_mm must be >= 0 and yaw_deg in [0, 90], got x {x}, y {y}, yaw {yaw}"
+                ),
+            );
+        }
+        let (sx, sy, yaw_deg) = match id {
+            LegId::FrontRight => (1.0, -1.0, -yaw),
+            LegId::FrontLeft => (1.0, 1.0, yaw),
+            LegId::BackLeft => (-1.0, 1.0, 180.0 - yaw),
+            LegId::BackRight => (-1.0, -1.0, yaw - 180.0),
+        };
+        Ok(Mount {
+            x_mm: sx * x,
+            y_mm: sy * y,
+            z_mm: z,
+            yaw_rad: deg_to_rad(yaw_deg),
+        })
+    }
+
+    fn dh(&self, raw: &Spanned<[Spanned<RawDh>; 3]>, label: &str) -> Result<[DhJoint; 3], RobotError> {
+        let mut out = [DhJoint {
+            a_mm: 0.0,
+            alpha_rad: 0.0,
+            d_mm: 0.0,
+            theta_offset_rad: 0.0,
+        }; 3];
+        for (j, jr) in raw.value.iter().enumerate() {
+            let name = format!("{label} {} (joint {})", JOINT_NAMES[j], j + 1);
+            let a = &jr.value;
+            let a_mm = if j == 0 {
+                let v = self.finite(&a.a_mm, &format!("{name} a_mm"))?;
+                if v < 0.0 {
+                    return self.err(
+                        position(&a.a_mm),
+                        format!("{name} a_mm (coxa length L1) must be >= 0, got {v}"),
+                    );
+                }
+                v
+            } else {
+                self.positive(&a.a_mm, &format!("{name} a_mm (link length L{})", j + 1))?
+            };
+            let alpha = self.finite(&a.alpha_deg, &format!("{name} alpha_deg"))?;
+            let d = match &a.d_mm {
+                Some(d) => self.finite(d, &format!("{name} d_mm"))?,
+                None => 0.0,
+            };
+            let offset = match &a.theta_offset_deg {
+                Some(o) => self.finite(o, &format!("{name} theta_offset_deg"))?,
+                None => 0.0,
+            };
+            // The closed-form IK (eqs. 3–5) holds for the paper's leg
+            // family: α = (±90°, 0, 0) and no lateral offsets d2, d3.
+            let alpha_ok = if j == 0 {
+                (alpha.abs() - 90.0).abs() < 1e-9
+            } else {
+                alpha.abs() < 1e-9
+            };
+            if !alpha_ok {
+                let want = if j == 0 { "90 or -90" } else { "0" };
+                return self.err(
+                    position(&a.alpha_deg),
+                    format!(
+                        "{name} alpha_deg must be {want} for the paper's coxa-femur-tibia leg (closed-form IK), got {alpha}"
+                    ),
+                );
+            }
+            if j > 0 && d.abs() > 1e-12 {
+                let at = a.d_mm.as_ref().map(position).unwrap_or(position(jr));
+                return self.err(
+                    at,
+                    format!(
+                        "{name} d_mm must be 0 (the closed-form IK has no lateral femur/tibia offset), got {d}"
+                    ),
+                );
+            }
+            out[j] = DhJoint {
+                a_mm,
+                alpha_rad: if j == 0 {
+                    deg_to_rad(90.0).copysign(alpha)
+                } else {
+                    0.0
+                },
+                d_mm: d,
+                theta_offset_rad: deg_to_rad(offset),
+            };
+        }
+        Ok(out)
+    }
+
+    fn servos(
+        &self,
+        leg: Option<&Spanned<[Spanned<RawServo>; 3]>>,
+        template: Option<&Spanned<[Spanned<RawServo>; 3]>>,
+        label: &str,
+        leg_at: (u64, u64),
+    ) -> Result<[ServoCalibration; 3], RobotError> {
+        let mut out = [ServoCalibration {
+            channel: 0,
+            centre_us: 0.0,
+            us_per_deg: 0.0,
+            direction: 1,
+            min_us: 0.0,
+            max_us: 0.0,
+        }; 3];
+        for (j, slot) in out.iter_mut().enumerate() {
+            let own = leg.map(|s| &s.value[j]);
+            let base = template.map(|s| &s.value[j]);
+            let at = own.or(base).map(position).unwrap_or(leg_at);
+            let name = format!("{label} {} servo", JOINT_NAMES[j]);
+            macro_rules! pick {
+                ($field:ident) => {
+                    match own
+                        .and_then(|s| s.value.$field.as_ref())
+                        .or(base.and_then(|s| s.value.$field.as_ref()))
+                    {
+                        Some(v) => v,
+                        None => {
+                            return self.err(
+                                at,
+                                format!(
+                                    "{name}: `{}` is missing; give it in the leg's or the template's servo list",
+                                    stringify!($field)
+                                ),
+                            );
+                        }
+                    }
+                };
+            }
+            let channel = pick!(channel).value;
+            let centre = pick!(centre_us);
+            let centre_us = self.positive(centre, &format!("{name} centre_us"))?;
+            let us_per_deg = self.positive(pick!(us_per_deg), &format!("{name} us_per_deg"))?;
+            let dir = pick!(direction);
+            if dir.value != 1 && dir.value != -1 {
+                return self.err(
+                    position(dir),
+                    format!("{name} direction must be 1 or -1, got {}", dir.value),
+                );
+            }
+            let min = pick!(min_us);
+            let min_us = self.positive(min, &format!("{name} min_us"))?;
+            let max = pick!(max_us);
+            let max_us = self.positive(max, &format!("{name} max_us"))?;
+            if min_us >= max_us {
+                return self.err(
+                    position(max),
+                    format!("{name} pulse range is inverted: min_us {min_us} must be below max_us {max_us}"),
+                );
+            }
+            if centre_us < min_us || centre_us > max_us {
+                return self.err(
+                    position(centre),
+                    format!("{name} centre_us {centre_us} lies outside [min_us {min_us}, max_us {max_us}]"),
+                );
+            }
+            *slot = ServoCalibration {
+                channel,
+                centre_us,
+                us_per_deg,
+                direction: dir.value,
+                min_us,
+                max_us,
+            };
+        }
+        Ok(out)
+    }
+}
