@@ -175,7 +175,11 @@ fn parse_row(rec: &csv::ByteRecord, names: [&str; 3]) -> Parsed {
         {
             Some(x) => v[i] = x,
             None => {
-                return Parsed::Malformed(format!("{} '{}' is not a number", names[i], text(i + 1)));
+                return Parsed::Malformed(format!(
+                    "{} '{}' is not a number",
+                    names[i],
+                    text(i + 1)
+                ));
             }
         }
     }
@@ -226,7 +230,7 @@ impl Serialize for Row<'_> {
 
 /// Output sink for both formats.
 enum Sink<W: Write> {
-    Csv(csv::Writer<W>),
+    Csv(Box<csv::Writer<W>>),
     Json(io::BufWriter<W>),
 }
 
@@ -239,7 +243,7 @@ impl<W: Write> Sink<W> {
                     .buffer_capacity(1 << 16)
                     .from_writer(out);
                 w.write_record(names)?;
-                Sink::Csv(w)
+                Sink::Csv(Box::new(w))
             }
             BatchFormat::JsonLines => Sink::Json(io::BufWriter::with_capacity(1 << 16, out)),
         })
@@ -330,14 +334,19 @@ struct Outcome<const N: usize> {
 
 /// The shared streaming loop: header check, per-row parse, `compute`,
 /// write, failure accounting, progress.
+/// Column layout of one kind of batch.
+struct Layout {
+    header_in: &'static str,
+    input_names: [&'static str; 3],
+    header_out: &'static [&'static str],
+}
+
 fn stream<R: Read, W: Write, const N: usize>(
     input: R,
     output: W,
     opts: &BatchOptions,
     progress: &mut dyn FnMut(u64),
-    header_in: &'static str,
-    input_names: [&str; 3],
-    header_out: &[&'static str],
+    layout: &Layout,
     mut compute: impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
 ) -> Result<BatchSummary, BatchError> {
     let mut rdr = csv::ReaderBuilder::new()
@@ -346,6 +355,11 @@ fn stream<R: Read, W: Write, const N: usize>(
         .trim(csv::Trim::All)
         .buffer_capacity(1 << 16)
         .from_reader(input);
+    let Layout {
+        header_in,
+        input_names,
+        header_out,
+    } = *layout;
     check_header(&mut rdr, header_in)?;
     let mut sink = Sink::new(output, opts.format, header_out)?;
     let mut fails = Failures {
@@ -413,9 +427,11 @@ pub fn solve_stream<R: Read, W: Write>(
         output,
         opts,
         progress,
-        IK_HEADER,
-        ["x", "y", "z"],
-        &IK_OUT_HEADER,
+        &Layout {
+            header_in: IK_HEADER,
+            input_names: ["x", "y", "z"],
+            header_out: &IK_OUT_HEADER,
+        },
         |leg_id, p| {
             let leg = robot.leg(leg_id);
             if let Some(i) = p.iter().position(|v| !v.is_finite()) {
@@ -470,9 +486,11 @@ pub fn fk_stream<R: Read, W: Write>(
         output,
         opts,
         progress,
-        FK_HEADER,
-        ["q1", "q2", "q3"],
-        &FK_OUT_HEADER,
+        &Layout {
+            header_in: FK_HEADER,
+            input_names: ["q1", "q2", "q3"],
+            header_out: &FK_OUT_HEADER,
+        },
         |leg_id, q_in| {
             let leg = robot.leg(leg_id);
             if let Some(i) = q_in.iter().position(|v| !v.is_finite()) {

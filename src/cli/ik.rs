@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::{
     CliError, Exit, FormatArg, KneeArg, Output, RobotArgs, UnitsArg, is_broken_pipe, open_input,
-    parse_leg, progress_bar, write_error,
+    parse_leg, progress_bar, tidy, write_error,
 };
 use crate::batch::{self, BatchError, BatchFormat, BatchOptions, BatchSummary, Frame};
 use crate::kinematics::{IkError, foot_leg, solve_leg};
@@ -79,13 +79,13 @@ struct SolveArgs {
     #[arg(long, requires = "input")]
     strict: bool,
     /// Target x (mm).
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     x: Option<f64>,
     /// Target y (mm).
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     y: Option<f64>,
     /// Target z (mm).
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     z: Option<f64>,
 }
 
@@ -110,13 +110,13 @@ struct FkArgs {
     #[arg(long, requires = "input")]
     strict: bool,
     /// Coxa angle q1.
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     q1: Option<f64>,
     /// Femur angle q2.
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     q2: Option<f64>,
     /// Tibia angle q3.
-    #[arg(required_unless_present = "input")]
+    #[arg(required_unless_present = "input", allow_hyphen_values = true)]
     q3: Option<f64>,
 }
 
@@ -199,7 +199,9 @@ fn print_stdout(text: &str) -> Result<(), CliError> {
 }
 
 fn need_leg(leg: Option<LegId>) -> Result<LegId, CliError> {
-    leg.ok_or_else(|| CliError::usage("--leg is required for a single target (1..4 or FR, FL, BL, BR)"))
+    leg.ok_or_else(|| {
+        CliError::usage("--leg is required for a single target (1..4 or FR, FL, BL, BR)")
+    })
 }
 
 fn ik_error(e: IkError) -> CliError {
@@ -266,9 +268,9 @@ fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<(), CliEr
                 out,
                 "{leg_id}, knee {knee}{}: q1 = {:.6}, q2 = {:.6}, q3 = {:.6} {} (FK check {:.1e} mm)",
                 if sol.coxa_turned { ", coxa turned" } else { "" },
-                q[0],
-                q[1],
-                q[2],
+                tidy(q[0], 6),
+                tidy(q[1], 6),
+                tidy(q[2], 6),
                 unit.name(),
                 fk_error_mm
             );
@@ -329,7 +331,11 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
     let leg_id = need_leg(a.leg)?;
     let leg = robot.leg(leg_id);
     let unit: AngleUnit = a.units.into();
-    let qin = [a.q1.unwrap_or(0.0), a.q2.unwrap_or(0.0), a.q3.unwrap_or(0.0)];
+    let qin = [
+        a.q1.unwrap_or(0.0),
+        a.q2.unwrap_or(0.0),
+        a.q3.unwrap_or(0.0),
+    ];
     if let Some(i) = qin.iter().position(|v| !v.is_finite()) {
         return Err(CliError::usage(format!(
             "{leg_id}: q{} = {} is not a finite number",
@@ -357,12 +363,16 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
             let _ = writeln!(
                 out,
                 "{leg_id} leg frame:  x = {:.6}, y = {:.6}, z = {:.6} mm",
-                p_leg.x, p_leg.y, p_leg.z
+                tidy(p_leg.x, 6),
+                tidy(p_leg.y, 6),
+                tidy(p_leg.z, 6)
             );
             let _ = writeln!(
                 out,
                 "{leg_id} body frame: x = {:.6}, y = {:.6}, z = {:.6} mm",
-                p_body.x, p_body.y, p_body.z
+                tidy(p_body.x, 6),
+                tidy(p_body.y, 6),
+                tidy(p_body.z, 6)
             );
             if !outside.is_empty() {
                 let _ = writeln!(out, "warning: {}", outside.join("; "));
@@ -378,10 +388,12 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
                     .map(|j| format!("limit_{}", leg_id.joint_name(j + 1)))
                     .unwrap_or_default()
             };
-            let row: Vec<String> = [qin[0], qin[1], qin[2], p_leg.x, p_leg.y, p_leg.z, p_body.x, p_body.y, p_body.z]
-                .iter()
-                .map(|v| fmt_f(*v))
-                .collect();
+            let row: Vec<String> = [
+                qin[0], qin[1], qin[2], p_leg.x, p_leg.y, p_leg.z, p_body.x, p_body.y, p_body.z,
+            ]
+            .iter()
+            .map(|v| fmt_f(*v))
+            .collect();
             let _ = writeln!(out, "{},{},{status}", leg_id.number(), row.join(","));
         }
         FormatArg::Json => out.push_str(&json_line(&FkJson {
@@ -485,9 +497,13 @@ fn solve_batch(robot: &Robot, a: &SolveArgs) -> Result<Exit, CliError> {
         strict: a.strict,
     };
     let input = a.input.as_deref().unwrap_or(std::path::Path::new("-"));
-    run_batch(robot, input, a.output.as_deref(), opts, |r, i, o, opts, p| {
-        batch::solve_stream(r, i, o, opts, p)
-    })
+    run_batch(
+        robot,
+        input,
+        a.output.as_deref(),
+        opts,
+        |r, i, o, opts, p| batch::solve_stream(r, i, o, opts, p),
+    )
 }
 
 fn fk_batch(robot: &Robot, a: &FkArgs) -> Result<Exit, CliError> {
@@ -499,9 +515,13 @@ fn fk_batch(robot: &Robot, a: &FkArgs) -> Result<Exit, CliError> {
         strict: a.strict,
     };
     let input = a.input.as_deref().unwrap_or(std::path::Path::new("-"));
-    run_batch(robot, input, a.output.as_deref(), opts, |r, i, o, opts, p| {
-        batch::fk_stream(r, i, o, opts, p)
-    })
+    run_batch(
+        robot,
+        input,
+        a.output.as_deref(),
+        opts,
+        |r, i, o, opts, p| batch::fk_stream(r, i, o, opts, p),
+    )
 }
 
 #[derive(Serialize)]
@@ -530,18 +550,26 @@ fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<(), CliError>
     let p3 = |p: Point3<f64>| [p.x, p.y, p.z];
     match a.format {
         FormatArg::Text => {
-            let (t, s, e) = (seg.through_body, seg.start_body(), seg.end_body());
+            let t3 = |p: Point3<f64>| [tidy(p.x, 3), tidy(p.y, 3), tidy(p.z, 3)];
+            let (t, s, e) = (
+                t3(seg.through_body),
+                t3(seg.start_body()),
+                t3(seg.end_body()),
+            );
             let _ = writeln!(
                 out,
                 "{} {dir} at z = {:.3} mm (body frame, knee {knee}), through ({:.3}, {:.3}, {:.3}):",
-                a.leg, a.height, t.x, t.y, t.z
+                a.leg, a.height, t[0], t[1], t[2]
             );
-            let _ = writeln!(out, "  start  ({:.3}, {:.3}, {:.3}) mm", s.x, s.y, s.z);
-            let _ = writeln!(out, "  end    ({:.3}, {:.3}, {:.3}) mm", e.x, e.y, e.z);
+            let _ = writeln!(out, "  start  ({:.3}, {:.3}, {:.3}) mm", s[0], s[1], s[2]);
+            let _ = writeln!(out, "  end    ({:.3}, {:.3}, {:.3}) mm", e[0], e[1], e[2]);
             let _ = writeln!(out, "  length {:.3} mm", seg.length_mm());
         }
         FormatArg::Csv => {
-            let _ = writeln!(out, "leg,direction,height,start_x,start_y,start_z,end_x,end_y,end_z,length");
+            let _ = writeln!(
+                out,
+                "leg,direction,height,start_x,start_y,start_z,end_x,end_y,end_z,length"
+            );
             let (s, e) = (seg.start_body(), seg.end_body());
             let _ = writeln!(
                 out,
@@ -584,9 +612,7 @@ fn check_robot(
             out.push_str(&s);
         }
         FormatArg::Csv => {
-            return Err(CliError::usage(
-                "check-robot prints text or json, not csv",
-            ));
+            return Err(CliError::usage("check-robot prints text or json, not csv"));
         }
         FormatArg::Text => {
             let c = robot.body.com_body_mm;
@@ -596,9 +622,9 @@ fn check_robot(
                 path.display(),
                 robot.name,
                 robot.body.mass_kg,
-                c.x,
-                c.y,
-                c.z,
+                tidy(c.x, 1),
+                tidy(c.y, 1),
+                tidy(c.z, 1),
                 robot.default_knee
             );
             let _ = writeln!(
@@ -618,10 +644,10 @@ fn check_robot(
                     out,
                     "{:<10} {:>6.1} {:>6.1} {:>5.1}  {:>6.1}  {:>5.1} {:>5.1} {:>5.1}  {:>7.1}  {:<12} {:<12} {:<12} {},{},{}",
                     format!("{} {}", leg.id.number(), leg.name),
-                    m.x_mm,
-                    m.y_mm,
-                    m.z_mm,
-                    rad_to_deg(m.yaw_rad),
+                    tidy(m.x_mm, 1),
+                    tidy(m.y_mm, 1),
+                    tidy(m.z_mm, 1),
+                    tidy(rad_to_deg(m.yaw_rad), 1),
                     leg.l1_mm(),
                     leg.l2_mm(),
                     leg.l3_mm(),

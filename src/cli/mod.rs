@@ -162,9 +162,8 @@ pub fn open_input(path: &Path) -> Result<(Box<dyn Read>, Option<u64>), CliError>
     if path.as_os_str() == "-" {
         return Ok((Box::new(io::stdin().lock()), None));
     }
-    let file = File::open(path).map_err(|e| {
-        CliError::usage(format!("cannot open input '{}': {e}", path.display()))
-    })?;
+    let file = File::open(path)
+        .map_err(|e| CliError::usage(format!("cannot open input '{}': {e}", path.display())))?;
     let len = file.metadata().ok().map(|m| m.len());
     Ok((Box::new(BufReader::with_capacity(1 << 16, file)), len))
 }
@@ -199,10 +198,7 @@ impl Output {
                     .suffix(".tmp")
                     .tempfile_in(dir)
                     .map_err(|e| {
-                        CliError::usage(format!(
-                            "cannot write output '{}': {e}",
-                            p.display()
-                        ))
+                        CliError::usage(format!("cannot write output '{}': {e}", p.display()))
                     })?;
                 Ok(Output::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
@@ -251,6 +247,14 @@ impl Write for Output {
             Output::File { writer, .. } => writer.flush(),
         }
     }
+}
+
+/// `v` rounded to `decimals` places, with a rounded-away negative zero made
+/// positive, so text output never shows `-0.000000`.
+pub fn tidy(v: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    let r = (v * scale).round() / scale;
+    if r == 0.0 { 0.0 } else { r }
 }
 
 /// An error writing `what`.

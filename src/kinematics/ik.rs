@@ -269,10 +269,9 @@ pub fn solve_leg(leg: &Leg, foot_leg: &Point3<f64>, knee: Knee) -> Result<IkSolu
         }
         Err(reason) => reason,
     };
-    // Report the candidate that came closest: a joint-limit failure beats a
-    // reach failure, a smaller excess beats a larger one; ties go to the
-    // direct coxa angle.
-    let reason = if turned.excess_rad() < direct.excess_rad() {
+    // Report the direct candidate's reason (the natural posture), unless
+    // both candidates only miss joint limits and the turned one by less.
+    let reason = if turned.excess_rad() < direct.excess_rad() && direct.excess_rad().is_finite() {
         turned
     } else {
         direct

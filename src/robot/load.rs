@@ -215,10 +215,7 @@ impl Validator<'_> {
         if x > 0.0 {
             Ok(x)
         } else {
-            self.err(
-                position(v),
-                format!("{what} must be positive, got {x}"),
-            )
+            self.err(position(v), format!("{what} must be positive, got {x}"))
         }
     }
 
@@ -246,7 +243,10 @@ impl Validator<'_> {
             if slots[id.index()].is_some() {
                 return self.err(
                     at,
-                    format!("duplicate leg id {}: each of 1..4 must appear once", id.number()),
+                    format!(
+                        "duplicate leg id {}: each of 1..4 must appear once",
+                        id.number()
+                    ),
                 );
             }
             let leg = self.leg(id, raw_leg, template)?;
@@ -304,9 +304,7 @@ impl Validator<'_> {
         let from_template = template
             .and_then(|t| t.servo.as_ref())
             .and_then(|s| s.value[joint].value.channel.as_ref().map(position));
-        from_leg
-            .or(from_template)
-            .unwrap_or_else(|| position(leg))
+        from_leg.or(from_template).unwrap_or_else(|| position(leg))
     }
 
     fn body(&self, raw: &Spanned<RawBody>) -> Result<Body, RobotError> {
@@ -430,7 +428,9 @@ impl Validator<'_> {
 
         Ok(Leg::new(
             id,
-            r.name.clone().unwrap_or_else(|| id.short_name().to_string()),
+            r.name
+                .clone()
+                .unwrap_or_else(|| id.short_name().to_string()),
             mount,
             dh,
             limits,
@@ -487,7 +487,11 @@ impl Validator<'_> {
         })
     }
 
-    fn dh(&self, raw: &Spanned<[Spanned<RawDh>; 3]>, label: &str) -> Result<[DhJoint; 3], RobotError> {
+    fn dh(
+        &self,
+        raw: &Spanned<[Spanned<RawDh>; 3]>,
+        label: &str,
+    ) -> Result<[DhJoint; 3], RobotError> {
         let mut out = [DhJoint {
             a_mm: 0.0,
             alpha_rad: 0.0,

@@ -1,0 +1,366 @@
+//! Properties of the leg kinematics, on the shipped robot and on test robots
+//! with wide limits (both knee branches, both coxa candidates, α1 = ±90°,
+//! non-zero d1 and θ offsets).
+//!
+//! New kinematics invariants go here; CLI behaviour goes in tests/cli/.
+
+use std::path::Path;
+use std::sync::LazyLock;
+
+use approx::assert_relative_eq;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use spider_kit::kinematics::{IkError, Reason, foot_leg, jacobian_leg, solve_body, solve_leg};
+use spider_kit::robot::{self, Knee, LegId, Robot};
+
+fn robot_at(rel: &str) -> Robot {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+    robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The shipped robot and the two wide-limit test robots, loaded once.
+static ROBOTS: LazyLock<[Robot; 3]> = LazyLock::new(|| {
+    [
+        robot_at("robots/spider.yaml"),
+        robot_at("tests/fixtures/wide.yaml"),
+        robot_at("tests/fixtures/wide-alpha-minus.yaml"),
+    ]
+});
+
+fn shipped() -> Robot {
+    ROBOTS[0].clone()
+}
+
+fn robots() -> &'static [Robot; 3] {
+    &ROBOTS
+}
+
+/// The knee branch a set of joint angles belongs to: up when σ·θ3 ≤ 0.
+fn knee_of(robot: &Robot, leg: LegId, q: &[f64; 3]) -> Knee {
+    let l = robot.leg(leg);
+    let sigma = l.dh[0].alpha_rad.signum();
+    let theta3 = spider_kit::units::wrap_pi(q[2] + l.dh[2].theta_offset_rad);
+    if sigma * theta3 <= 0.0 {
+        Knee::Up
+    } else {
+        Knee::Down
+    }
+}
+
+fn leg_strategy() -> impl Strategy<Value = LegId> {
+    prop::sample::select(LegId::ALL.to_vec())
+}
+
+/// Joint angles inside the limits as fractions in [0, 1].
+fn fractions() -> impl Strategy<Value = [f64; 3]> {
+    [0.0..=1.0f64, 0.0..=1.0f64, 0.0..=1.0f64]
+}
+
+fn q_from_fractions(robot: &Robot, leg: LegId, f: [f64; 3]) -> [f64; 3] {
+    let l = robot.leg(leg);
+    [0, 1, 2].map(|j| l.limits[j].min_rad + f[j] * (l.limits[j].max_rad - l.limits[j].min_rad))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// FK(IK(p)) = p within 1e-9 mm for reachable targets over the whole
+    /// workspace (targets made by FK of random angles inside the limits, so
+    /// every region, both knee branches and both coxa candidates occur).
+    #[test]
+    fn fk_of_ik_is_identity(robot_ix in 0usize..3, leg in leg_strategy(), f in fractions()) {
+        let robot = &robots()[robot_ix];
+        let q = q_from_fractions(robot, leg, f);
+        let l = robot.leg(leg);
+        let target = foot_leg(l, &q);
+        let knee = knee_of(robot, leg, &q);
+        let sol = solve_leg(l, &target, knee)
+            .unwrap_or_else(|e| panic!("{e} for q = {q:?}"));
+        prop_assert_eq!(knee_of(robot, leg, &sol.q_rad), knee);
+        let back = foot_leg(l, &sol.q_rad);
+        prop_assert!((back - target).norm() < 1e-9, "FK(IK(p)) off by {} mm", (back - target).norm());
+        for j in 0..3 {
+            prop_assert!(l.limits[j].contains(sol.q_rad[j]));
+        }
+    }
+
+    /// Arbitrary points of space: whenever IK succeeds FK gives the point
+    /// back; whenever it fails for reach, the reason's numbers are true.
+    #[test]
+    fn ik_of_arbitrary_points_is_right_or_says_why(
+        robot_ix in 0usize..3,
+        leg in leg_strategy(),
+        x in -300.0..300.0f64, y in -300.0..300.0f64, z in -300.0..300.0f64,
+        up in any::<bool>(),
+    ) {
+        let robot = &robots()[robot_ix];
+        let l = robot.leg(leg);
+        let target = Point3::new(x, y, z);
+        let knee = if up { Knee::Up } else { Knee::Down };
+        match solve_leg(l, &target, knee) {
+            Ok(sol) => {
+                prop_assert!((foot_leg(l, &sol.q_rad) - target).norm() < 1e-9);
+                prop_assert_eq!(knee_of(robot, leg, &sol.q_rad), knee);
+            }
+            Err(IkError::Unreachable { reason: Reason::TooFar { distance_mm, max_mm }, .. }) => {
+                prop_assert!(distance_mm > max_mm);
+                prop_assert_eq!(max_mm, l.l2_mm() + l.l3_mm());
+            }
+            Err(IkError::Unreachable { reason: Reason::TooClose { distance_mm, min_mm }, .. }) => {
+                prop_assert!(distance_mm < min_mm || distance_mm == 0.0);
+            }
+            Err(IkError::Unreachable { reason: Reason::JointLimit { joint, value_rad, limits, .. }, .. }) => {
+                prop_assert!((1..=3).contains(&joint));
+                prop_assert!(!limits.contains(value_rad));
+            }
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
+    }
+
+    /// IK(FK(q)) recovers q on the shipped robot (whose limits leave one
+    /// solution per knee branch).
+    #[test]
+    fn ik_of_fk_recovers_the_angles(leg in leg_strategy(), f in fractions()) {
+        let robot = shipped();
+        let q = q_from_fractions(&robot, leg, f);
+        let l = robot.leg(leg);
+        let sol = solve_leg(l, &foot_leg(l, &q), Knee::Up).unwrap_or_else(|e| panic!("{e}"));
+        for (j, (got, want)) in sol.q_rad.iter().zip(q).enumerate() {
+            prop_assert!((got - want).abs() < 1e-9, "q{} {} vs {}", j + 1, got, want);
+        }
+    }
+
+    /// Body ↔ leg frame transforms invert each other, for the shipped legs
+    /// and for arbitrary mounts.
+    #[test]
+    fn frame_transforms_invert(
+        leg in leg_strategy(),
+        x in -500.0..500.0f64, y in -500.0..500.0f64, z in -500.0..500.0f64,
+        mx in -200.0..200.0f64, my in -200.0..200.0f64, mz in -50.0..50.0f64, yaw in -3.2..3.2f64,
+    ) {
+        let robot = shipped();
+        let l = robot.leg(leg);
+        let p = Point3::new(x, y, z);
+        let there = l.leg_from_body_point(&p);
+        prop_assert!((l.body_from_leg_point(&there) - p).norm() < 1e-9);
+        let iso = Isometry3::from_parts(
+            Translation3::new(mx, my, mz),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+        );
+        prop_assert!((iso.inverse_transform_point(&iso.transform_point(&p)) - p).norm() < 1e-9);
+    }
+
+    /// The analytic Jacobian equals central finite differences of FK.
+    #[test]
+    fn jacobian_matches_finite_differences(robot_ix in 0usize..3, leg in leg_strategy(), f in fractions()) {
+        let robot = &robots()[robot_ix];
+        let l = robot.leg(leg);
+        let q = q_from_fractions(robot, leg, f);
+        let jac = jacobian_leg(l, &q);
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut plus = q;
+            let mut minus = q;
+            plus[j] += h;
+            minus[j] -= h;
+            let column = (foot_leg(l, &plus) - foot_leg(l, &minus)) / (2.0 * h);
+            for i in 0..3 {
+                assert_relative_eq!(jac[(i, j)], column[i], epsilon = 1e-5);
+            }
+        }
+    }
+}
+
+#[test]
+fn body_frame_solve_equals_leg_frame_solve() {
+    let robot = shipped();
+    for leg in LegId::ALL {
+        let l = robot.leg(leg);
+        let p_body = l.neutral_foot_body(-110.0);
+        let a = solve_body(&robot, leg, &p_body, Knee::Up).unwrap();
+        let b = solve_leg(l, &l.leg_from_body_point(&p_body), Knee::Up).unwrap();
+        assert_eq!(a, b);
+        // The neutral foot lies straight out along the mount: q1 = 0.
+        assert_relative_eq!(a.q_rad[0], 0.0, epsilon = 1e-12);
+    }
+}
+
+/// A hand-computed case: Leg1 of the shipped robot, foot 130 mm out and
+/// 110 mm down in the leg frame. r = 130 − 55 = 75, z = −110,
+/// R = √(75² + 110²); knee up: θ2 = atan2(z, r) + acos((R² + L2² − L3²)/(2 L2 R)),
+/// interior knee angle κ = acos((L2² + L3² − R²)/(2 L2 L3)), θ3 = −(π − κ),
+/// q3 = θ3 + 90°.
+#[test]
+fn hand_computed_ik_of_the_shipped_leg() {
+    let robot = shipped();
+    let l = robot.leg(LegId::FrontRight);
+    let (l2, l3, r, z) = (80.0f64, 125.0f64, 75.0f64, -110.0f64);
+    let big_r = (r * r + z * z).sqrt();
+    let theta2 = z.atan2(r) + ((big_r * big_r + l2 * l2 - l3 * l3) / (2.0 * l2 * big_r)).acos();
+    let kappa = ((l2 * l2 + l3 * l3 - big_r * big_r) / (2.0 * l2 * l3)).acos();
+    let q3 = -(std::f64::consts::PI - kappa) + std::f64::consts::FRAC_PI_2;
+    let sol = solve_leg(l, &Point3::new(130.0, 0.0, -110.0), Knee::Up).unwrap();
+    assert_relative_eq!(sol.q_rad[0], 0.0, epsilon = 1e-12);
+    assert_relative_eq!(sol.q_rad[1], theta2, epsilon = 1e-12);
+    assert_relative_eq!(sol.q_rad[2], q3, epsilon = 1e-12);
+    // 10.769308° and −12.415527°, as `spider-ik solve --leg 1 130 0 -110` prints.
+    assert_relative_eq!(sol.q_rad[1].to_degrees(), 10.769308, epsilon = 5e-7);
+    assert_relative_eq!(sol.q_rad[2].to_degrees(), -12.415527, epsilon = 5e-7);
+}
+
+/// The paper's eq. (5) as printed, q3 = acos(c / (2 L2 L3)), is wrong: for
+/// L2 = L3 = 1, a foot at r = 1, z = −1 it gives 0° where the knee must be
+/// at ±90°. The corrected solver round-trips.
+#[test]
+fn printed_eq5_fails_and_the_corrected_one_round_trips() {
+    let printed = spider_kit::kinematics::ik::paper_eq5_as_printed(1.0, 1.0, 1.0, -1.0);
+    assert_relative_eq!(printed, 0.0, epsilon = 1e-12);
+
+    let yaml = r#"
+name: unit-leg
+body: {length_mm: 10, width_mm: 10, mass_kg: 1, com_mm: [0, 0, 0]}
+template:
+  mount_symmetric: {x_mm: 0, y_mm: 0, yaw_deg: 0}
+  dh:
+    - {a_mm: 0, alpha_deg: 90}
+    - {a_mm: 1, alpha_deg: 0}
+    - {a_mm: 1, alpha_deg: 0}
+  limits_deg: [[-180, 180], [-180, 180], [-180, 180]]
+  max_speed_deg_s: [100, 100, 100]
+  neutral_reach_mm: 1
+  servo:
+    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
+    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
+    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
+legs:
+  - {id: 1, servo: [{channel: 0}, {channel: 1}, {channel: 2}]}
+  - {id: 2, servo: [{channel: 3}, {channel: 4}, {channel: 5}]}
+  - {id: 3, servo: [{channel: 6}, {channel: 7}, {channel: 8}]}
+  - {id: 4, servo: [{channel: 9}, {channel: 10}, {channel: 11}]}
+"#;
+    let robot = robot::load_str(yaml, Path::new("unit-leg.yaml")).unwrap();
+    let l = robot.leg(LegId::FrontRight);
+    let target = Point3::new(1.0, 0.0, -1.0);
+    // With the printed q3 = 0 the leg is stretched: the foot lands at
+    // distance 2 from the femur joint, not √2.
+    let q2_printed = 0.0f64;
+    let stretched = foot_leg(l, &[0.0, q2_printed, printed]);
+    assert!((stretched - target).norm() > 0.5);
+
+    let up = solve_leg(l, &target, Knee::Up).unwrap();
+    let down = solve_leg(l, &target, Knee::Down).unwrap();
+    assert_relative_eq!(
+        up.q_rad[2].abs(),
+        std::f64::consts::FRAC_PI_2,
+        epsilon = 1e-12
+    );
+    assert_relative_eq!(up.q_rad[2], -std::f64::consts::FRAC_PI_2, epsilon = 1e-12);
+    assert_relative_eq!(down.q_rad[2], std::f64::consts::FRAC_PI_2, epsilon = 1e-12);
+    assert!((foot_leg(l, &up.q_rad) - target).norm() < 1e-12);
+    assert!((foot_leg(l, &down.q_rad) - target).norm() < 1e-12);
+}
+
+#[test]
+fn unreachable_targets_say_why() {
+    let robot = shipped();
+    let l = robot.leg(LegId::FrontRight);
+    let far = solve_leg(l, &Point3::new(400.0, 0.0, 0.0), Knee::Up).unwrap_err();
+    assert!(matches!(
+        far,
+        IkError::Unreachable { reason: Reason::TooFar { distance_mm, max_mm }, .. }
+            if (distance_mm - 345.0).abs() < 1e-9 && max_mm == 205.0
+    ));
+    // The femur joint is 55 mm out; a foot 10 mm from it is closer than
+    // |L2 − L3| = 45 mm.
+    let close = solve_leg(l, &Point3::new(65.0, 0.0, 0.0), Knee::Up).unwrap_err();
+    assert!(matches!(
+        close,
+        IkError::Unreachable { reason: Reason::TooClose { min_mm, .. }, .. } if min_mm == 45.0
+    ));
+    // Straight to the side: the coxa would need 90°, its limit is 60°.
+    let side = solve_leg(l, &Point3::new(0.0, 150.0, -110.0), Knee::Up).unwrap_err();
+    match side {
+        IkError::Unreachable {
+            reason:
+                Reason::JointLimit {
+                    joint,
+                    value_rad,
+                    limits,
+                    ..
+                },
+            ..
+        } => {
+            assert_eq!(joint, 1);
+            assert_relative_eq!(value_rad.to_degrees(), 90.0, epsilon = 1e-9);
+            assert_relative_eq!(
+                limits.excess_rad(value_rad).to_degrees(),
+                30.0,
+                epsilon = 1e-9
+            );
+        }
+        other => panic!("expected a coxa limit, got {other:?}"),
+    }
+    assert!(
+        side.to_string()
+            .contains("L11 would be at 90.000 deg, 30.000 deg beyond its limits"),
+        "{side}"
+    );
+    let nan = solve_leg(l, &Point3::new(f64::NAN, 0.0, 0.0), Knee::Up).unwrap_err();
+    assert!(matches!(nan, IkError::NonFinite { axis: 'x', .. }));
+    let inf = solve_body(
+        &robot,
+        LegId::BackLeft,
+        &Point3::new(0.0, f64::INFINITY, 0.0),
+        Knee::Up,
+    )
+    .unwrap_err();
+    assert!(matches!(inf, IkError::NonFinite { axis: 'y', .. }));
+}
+
+/// A foot behind the coxa axis, reachable only with the coxa turned half a
+/// turn (wide-limit robot).
+#[test]
+fn foot_behind_the_coxa_uses_the_turned_coxa() {
+    let robot = robot_at("tests/fixtures/wide.yaml");
+    let l = robot.leg(LegId::FrontRight);
+    // θ offsets: q1 = θ1 − 10°. The direct candidate needs θ1 = 180°.
+    let target = Point3::new(-40.0, 0.0, -60.0);
+    let sol = solve_leg(l, &target, Knee::Up).unwrap();
+    assert!((foot_leg(l, &sol.q_rad) - target).norm() < 1e-9);
+    // Direct: r = 40 − 20 = 20; its candidate is inside the wide limits, so
+    // it is preferred.
+    assert!(!sol.coxa_turned);
+
+    let shipped = shipped();
+    let l = shipped.leg(LegId::FrontRight);
+    // Just behind the coxa axis, under it: the direct coxa angle (180°) is
+    // outside ±60°, the turned one (0°) reaches with the femur pointing down
+    // and back.
+    let target = Point3::new(-5.0, 0.0, -120.0);
+    let sol = solve_leg(l, &target, Knee::Up).unwrap();
+    assert!(sol.coxa_turned);
+    assert_relative_eq!(sol.q_rad[0], 0.0, epsilon = 1e-12);
+    assert!((foot_leg(l, &sol.q_rad) - target).norm() < 1e-9);
+}
+
+/// Targets exactly at full stretch (the workspace boundary) still solve and
+/// round-trip: the factored discriminant keeps them accurate.
+#[test]
+fn boundary_targets_round_trip() {
+    let robot = robot_at("tests/fixtures/wide.yaml");
+    let l = robot.leg(LegId::FrontLeft);
+    for k in 0..64 {
+        let th2 = -3.0 + 6.0 * f64::from(k) / 63.0;
+        let q = [
+            0.3,
+            th2 - l.dh[1].theta_offset_rad,
+            -l.dh[2].theta_offset_rad,
+        ];
+        let target = foot_leg(l, &q);
+        for knee in [Knee::Up, Knee::Down] {
+            let sol = solve_leg(l, &target, knee).unwrap_or_else(|e| panic!("{e}"));
+            let err = (foot_leg(l, &sol.q_rad) - target).norm();
+            assert!(err < 1e-9, "stretched leg off by {err} mm at θ2 = {th2}");
+        }
+    }
+}
