@@ -103,7 +103,7 @@ fn benches(c: &mut Criterion) {
         .sampling_mode(SamplingMode::Flat)
         .sample_size(10)
         .warm_up_time(Duration::from_secs(2))
-        .measurement_time(Duration::from_secs(8));
+        .measurement_time(Duration::from_secs(12));
 
     g.bench_function("solve_stream_sink", |b| {
         b.iter(|| {

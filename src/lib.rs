@@ -19,9 +19,11 @@
 
 pub mod batch;
 pub mod cli;
+pub mod gait;
 pub mod kinematics;
 pub mod reach;
 pub mod robot;
+pub mod table;
 pub mod units;
 pub mod yaml;
 

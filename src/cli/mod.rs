@@ -10,6 +10,7 @@
 //! | 1 | a target is unreachable, or some batch rows failed |
 //! | 2 | bad usage or bad input file (robot file, CSV header, I/O) |
 
+pub mod gait;
 pub mod ik;
 
 use std::fs::File;

@@ -1,0 +1,383 @@
+//! `spider-gait`: generate, check and inspect crawl gaits.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use super::{CliError, Exit, RobotArgs, tidy, write_error};
+use crate::gait::{self, CheckReport, GaitSpec};
+use crate::robot::{LegId, Robot};
+use crate::table::GaitTable;
+use crate::units::rad_to_deg;
+
+/// The folder of shipped gaits, relative to the working directory.
+pub const GAITS_DIR: &str = "gaits";
+
+/// Crawl-gait design for the spider robot.
+#[derive(Debug, Parser)]
+#[command(name = "spider-gait", version, about, long_about = None)]
+pub struct Cli {
+    #[command(flatten)]
+    robot: RobotArgs,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print a gait's table: every frame's phase, feet, joints and margin.
+    #[command(
+        after_help = "Examples:\n  spider-gait generate forward\n  spider-gait generate gaits/left.yaml --format json > left.json"
+    )]
+    Generate(GenerateArgs),
+    /// Run every check on gaits (default: all in gaits/); non-zero exit on any failure.
+    #[command(
+        after_help = "Examples:\n  spider-gait check\n  spider-gait check forward --no-sway   # the paper's plain sequence"
+    )]
+    Check(CheckArgs),
+    /// Print each leg's reachable segment along the travel direction and the part in use.
+    #[command(after_help = "Example:\n  spider-gait reach forward")]
+    Reach(ReachArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct PlanArgs {
+    /// Plan without body sway (the paper's plain sequence), to see why sway is there.
+    #[arg(long)]
+    no_sway: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct GenerateArgs {
+    /// Gait file, or the name of one in gaits/ (forward, backward, left, right).
+    gait: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormat::Table)]
+    format: TableFormat,
+    #[command(flatten)]
+    plan: PlanArgs,
+}
+
+#[derive(Debug, clap::Args)]
+struct CheckArgs {
+    /// Gait files or names (default: every *.yaml in gaits/).
+    gaits: Vec<String>,
+    #[command(flatten)]
+    plan: PlanArgs,
+}
+
+#[derive(Debug, clap::Args)]
+struct ReachArgs {
+    /// Gait file or name.
+    gait: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TableFormat {
+    /// Aligned text for reading.
+    Table,
+    /// `frame,time_ms,phase,leg,L11,…,L43` in degrees.
+    Csv,
+    /// The gait table document (docs/gait-format.md).
+    Json,
+}
+
+/// Runs `spider-gait` with parsed arguments.
+pub fn run(cli: &Cli) -> Result<Exit, CliError> {
+    let robot = cli.robot.load()?;
+    let mut out = String::new();
+    let exit = match &cli.command {
+        Command::Generate(a) => {
+            let (_, spec) = load_gait(&a.gait)?;
+            let table = plan(&robot, &spec, &a.plan)?;
+            match a.format {
+                TableFormat::Table => write_table_text(&table, &mut out),
+                TableFormat::Csv => write_table_csv(&table, &mut out),
+                TableFormat::Json => {
+                    let json = serde_json::to_string_pretty(&table.document())
+                        .map_err(|e| CliError::usage(format!("cannot encode JSON: {e}")))?;
+                    out.push_str(&json);
+                    out.push('\n');
+                }
+            }
+            Exit::Success
+        }
+        Command::Check(a) => {
+            let names = if a.gaits.is_empty() {
+                shipped_gaits()?
+            } else {
+                a.gaits.clone()
+            };
+            let mut all_passed = true;
+            for name in &names {
+                let (path, spec) = load_gait(name)?;
+                let table = plan(&robot, &spec, &a.plan)?;
+                let report = gait::check(&robot, &table);
+                all_passed &= report.passed();
+                write_check(&path, &table, &report, &mut out);
+            }
+            if all_passed {
+                Exit::Success
+            } else {
+                Exit::Failure
+            }
+        }
+        Command::Reach(a) => {
+            let (_, spec) = load_gait(&a.gait)?;
+            let table = plan(&robot, &spec, &PlanArgs { no_sway: true })?;
+            write_reach(&robot, &table, &mut out);
+            Exit::Success
+        }
+    };
+    print(&out)?;
+    Ok(exit)
+}
+
+fn print(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|_| stdout.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if super::is_broken_pipe(&e) => Ok(()),
+        Err(e) => Err(write_error("stdout", e)),
+    }
+}
+
+/// Every `*.yaml` in gaits/, sorted by name.
+pub fn shipped_gaits() -> Result<Vec<String>, CliError> {
+    let dir = Path::new(GAITS_DIR);
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        CliError::usage(format!("cannot list gait folder '{}': {e}", dir.display()))
+    })?;
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
+        .map(|p| p.display().to_string())
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        return Err(CliError::usage(format!(
+            "no gait files (*.yaml) in '{}'",
+            dir.display()
+        )));
+    }
+    Ok(names)
+}
+
+/// Resolves a gait argument: a file, or a name in gaits/.
+pub fn resolve_gait(arg: &str) -> Result<PathBuf, CliError> {
+    let direct = PathBuf::from(arg);
+    if direct.is_file() {
+        return Ok(direct);
+    }
+    let named = Path::new(GAITS_DIR).join(format!("{arg}.yaml"));
+    if !arg.contains(['/', '\\']) && named.is_file() {
+        return Ok(named);
+    }
+    Err(CliError::usage(format!(
+        "gait '{arg}' is neither a file nor the name of one in {GAITS_DIR}/ (e.g. forward, backward, left, right)"
+    )))
+}
+
+/// Loads a gait given as a file or a name.
+pub fn load_gait(arg: &str) -> Result<(PathBuf, GaitSpec), CliError> {
+    let path = resolve_gait(arg)?;
+    let spec = gait::load(&path).map_err(|e| CliError::usage(e.to_string()))?;
+    Ok((path, spec))
+}
+
+fn plan(robot: &Robot, spec: &GaitSpec, args: &PlanArgs) -> Result<GaitTable, CliError> {
+    let mut spec = spec.clone();
+    if args.no_sway {
+        spec.sway = false;
+    }
+    gait::plan(robot, &spec).map_err(|e| CliError::failure(e.to_string()))
+}
+
+fn phase_leg(table: &GaitTable, frame: usize) -> String {
+    let f = &table.frames[frame];
+    match f.swing_leg {
+        Some(l) => format!("{} of {l}", f.phase.name()),
+        None => f.phase.name().to_string(),
+    }
+}
+
+fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut String) {
+    let (m, mf) = report.min_margin;
+    let (speed, sf, sleg, sj) = report.max_joint_speed;
+    let _ = writeln!(
+        out,
+        "{}: gait '{}': stride {:.1} mm, cycle {:.0} ms, speed {:.1} mm/s, {} frames",
+        path.display(),
+        table.gait_name,
+        table.stride_mm,
+        table.cycle_time_ms,
+        table.speed_mm_s(),
+        table.frames.len()
+    );
+    let _ = writeln!(
+        out,
+        "  min stability margin {:.1} mm at frame {mf} ({}), required {:.1} mm; fastest joint {} at {:.0} deg/s (frame {sf})",
+        tidy(m, 1),
+        phase_leg(table, mf),
+        table.required_margin_mm,
+        sleg.joint_name(sj),
+        speed
+    );
+    const SHOWN: usize = 12;
+    for issue in report.issues.iter().take(SHOWN) {
+        let _ = writeln!(out, "  FAIL {issue}");
+    }
+    if report.issues.len() > SHOWN {
+        let _ = writeln!(
+            out,
+            "  ... and {} more failures",
+            report.issues.len() - SHOWN
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  {}",
+        if report.passed() {
+            "PASS".to_string()
+        } else {
+            format!("FAILED: {} failed checks", report.issues.len())
+        }
+    );
+}
+
+fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "gait '{}' on '{}': direction ({:.3}, {:.3}), stance height {:.1} mm, reach fraction {}, stride {:.3} mm",
+        table.gait_name,
+        robot.name,
+        table.direction_body.x,
+        table.direction_body.y,
+        table.stance_height_mm,
+        table.reach_fraction,
+        table.stride_mm
+    );
+    let p = |v: &nalgebra::Point3<f64>| format!("({:.1}, {:.1})", tidy(v.x, 1), tidy(v.y, 1));
+    for r in &table.reach {
+        let seg_len = (r.segment_end_mm - r.segment_start_mm).norm();
+        let used_len = (r.used_end_mm - r.used_start_mm).norm();
+        let _ = writeln!(
+            out,
+            "{}: segment {} -> {} ({:.1} mm); uses the {} {:.0}%: {} -> {} ({:.1} mm); stroke {} -> {}",
+            r.leg,
+            p(&r.segment_start_mm),
+            p(&r.segment_end_mm),
+            seg_len,
+            if r.outer_is_end {
+                "leading"
+            } else {
+                "trailing"
+            },
+            table.reach_fraction * 100.0,
+            p(&r.used_start_mm),
+            p(&r.used_end_mm),
+            used_len,
+            p(&r.stroke_back_mm),
+            p(&r.stroke_front_mm)
+        );
+    }
+}
+
+fn joint_cells(q: Option<[f64; 3]>) -> [String; 3] {
+    match q {
+        Some(q) => q.map(|v| format!("{:.3}", tidy(rad_to_deg(v), 3))),
+        None => [(); 3].map(|_| "n/a".to_string()),
+    }
+}
+
+fn write_table_text(table: &GaitTable, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "gait '{}' on '{}': {} frames, period {:.3} ms, stride {:.3} mm, angles in degrees",
+        table.gait_name,
+        table.robot_name,
+        table.frames.len(),
+        table.frame_period_ms,
+        table.stride_mm
+    );
+    let mut header = format!(
+        "{:>5} {:>9} {:<6} {:>3} {:>8} {:>8}",
+        "frame", "time_ms", "phase", "leg", "body_x", "margin"
+    );
+    for leg in LegId::ALL {
+        for j in 1..=3 {
+            let _ = write!(header, " {:>8}", leg.joint_name(j));
+        }
+    }
+    let _ = writeln!(out, "{header}");
+    for f in &table.frames {
+        let _ = write!(
+            out,
+            "{:>5} {:>9.1} {:<6} {:>3} {:>8.2} {:>8.2}",
+            f.index,
+            f.time_ms,
+            f.phase.name(),
+            f.swing_leg
+                .map(|l| l.number().to_string())
+                .unwrap_or_else(|| "-".into()),
+            tidy(f.body_world_mm.x, 2),
+            tidy(f.stability_margin_mm, 2)
+        );
+        for q in f.joints_rad {
+            for c in joint_cells(q) {
+                let _ = write!(out, " {c:>8}");
+            }
+        }
+        out.push('\n');
+    }
+}
+
+fn write_table_csv(table: &GaitTable, out: &mut String) {
+    out.push_str("frame,time_ms,phase,leg");
+    for leg in LegId::ALL {
+        for j in 1..=3 {
+            let _ = write!(out, ",{}", leg.joint_name(j));
+        }
+    }
+    out.push('\n');
+    for f in &table.frames {
+        let _ = write!(
+            out,
+            "{},{},{},{}",
+            f.index,
+            ryu::Buffer::new().format(f.time_ms),
+            f.phase.name(),
+            f.swing_leg
+                .map(|l| l.number().to_string())
+                .unwrap_or_default()
+        );
+        for q in f.joints_rad {
+            match q {
+                Some(q) => {
+                    for v in q {
+                        let _ = write!(out, ",{}", ryu::Buffer::new().format(rad_to_deg(v)));
+                    }
+                }
+                None => out.push_str(",,,"),
+            }
+        }
+        out.push('\n');
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn verify_cli() {
+        Cli::command().debug_assert();
+    }
+}

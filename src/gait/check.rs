@@ -1,0 +1,313 @@
+//! Checks of a planned gait table: reach, joint limits, FK consistency,
+//! slip, stride, stability margin, joint speed and joint step.
+//!
+//! Every issue names the frame and leg. A table with no issues is safe to
+//! export as far as statics and kinematics go.
+
+use std::fmt;
+
+use nalgebra::{Point3, Vector3};
+
+use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
+use crate::robot::{LegId, Robot};
+use crate::table::GaitTable;
+use crate::units::rad_to_deg;
+
+/// Tolerance for positions that must agree exactly (mm).
+pub const POSITION_TOLERANCE_MM: f64 = 1e-9;
+
+/// What kind of problem an issue is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum IssueKind {
+    /// The planner could not do what the gait asks (e.g. enough sway).
+    Plan,
+    /// A foot is outside the workspace.
+    OutOfReach,
+    /// A foot needs a joint outside its limits.
+    JointLimit,
+    /// FK of the frame's joint angles misses the frame's foot position.
+    FkMismatch,
+    /// A stance foot moves in the world frame.
+    Slip,
+    /// A swing does not move its foot by the stride along the travel
+    /// direction.
+    Stride,
+    /// The static stability margin is below the required minimum.
+    Margin,
+    /// A joint moves faster than the robot's `max_speed_deg_s`.
+    JointSpeed,
+    /// A joint jumps more than `max_joint_step_deg` between frames.
+    JointStep,
+}
+
+impl IssueKind {
+    /// Short name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            IssueKind::OutOfReach => "reach",
+            IssueKind::JointLimit => "limits",
+            IssueKind::FkMismatch => "fk",
+            IssueKind::Slip => "slip",
+            IssueKind::Stride => "stride",
+            IssueKind::Margin => "margin",
+            IssueKind::JointSpeed => "speed",
+            IssueKind::JointStep => "step",
+            IssueKind::Plan => "plan",
+        }
+    }
+}
+
+/// One failed check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    /// Kind.
+    pub kind: IssueKind,
+    /// Frame index, when it concerns one frame.
+    pub frame: Option<usize>,
+    /// Leg, when it concerns one leg.
+    pub leg: Option<LegId>,
+    /// What is wrong, with the numbers.
+    pub message: String,
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.kind.name())?;
+        if let Some(frame) = self.frame {
+            write!(f, " frame {frame}")?;
+        }
+        if let Some(leg) = self.leg {
+            write!(f, " {leg}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+/// The result of checking a table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckReport {
+    /// All issues, in frame order within each kind.
+    pub issues: Vec<Issue>,
+    /// Smallest margin (mm) and its frame.
+    pub min_margin: (f64, usize),
+    /// Highest joint speed (°/s) and where: frame, leg, joint 1..=3.
+    pub max_joint_speed: (f64, usize, LegId, usize),
+}
+
+impl CheckReport {
+    /// True when no check failed.
+    pub fn passed(&self) -> bool {
+        self.issues.is_empty()
+    }
+}
+
+/// Runs every check on `table` for `robot`.
+pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
+    let mut issues = Vec::new();
+    let n = table.frames.len();
+    let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+    let shift = d * table.stride_mm;
+
+    for note in &table.notes {
+        issues.push(Issue {
+            kind: IssueKind::Plan,
+            frame: None,
+            leg: None,
+            message: note.clone(),
+        });
+    }
+
+    // Reach, limits, FK consistency.
+    for f in &table.frames {
+        for leg in LegId::ALL {
+            let l = robot.leg(leg);
+            let target = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
+            match f.joints_rad[leg.index()] {
+                None => {
+                    let (kind, message) = match solve_leg(l, &target, table.knee) {
+                        Err(
+                            e @ IkError::Unreachable {
+                                reason: Reason::JointLimit { .. },
+                                ..
+                            },
+                        ) => (IssueKind::JointLimit, e.to_string()),
+                        Err(e) => (IssueKind::OutOfReach, e.to_string()),
+                        Ok(_) => (
+                            IssueKind::OutOfReach,
+                            "no joint angles in the table for a reachable foot".to_string(),
+                        ),
+                    };
+                    issues.push(Issue {
+                        kind,
+                        frame: Some(f.index),
+                        leg: Some(leg),
+                        message,
+                    });
+                }
+                Some(q) => {
+                    let err = (foot_leg(l, &q) - target).norm();
+                    if err > POSITION_TOLERANCE_MM {
+                        issues.push(Issue {
+                            kind: IssueKind::FkMismatch,
+                            frame: Some(f.index),
+                            leg: Some(leg),
+                            message: format!("FK of the joint angles is {err:.3e} mm off the foot"),
+                        });
+                    }
+                    for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
+                        if !limits.contains(qj) {
+                            issues.push(Issue {
+                                kind: IssueKind::JointLimit,
+                                frame: Some(f.index),
+                                leg: Some(leg),
+                                message: format!(
+                                    "{} = {:.3} deg outside its limits",
+                                    leg.joint_name(j + 1),
+                                    rad_to_deg(qj)
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    // Consecutive frames, including the wrap from the last frame to the
+    // first frame of the next cycle (one stride on).
+    let pair = |k: usize| -> (usize, usize, Vector3<f64>) {
+        if k + 1 < n {
+            (k, k + 1, Vector3::zeros())
+        } else {
+            (k, 0, shift)
+        }
+    };
+    let period_s = table.frame_period_ms / 1000.0;
+    let mut max_speed = (0.0, 0, LegId::FrontRight, 1);
+    for k in 0..n {
+        let (a, b, offset) = pair(k);
+        let (fa, fb) = (&table.frames[a], &table.frames[b]);
+        for leg in LegId::ALL {
+            let i = leg.index();
+            if fa.stance[i] && fb.stance[i] {
+                let slip = (fb.feet_world_mm[i] + offset - fa.feet_world_mm[i]).norm();
+                if slip > POSITION_TOLERANCE_MM {
+                    issues.push(Issue {
+                        kind: IssueKind::Slip,
+                        frame: Some(fb.index),
+                        leg: Some(leg),
+                        message: format!(
+                            "stance foot moves {slip:.3e} mm in the world since frame {}",
+                            fa.index
+                        ),
+                    });
+                }
+            }
+            if let (Some(qa), Some(qb)) = (fa.joints_rad[i], fb.joints_rad[i]) {
+                for j in 0..3 {
+                    let step = rad_to_deg((qb[j] - qa[j]).abs());
+                    let speed = step / period_s;
+                    if speed > max_speed.0 {
+                        max_speed = (speed, fb.index, leg, j + 1);
+                    }
+                    let limit = robot.leg(leg).max_speed_deg_s[j];
+                    if speed > limit {
+                        issues.push(Issue {
+                            kind: IssueKind::JointSpeed,
+                            frame: Some(fb.index),
+                            leg: Some(leg),
+                            message: format!(
+                                "{} moves at {speed:.1} deg/s, above its limit of {limit:.1} deg/s",
+                                leg.joint_name(j + 1)
+                            ),
+                        });
+                    }
+                    if step > table.max_joint_step_deg {
+                        issues.push(Issue {
+                            kind: IssueKind::JointStep,
+                            frame: Some(fb.index),
+                            leg: Some(leg),
+                            message: format!(
+                                "{} jumps {step:.2} deg from frame {}, more than the gait's max_joint_step_deg {:.2}",
+                                leg.joint_name(j + 1),
+                                fa.index,
+                                table.max_joint_step_deg
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    // Stride: each leg swings once, by exactly one stride along the travel
+    // direction; its foot leaves from where it stood and lands where it
+    // then stands.
+    for leg in LegId::ALL {
+        let i = leg.index();
+        let swing: Vec<usize> = (0..n).filter(|&k| !table.frames[k].stance[i]).collect();
+        let (Some(&first), Some(&last)) = (swing.first(), swing.last()) else {
+            issues.push(Issue {
+                kind: IssueKind::Stride,
+                frame: None,
+                leg: Some(leg),
+                message: "the leg never swings".to_string(),
+            });
+            continue;
+        };
+        if last - first + 1 != swing.len() {
+            issues.push(Issue {
+                kind: IssueKind::Stride,
+                frame: Some(first),
+                leg: Some(leg),
+                message: "the leg swings more than once per cycle".to_string(),
+            });
+            continue;
+        }
+        let before = if first == 0 {
+            table.frames[n - 1].feet_world_mm[i] - shift
+        } else {
+            table.frames[first - 1].feet_world_mm[i]
+        };
+        let after: Point3<f64> = table.frames[last].feet_world_mm[i];
+        let travel = after - before;
+        let miss = (travel - shift).norm();
+        if miss > POSITION_TOLERANCE_MM {
+            issues.push(Issue {
+                kind: IssueKind::Stride,
+                frame: Some(last),
+                leg: Some(leg),
+                message: format!(
+                    "the swing moves the foot {:.3} mm along the travel direction, the stride is {:.3} mm (off by {miss:.3e} mm)",
+                    travel.dot(&d),
+                    table.stride_mm
+                ),
+            });
+        }
+    }
+
+    // Margin.
+    for f in &table.frames {
+        if f.stability_margin_mm < table.required_margin_mm {
+            issues.push(Issue {
+                kind: IssueKind::Margin,
+                frame: Some(f.index),
+                leg: f.swing_leg,
+                message: format!(
+                    "stability margin {:.1} mm in {}{} is below the required {:.1} mm",
+                    f.stability_margin_mm,
+                    f.phase.name(),
+                    f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default(),
+                    table.required_margin_mm
+                ),
+            });
+        }
+    }
+
+    issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
+    CheckReport {
+        issues,
+        min_margin: table.min_margin(),
+        max_joint_speed: max_speed,
+    }
+}

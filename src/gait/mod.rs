@@ -1,0 +1,117 @@
+//! Crawl gaits: the gait description, the planner that turns it into a
+//! [`GaitTable`](crate::table::GaitTable), static stability, and the checks.
+//!
+//! The gait follows section IV of the paper: one leg swings at a time in a
+//! configured order (the paper's forward order is Leg1 → Leg3 → Leg4 →
+//! Leg2), then all four feet push the body along the travel direction; each
+//! leg strides inside the `reach_fraction` part of its reachable segment on
+//! the side away from the body centre (the paper's "front ¾" for the front
+//! legs and "rear ¾" for the rear legs). Body sway before each lift keeps
+//! the centre of mass inside the support triangle. See docs/gaits.md.
+
+pub mod check;
+pub mod load;
+pub mod plan;
+pub mod stability;
+
+use nalgebra::{Point2, Vector2};
+
+use crate::reach::Direction;
+use crate::robot::{Knee, LegId};
+use crate::units::Millimetres;
+
+pub use check::{CheckReport, Issue, IssueKind, check};
+pub use load::{GaitFileError, load, load_str};
+pub use plan::{PlanError, plan};
+
+/// The travel direction of a gait in the body x–y plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TravelDirection {
+    /// The name, when the file gave one.
+    pub name: Option<Direction>,
+    /// Unit vector in the body x–y plane.
+    pub unit_body: Vector2<f64>,
+}
+
+/// Where the feet stand in the neutral stance, through which each leg's
+/// reach segment is taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NeutralRule {
+    /// Each leg's `neutral_reach_mm` from the robot file, along its mount yaw.
+    Robot,
+    /// The same distance (mm) from the coxa axis along the mount yaw for
+    /// every leg.
+    ReachMm(Millimetres),
+    /// Explicit body-frame (x, y) positions, Leg1 first.
+    FeetBody([Point2<f64>; 4]),
+}
+
+/// When the body is pushed along the travel direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PushStyle {
+    /// One push of a whole stride after all four swings (the paper).
+    Single,
+    /// A quarter stride after each swing.
+    Shared,
+}
+
+impl PushStyle {
+    /// `single` or `shared`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PushStyle::Single => "single",
+            PushStyle::Shared => "shared",
+        }
+    }
+}
+
+/// Frame counts of the phases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameCounts {
+    /// Frames of one swing (split into lift, carry and place; at least 3).
+    pub swing: u32,
+    /// Frames of one body push.
+    pub push: u32,
+    /// Frames of one body sway.
+    pub sway: u32,
+}
+
+/// A validated gait description (see docs/gait-format.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitSpec {
+    /// Gait name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Travel direction.
+    pub direction: TravelDirection,
+    /// The legs in the order they swing.
+    pub swing_order: [LegId; 4],
+    /// Fraction (0, 1] of each leg's reachable segment used for its stride.
+    pub reach_fraction: f64,
+    /// Distance (mm) kept from both ends of each reachable segment before
+    /// the reach fraction is taken: room for body sway and for servo error
+    /// at full stretch or at a joint limit.
+    pub reach_clearance_mm: Millimetres,
+    /// Body-frame z of the feet in stance (mm, negative: below the body).
+    pub stance_height_mm: Millimetres,
+    /// How high a swinging foot is lifted (mm).
+    pub lift_height_mm: Millimetres,
+    /// Neutral foot positions.
+    pub neutral: NeutralRule,
+    /// Frames per phase.
+    pub frames: FrameCounts,
+    /// Push style.
+    pub push: PushStyle,
+    /// Whether the body sways before each lift to keep the CoM inside the
+    /// support triangle.
+    pub sway: bool,
+    /// Time of one whole cycle (ms).
+    pub cycle_time_ms: f64,
+    /// Smallest acceptable static stability margin (mm).
+    pub min_stability_margin_mm: Millimetres,
+    /// Largest acceptable joint change between consecutive frames (°).
+    pub max_joint_step_deg: f64,
+    /// Knee branch (the robot's default when `None`).
+    pub knee: Option<Knee>,
+}

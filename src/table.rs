@@ -1,0 +1,345 @@
+//! The gait table: the one thing that exporters, plots and the runtime
+//! consume. Nothing downstream recomputes kinematics.
+//!
+//! A table is one cycle of frames, played in a loop. Frame `k` is commanded
+//! at `k · frame_period_ms`; the pose before frame 0 (the cycle's start
+//! pose) is the last frame's pose, one stride back. The world frame is the
+//! body frame at the start of the cycle, shifted down to the ground: body
+//! orientation never changes, feet in stance stand at world z = 0.
+
+use nalgebra::{Point2, Point3, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::gait::PushStyle;
+use crate::kinematics::JointAngles;
+use crate::robot::{Knee, LegId};
+use crate::units::rad_to_deg;
+
+/// What a frame belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// All feet down, the body shifts sideways to move the CoM over the
+    /// next support triangle.
+    Sway,
+    /// The swing foot rises straight up.
+    Lift,
+    /// The swing foot moves forward at lift height.
+    Carry,
+    /// The swing foot comes straight down.
+    Place,
+    /// All feet down, the body moves along the travel direction.
+    Push,
+}
+
+impl Phase {
+    /// `sway`, `lift`, `carry`, `place` or `push`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Sway => "sway",
+            Phase::Lift => "lift",
+            Phase::Carry => "carry",
+            Phase::Place => "place",
+            Phase::Push => "push",
+        }
+    }
+
+    /// True for lift, carry and place.
+    pub fn is_swing(self) -> bool {
+        matches!(self, Phase::Lift | Phase::Carry | Phase::Place)
+    }
+}
+
+/// One frame of the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// 0-based position in the cycle.
+    pub index: usize,
+    /// Time from the start of the cycle (ms).
+    pub time_ms: f64,
+    /// Phase.
+    pub phase: Phase,
+    /// The swinging leg (lift, carry, place), else `None`.
+    pub swing_leg: Option<LegId>,
+    /// Feet in stance, Leg1 first.
+    pub stance: [bool; 4],
+    /// Body origin in the world frame (mm).
+    pub body_world_mm: Point3<f64>,
+    /// Feet in the body frame (mm), Leg1 first.
+    pub feet_body_mm: [Point3<f64>; 4],
+    /// Feet in the world frame (mm), Leg1 first.
+    pub feet_world_mm: [Point3<f64>; 4],
+    /// Joint angles q1, q2, q3 (rad) per leg from IK of `feet_body_mm`;
+    /// `None` where the foot is out of reach (the gait then fails its check).
+    pub joints_rad: [Option<JointAngles>; 4],
+    /// Static stability margin of the CoM over the stance feet (mm).
+    pub stability_margin_mm: f64,
+}
+
+impl Frame {
+    /// Horizontal positions of the stance feet (world frame).
+    pub fn stance_feet_world_xy(&self) -> Vec<Point2<f64>> {
+        (0..4)
+            .filter(|&i| self.stance[i])
+            .map(|i| self.feet_world_mm[i].xy())
+            .collect()
+    }
+}
+
+/// A leg's reachable segment along the travel axis, the part the stride may
+/// use, and the stroke it does use (all body frame, mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegReach {
+    /// The leg.
+    pub leg: LegId,
+    /// The neutral foot position the segment passes through.
+    pub neutral_body_mm: Point3<f64>,
+    /// Start of the reachable segment (the end against the travel direction).
+    pub segment_start_mm: Point3<f64>,
+    /// End of the reachable segment (the end along the travel direction).
+    pub segment_end_mm: Point3<f64>,
+    /// Start of the reach-fraction part on the leg's outer side.
+    pub used_start_mm: Point3<f64>,
+    /// End of that part.
+    pub used_end_mm: Point3<f64>,
+    /// Where the foot touches down (front of the stroke along the travel
+    /// direction).
+    pub stroke_front_mm: Point3<f64>,
+    /// Where the foot lifts off (back of the stroke).
+    pub stroke_back_mm: Point3<f64>,
+    /// True when the used part is on the segment's end side (the leg lies
+    /// ahead of the body centre along the travel direction).
+    pub outer_is_end: bool,
+}
+
+/// A planned gait cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitTable {
+    /// Robot name.
+    pub robot_name: String,
+    /// Gait name.
+    pub gait_name: String,
+    /// Named travel direction, if any.
+    pub direction_name: Option<String>,
+    /// Travel direction (unit, body frame).
+    pub direction_body: Vector2<f64>,
+    /// Swing order.
+    pub swing_order: [LegId; 4],
+    /// Reach fraction used.
+    pub reach_fraction: f64,
+    /// Stride: body advance per cycle and every swing's foot travel (mm).
+    pub stride_mm: f64,
+    /// Body-frame z of the stance feet (mm).
+    pub stance_height_mm: f64,
+    /// Swing lift height (mm).
+    pub lift_height_mm: f64,
+    /// Push style.
+    pub push: PushStyle,
+    /// Whether body sway was planned.
+    pub sway: bool,
+    /// Knee branch of every IK solution.
+    pub knee: Knee,
+    /// Cycle time (ms).
+    pub cycle_time_ms: f64,
+    /// Time between frames (ms).
+    pub frame_period_ms: f64,
+    /// Required minimum stability margin (mm).
+    pub required_margin_mm: f64,
+    /// Largest allowed joint step between frames (°).
+    pub max_joint_step_deg: f64,
+    /// Per leg, Leg1 first.
+    pub reach: [LegReach; 4],
+    /// The frames of one cycle.
+    pub frames: Vec<Frame>,
+    /// What the planner could not do (e.g. sway short of the margin).
+    pub notes: Vec<String>,
+}
+
+impl GaitTable {
+    /// The smallest stability margin and the frame where it occurs.
+    pub fn min_margin(&self) -> (f64, usize) {
+        self.frames
+            .iter()
+            .map(|f| (f.stability_margin_mm, f.index))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// Average body speed (mm/s).
+    pub fn speed_mm_s(&self) -> f64 {
+        self.stride_mm / (self.cycle_time_ms / 1000.0)
+    }
+
+    /// The document printed by `spider-gait generate --format json`
+    /// (docs/gait-format.md).
+    pub fn document(&self) -> TableDocument {
+        let p3 = |p: &Point3<f64>| [p.x, p.y, p.z];
+        let (min_margin, min_frame) = self.min_margin();
+        TableDocument {
+            format: "spider-kit gait table".to_string(),
+            version: 1,
+            robot: self.robot_name.clone(),
+            gait: self.gait_name.clone(),
+            units: Units {
+                length: "mm".to_string(),
+                angle: "deg".to_string(),
+                time: "ms".to_string(),
+            },
+            direction: self.direction_name.clone(),
+            direction_body: [self.direction_body.x, self.direction_body.y],
+            swing_order: self.swing_order.map(|l| l.number()),
+            reach_fraction: self.reach_fraction,
+            stride_mm: self.stride_mm,
+            stance_height_mm: self.stance_height_mm,
+            lift_height_mm: self.lift_height_mm,
+            push: self.push.name().to_string(),
+            sway: self.sway,
+            knee: self.knee.name().to_string(),
+            cycle_time_ms: self.cycle_time_ms,
+            frame_period_ms: self.frame_period_ms,
+            frame_count: self.frames.len(),
+            speed_mm_s: self.speed_mm_s(),
+            required_margin_mm: self.required_margin_mm,
+            min_stability_margin_mm: min_margin,
+            min_stability_margin_frame: min_frame,
+            joint_order: LegId::ALL
+                .iter()
+                .flat_map(|l| (1..=3).map(move |j| l.joint_name(j)))
+                .collect(),
+            reach: self
+                .reach
+                .iter()
+                .map(|r| ReachDocument {
+                    leg: r.leg.number(),
+                    neutral_mm: p3(&r.neutral_body_mm),
+                    segment: [p3(&r.segment_start_mm), p3(&r.segment_end_mm)],
+                    used: [p3(&r.used_start_mm), p3(&r.used_end_mm)],
+                    stroke: [p3(&r.stroke_back_mm), p3(&r.stroke_front_mm)],
+                })
+                .collect(),
+            notes: self.notes.clone(),
+            frames: self
+                .frames
+                .iter()
+                .map(|f| FrameDocument {
+                    index: f.index,
+                    time_ms: f.time_ms,
+                    phase: f.phase.name().to_string(),
+                    swing_leg: f.swing_leg.map(|l| l.number()),
+                    stance: f.stance,
+                    body_world_mm: p3(&f.body_world_mm),
+                    feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
+                    feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
+                    joints_deg: f.joints_rad.map(|q| q.map(|q| q.map(rad_to_deg))),
+                    stability_margin_mm: f.stability_margin_mm,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Units of a table document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Units {
+    /// `mm`.
+    pub length: String,
+    /// `deg`.
+    pub angle: String,
+    /// `ms`.
+    pub time: String,
+}
+
+/// The JSON gait table (docs/gait-format.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TableDocument {
+    /// Always `spider-kit gait table`.
+    pub format: String,
+    /// Document version (1).
+    pub version: u32,
+    /// Robot name.
+    pub robot: String,
+    /// Gait name.
+    pub gait: String,
+    /// Units of every number.
+    pub units: Units,
+    /// Named direction or null.
+    pub direction: Option<String>,
+    /// Unit travel vector in the body x–y plane.
+    pub direction_body: [f64; 2],
+    /// Leg numbers in swing order.
+    pub swing_order: [u8; 4],
+    /// Fraction of each reach segment used.
+    pub reach_fraction: f64,
+    /// Stride (mm).
+    pub stride_mm: f64,
+    /// Body-frame z of the feet in stance (mm).
+    pub stance_height_mm: f64,
+    /// Swing lift (mm).
+    pub lift_height_mm: f64,
+    /// `single` or `shared`.
+    pub push: String,
+    /// Whether the body sways.
+    pub sway: bool,
+    /// `up` or `down`.
+    pub knee: String,
+    /// Cycle time (ms).
+    pub cycle_time_ms: f64,
+    /// Frame period (ms).
+    pub frame_period_ms: f64,
+    /// Number of frames.
+    pub frame_count: usize,
+    /// Body speed (mm/s).
+    pub speed_mm_s: f64,
+    /// Required margin (mm).
+    pub required_margin_mm: f64,
+    /// Smallest margin over the cycle (mm).
+    pub min_stability_margin_mm: f64,
+    /// Frame of the smallest margin.
+    pub min_stability_margin_frame: usize,
+    /// `L11` … `L43`: the order of joints in exported rows.
+    pub joint_order: Vec<String>,
+    /// Per leg: reach segment, used part, stroke.
+    pub reach: Vec<ReachDocument>,
+    /// Planner notes.
+    pub notes: Vec<String>,
+    /// The frames.
+    pub frames: Vec<FrameDocument>,
+}
+
+/// A leg's reach in a table document (body frame, mm; [start, end]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReachDocument {
+    /// Leg number.
+    pub leg: u8,
+    /// Neutral foot.
+    pub neutral_mm: [f64; 3],
+    /// Reachable segment [start, end] (end along the travel direction).
+    pub segment: [[f64; 3]; 2],
+    /// Reach-fraction part in use [start, end].
+    pub used: [[f64; 3]; 2],
+    /// The stroke [lift-off, touch-down].
+    pub stroke: [[f64; 3]; 2],
+}
+
+/// One frame in a table document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameDocument {
+    /// 0-based index.
+    pub index: usize,
+    /// Time (ms).
+    pub time_ms: f64,
+    /// `sway`, `lift`, `carry`, `place` or `push`.
+    pub phase: String,
+    /// Swinging leg number or null.
+    pub swing_leg: Option<u8>,
+    /// Stance flags, Leg1 first.
+    pub stance: [bool; 4],
+    /// Body origin (world, mm).
+    pub body_world_mm: [f64; 3],
+    /// Feet (body frame, mm).
+    pub feet_body_mm: [[f64; 3]; 4],
+    /// Feet (world frame, mm).
+    pub feet_world_mm: [[f64; 3]; 4],
+    /// Joint angles (deg) per leg; null where out of reach.
+    pub joints_deg: [Option<[f64; 3]>; 4],
+    /// Static stability margin (mm).
+    pub stability_margin_mm: f64,
+}
