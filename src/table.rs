@@ -126,6 +126,8 @@ pub struct GaitTable {
     pub swing_order: [LegId; 4],
     /// Reach fraction used.
     pub reach_fraction: f64,
+    /// Clearance kept from both segment ends before the fraction (mm).
+    pub reach_clearance_mm: f64,
     /// Stride: body advance per cycle and every swing's foot travel (mm).
     pub stride_mm: f64,
     /// Body-frame z of the stance feet (mm).
@@ -187,6 +189,7 @@ impl GaitTable {
             direction_body: [self.direction_body.x, self.direction_body.y],
             swing_order: self.swing_order.map(|l| l.number()),
             reach_fraction: self.reach_fraction,
+            reach_clearance_mm: self.reach_clearance_mm,
             stride_mm: self.stride_mm,
             stance_height_mm: self.stance_height_mm,
             lift_height_mm: self.lift_height_mm,
@@ -268,6 +271,8 @@ pub struct TableDocument {
     pub swing_order: [u8; 4],
     /// Fraction of each reach segment used.
     pub reach_fraction: f64,
+    /// Clearance from the segment ends (mm).
+    pub reach_clearance_mm: f64,
     /// Stride (mm).
     pub stride_mm: f64,
     /// Body-frame z of the feet in stance (mm).

@@ -124,7 +124,13 @@ proptest! {
         let robot = shipped();
         let q = q_from_fractions(&robot, leg, f);
         let l = robot.leg(leg);
-        let sol = solve_leg(l, &foot_leg(l, &q), Knee::Up).unwrap_or_else(|e| panic!("{e}"));
+        // Away from the singularities where q is not determined by the
+        // foot to 1e-9 rad: the foot on the coxa axis (q1 free) and the
+        // stretched or folded knee. Regression: a foot 1e-5 mm from the
+        // coxa axis recovered q1 to only 1.5e-9 rad (position still exact).
+        let foot = foot_leg(l, &q);
+        prop_assume!(foot.x.hypot(foot.y) > 1.0);
+        let sol = solve_leg(l, &foot, Knee::Up).unwrap_or_else(|e| panic!("{e}"));
         for (j, (got, want)) in sol.q_rad.iter().zip(q).enumerate() {
             prop_assert!((got - want).abs() < 1e-9, "q{} {} vs {}", j + 1, got, want);
         }

@@ -254,22 +254,31 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
 fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
     let _ = writeln!(
         out,
-        "gait '{}' on '{}': direction ({:.3}, {:.3}), stance height {:.1} mm, reach fraction {}, stride {:.3} mm",
+        "gait '{}' on '{}': direction ({:.3}, {:.3}), stance height {:.1} mm, reach fraction {}, clearance {:.1} mm, stride {:.3} mm",
         table.gait_name,
         robot.name,
         table.direction_body.x,
         table.direction_body.y,
         table.stance_height_mm,
         table.reach_fraction,
+        table.reach_clearance_mm,
         table.stride_mm
     );
     let p = |v: &nalgebra::Point3<f64>| format!("({:.1}, {:.1})", tidy(v.x, 1), tidy(v.y, 1));
+    let clearance = if table.reach_clearance_mm > 0.0 {
+        format!(
+            " of what lies {:.1} mm inside its ends",
+            table.reach_clearance_mm
+        )
+    } else {
+        String::new()
+    };
     for r in &table.reach {
         let seg_len = (r.segment_end_mm - r.segment_start_mm).norm();
         let used_len = (r.used_end_mm - r.used_start_mm).norm();
         let _ = writeln!(
             out,
-            "{}: segment {} -> {} ({:.1} mm); uses the {} {:.0}%: {} -> {} ({:.1} mm); stroke {} -> {}",
+            "{}: segment {} -> {} ({:.1} mm); uses the {} {:.0}%{}: {} -> {} ({:.1} mm); stroke {} -> {}",
             r.leg,
             p(&r.segment_start_mm),
             p(&r.segment_end_mm),
@@ -280,6 +289,7 @@ fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
                 "trailing"
             },
             table.reach_fraction * 100.0,
+            clearance,
             p(&r.used_start_mm),
             p(&r.used_end_mm),
             used_len,

@@ -257,6 +257,7 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
         direction_body: d,
         swing_order: spec.swing_order,
         reach_fraction: spec.reach_fraction,
+        reach_clearance_mm: spec.reach_clearance_mm,
         stride_mm: stride,
         stance_height_mm: z,
         lift_height_mm: spec.lift_height_mm,

@@ -51,3 +51,10 @@ pub fn shipped_robot_with(from: &str, to: &str) -> String {
     );
     text.replacen(from, to, 1)
 }
+
+/// `spider-gait`, run from the repository root.
+pub fn spider_gait() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_spider-gait"));
+    cmd.current_dir(root());
+    cmd
+}

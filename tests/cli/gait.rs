@@ -1,0 +1,162 @@
+//! `spider-gait`: generate, check, reach.
+
+use crate::common::{spider_gait, stderr, stdout, write};
+
+#[test]
+fn check_passes_every_shipped_gait() {
+    let out = spider_gait().arg("check").output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        stdout(&out),
+        stderr(&out)
+    );
+    let text = stdout(&out);
+    for name in ["backward", "forward", "left", "right"] {
+        assert!(
+            text.contains(&format!("gaits/{name}.yaml: gait '{name}': stride ")),
+            "{text}"
+        );
+    }
+    assert_eq!(text.matches("  PASS").count(), 4, "{text}");
+    assert!(text.contains("min stability margin "));
+    assert!(text.contains("speed "));
+}
+
+#[test]
+fn check_without_sway_shows_the_papers_sequence_failing_with_numbers() {
+    let out = spider_gait()
+        .args(["check", "forward", "--no-sway"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = stdout(&out);
+    assert!(text.contains("FAIL margin frame "), "{text}");
+    assert!(text.contains("is below the required 15.0 mm"), "{text}");
+    assert!(text.contains("FAILED: "), "{text}");
+}
+
+#[test]
+fn generate_prints_a_table_csv_and_json() {
+    let table = spider_gait()
+        .args(["generate", "forward"])
+        .output()
+        .unwrap();
+    assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
+    let text = stdout(&table);
+    let header = text.lines().nth(1).unwrap();
+    assert!(
+        header.contains("frame") && header.contains("L11") && header.contains("L43"),
+        "{header}"
+    );
+
+    let csv = spider_gait()
+        .args(["generate", "forward", "--format", "csv"])
+        .output()
+        .unwrap();
+    let text = stdout(&csv);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frame,time_ms,phase,leg,L11,L12,L13,L21,L22,L23,L31,L32,L33,L41,L42,L43")
+    );
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(first.len(), 16);
+    assert_eq!(first[0], "0");
+
+    let json = spider_gait()
+        .args(["generate", "gaits/left.yaml", "--format", "json"])
+        .output()
+        .unwrap();
+    assert_eq!(json.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&json)).unwrap();
+    assert_eq!(v["gait"], "left");
+    assert_eq!(v["robot"], "spider-sbrio");
+    assert_eq!(v["units"]["angle"], "deg");
+    assert_eq!(v["swing_order"], serde_json::json!([2, 4, 1, 3]));
+    let frames = v["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), v["frame_count"].as_u64().unwrap() as usize);
+    let f = &frames[0];
+    for key in [
+        "index",
+        "time_ms",
+        "phase",
+        "swing_leg",
+        "stance",
+        "body_world_mm",
+        "feet_body_mm",
+        "feet_world_mm",
+        "joints_deg",
+        "stability_margin_mm",
+    ] {
+        assert!(f.get(key).is_some(), "frame field {key}");
+    }
+    assert_eq!(f["joints_deg"].as_array().unwrap().len(), 4);
+    assert_eq!(v["reach"].as_array().unwrap().len(), 4);
+    assert!(v["reach"][0]["segment"].is_array() && v["reach"][0]["used"].is_array());
+    // The JSON reads back into the documented type.
+    let doc: spider_kit::table::TableDocument = serde_json::from_str(&stdout(&json)).unwrap();
+    assert_eq!(doc.frames.len(), frames.len());
+}
+
+#[test]
+fn generate_is_deterministic() {
+    let a = spider_gait()
+        .args(["generate", "right", "--format", "json"])
+        .output()
+        .unwrap();
+    let b = spider_gait()
+        .args(["generate", "right", "--format", "json"])
+        .output()
+        .unwrap();
+    assert_eq!(a.stdout, b.stdout);
+}
+
+#[test]
+fn reach_prints_each_legs_segment_and_part() {
+    let out = spider_gait().args(["reach", "forward"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert_eq!(text.lines().count(), 5, "{text}");
+    assert!(text.contains("Leg1 (FR): segment (85.4, -171.9) -> (317.7, -171.9) (232.3 mm); uses the leading 75% of what lies 30.0 mm inside its ends"), "{text}");
+    assert!(text.contains("Leg3 (BL): segment (-317.7, 171.9) -> (-85.4, 171.9) (232.3 mm); uses the trailing 75% of what lies 30.0 mm inside its ends"), "{text}");
+}
+
+#[test]
+fn unknown_gaits_and_bad_gait_files_are_usage_errors() {
+    let out = spider_gait()
+        .args(["generate", "sideways"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("gait 'sideways' is neither a file nor the name of one in gaits/")
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml"))
+        .unwrap()
+        .replace("lift_height_mm: 40", "lift_height_mm: 40\nlift_speed: 3");
+    let path = write(dir.path(), "g.yaml", &text);
+    let out = spider_gait().arg("check").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains(&format!("{}:", path.display())) && err.contains("unknown field `lift_speed`"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1);
+
+    let text = std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml"))
+        .unwrap()
+        .replace("stance_height_mm: -110", "stance_height_mm: -400");
+    let path = write(dir.path(), "deep.yaml", &text);
+    let out = spider_gait().arg("check").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("is not reachable"),
+        "{}",
+        stderr(&out)
+    );
+}

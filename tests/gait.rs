@@ -1,0 +1,501 @@
+//! Properties of the shipped gaits, checked from the table itself (not
+//! through `gait::check`), and gait-file errors.
+//!
+//! New gait invariants go here; `spider-gait` CLI behaviour goes in
+//! tests/cli/gait.rs.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use spider_kit::gait::{self, GaitSpec, PushStyle};
+use spider_kit::kinematics::foot_leg;
+use spider_kit::robot::{self, LegId, Robot};
+use spider_kit::table::{GaitTable, Phase};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn shipped_robot() -> Robot {
+    robot::load(&root().join("robots/spider.yaml")).unwrap()
+}
+
+fn shipped_gaits() -> Vec<(PathBuf, GaitSpec)> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("gaits"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    paths.sort();
+    assert_eq!(paths.len(), 4, "forward, backward, left, right");
+    paths
+        .into_iter()
+        .map(|p| {
+            let spec = gait::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            (p, spec)
+        })
+        .collect()
+}
+
+fn tables() -> Vec<(GaitSpec, GaitTable)> {
+    let robot = shipped_robot();
+    shipped_gaits()
+        .into_iter()
+        .map(|(_, spec)| {
+            let table = gait::plan(&robot, &spec).unwrap_or_else(|e| panic!("{e}"));
+            (spec, table)
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_gait_passes_its_checks_with_a_positive_required_margin() {
+    let robot = shipped_robot();
+    for (spec, table) in tables() {
+        assert!(spec.min_stability_margin_mm > 0.0, "{}", spec.name);
+        let report = gait::check(&robot, &table);
+        assert!(report.passed(), "{}: {:#?}", spec.name, report.issues);
+        assert!(report.min_margin.0 >= spec.min_stability_margin_mm);
+    }
+}
+
+#[test]
+fn swing_order_is_the_configured_one() {
+    for (spec, table) in tables() {
+        let mut order: Vec<LegId> = Vec::new();
+        for f in &table.frames {
+            if let Some(l) = f.swing_leg {
+                if order.last() != Some(&l) {
+                    order.push(l);
+                }
+            }
+        }
+        assert_eq!(order, spec.swing_order.to_vec(), "{}", spec.name);
+        // The paper's forward order.
+        if spec.name == "forward" {
+            assert_eq!(
+                order,
+                [
+                    LegId::FrontRight,
+                    LegId::BackLeft,
+                    LegId::BackRight,
+                    LegId::FrontLeft
+                ]
+            );
+        }
+    }
+}
+
+#[test]
+fn every_joint_is_inside_its_limits_and_fk_gives_the_feet() {
+    let robot = shipped_robot();
+    for (spec, table) in tables() {
+        for f in &table.frames {
+            for leg in LegId::ALL {
+                let l = robot.leg(leg);
+                let q = f.joints_rad[leg.index()].unwrap_or_else(|| {
+                    panic!("{} frame {}: {leg} has no angles", spec.name, f.index)
+                });
+                for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
+                    assert!(
+                        limits.contains(qj),
+                        "{} frame {} {leg} q{}",
+                        spec.name,
+                        f.index,
+                        j + 1
+                    );
+                }
+                let fk_body = l.body_from_leg_point(&foot_leg(l, &q));
+                let err = (fk_body - f.feet_body_mm[leg.index()]).norm();
+                assert!(
+                    err < 1e-9,
+                    "{} frame {} {leg}: FK off by {err} mm",
+                    spec.name,
+                    f.index
+                );
+                // Body and world feet agree through the body pose.
+                let world = f.body_world_mm + f.feet_body_mm[leg.index()].coords;
+                assert!((world - f.feet_world_mm[leg.index()]).norm() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn stance_feet_do_not_move_in_the_world() {
+    for (spec, table) in tables() {
+        let n = table.frames.len();
+        let shift =
+            Vector3::new(table.direction_body.x, table.direction_body.y, 0.0) * table.stride_mm;
+        for k in 0..n {
+            let (a, b) = (&table.frames[k], &table.frames[(k + 1) % n]);
+            let offset = if k + 1 == n { shift } else { Vector3::zeros() };
+            for i in 0..4 {
+                if a.stance[i] && b.stance[i] {
+                    let slip = (b.feet_world_mm[i] + offset - a.feet_world_mm[i]).norm();
+                    assert!(
+                        slip < 1e-9,
+                        "{} frame {} leg {}: slip {slip}",
+                        spec.name,
+                        b.index,
+                        i + 1
+                    );
+                    assert!(
+                        a.feet_world_mm[i].z.abs() < 1e-9,
+                        "stance feet stand on the ground"
+                    );
+                }
+            }
+            // Exactly one leg is in the air during a swing, none otherwise.
+            let swinging = a.stance.iter().filter(|s| !**s).count();
+            assert_eq!(
+                swinging,
+                usize::from(a.phase.is_swing()),
+                "{} frame {}",
+                spec.name,
+                a.index
+            );
+        }
+    }
+}
+
+#[test]
+fn strides_lie_in_the_outer_reach_fraction_and_are_equal() {
+    for (spec, table) in tables() {
+        let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+        for r in &table.reach {
+            let t = |p: &nalgebra::Point3<f64>| (p - r.neutral_body_mm).dot(&d);
+            let (seg_start, seg_end) = (t(&r.segment_start_mm), t(&r.segment_end_mm));
+            let len = seg_end - seg_start;
+            let f = spec.reach_fraction;
+            let (back, front) = (t(&r.stroke_back_mm), t(&r.stroke_front_mm));
+            assert!(
+                (front - back - table.stride_mm).abs() < 1e-9,
+                "{} {}",
+                spec.name,
+                r.leg
+            );
+            // Which side is outer follows the leg's place on the body: the
+            // front legs for forward/backward walking use the front part,
+            // the rear legs the rear part; the left legs for left/right
+            // walking use the left part, the right legs the right part.
+            let ahead = r.neutral_body_mm.coords.dot(&d) >= 0.0;
+            assert_eq!(ahead, r.outer_is_end);
+            match spec.direction.name.map(|n| n.name()) {
+                Some("forward") => assert_eq!(ahead, r.leg.is_front()),
+                Some("backward") => assert_eq!(ahead, !r.leg.is_front()),
+                Some("left") => assert_eq!(ahead, r.leg.is_left()),
+                Some("right") => assert_eq!(ahead, !r.leg.is_left()),
+                other => panic!("unexpected direction {other:?}"),
+            }
+            let eps = 1e-9;
+            if r.outer_is_end {
+                assert!(
+                    back >= seg_end - f * len - eps && front <= seg_end + eps,
+                    "{} {}",
+                    spec.name,
+                    r.leg
+                );
+            } else {
+                assert!(
+                    back >= seg_start - eps && front <= seg_start + f * len + eps,
+                    "{} {}",
+                    spec.name,
+                    r.leg
+                );
+            }
+            // Front ¾ / rear ¾ in body coordinates for forward walking.
+            if spec.direction.name.map(|n| n.name()) == Some("forward") {
+                let x = |p: &nalgebra::Point3<f64>| p.x;
+                let (lo, hi) = (x(&r.segment_start_mm), x(&r.segment_end_mm));
+                let quarter = (hi - lo) * (1.0 - f);
+                if r.leg.is_front() {
+                    assert!(x(&r.stroke_back_mm) >= lo + quarter - eps);
+                } else {
+                    assert!(x(&r.stroke_front_mm) <= hi - quarter + eps);
+                }
+            }
+        }
+        // Every leg's world travel in its swing is one stride.
+        for leg in LegId::ALL {
+            let i = leg.index();
+            let air: Vec<usize> = (0..table.frames.len())
+                .filter(|&k| !table.frames[k].stance[i])
+                .collect();
+            let first = air[0];
+            let last = *air.last().unwrap();
+            assert_eq!(last - first + 1, air.len(), "one swing per cycle");
+            let n = table.frames.len();
+            let before = if first == 0 {
+                table.frames[n - 1].feet_world_mm[i] - d * table.stride_mm
+            } else {
+                table.frames[first - 1].feet_world_mm[i]
+            };
+            let travel = table.frames[last].feet_world_mm[i] - before;
+            assert!(
+                (travel - d * table.stride_mm).norm() < 1e-9,
+                "{} {leg}",
+                spec.name
+            );
+        }
+    }
+}
+
+#[test]
+fn one_cycle_advances_the_body_by_one_stride_and_restores_the_pose() {
+    for (spec, table) in tables() {
+        let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+        let last = table.frames.last().unwrap();
+        // The start pose is the last frame one stride back; the body starts
+        // at the world origin (above the ground).
+        let start_body = last.body_world_mm - d * table.stride_mm;
+        assert!(start_body.xy().coords.norm() < 1e-9, "{}", spec.name);
+        assert!((start_body.z + table.stance_height_mm).abs() < 1e-12);
+        // After the cycle the body is one stride on and every foot is where
+        // it was relative to the body: the next cycle's frame 0 follows.
+        let first = &table.frames[0];
+        for i in 0..4 {
+            assert!(first.feet_world_mm[i].z >= 0.0);
+        }
+        let total: f64 = table
+            .frames
+            .windows(2)
+            .map(|w| (w[1].body_world_mm - w[0].body_world_mm).dot(&d))
+            .sum::<f64>()
+            + (first.body_world_mm - start_body).dot(&d);
+        assert!(
+            (total - table.stride_mm).abs() < 1e-9,
+            "{}: body advanced {total}",
+            spec.name
+        );
+        // The end pose is the planned start pose relative to the body: each
+        // foot at the back of its stroke, staggered by a quarter stride per
+        // place in the swing order when the push is shared.
+        for leg in LegId::ALL {
+            let k = spec.swing_order.iter().position(|&l| l == leg).unwrap() as f64;
+            let stagger = if spec.push == PushStyle::Shared {
+                k * table.stride_mm / 4.0
+            } else {
+                0.0
+            };
+            let want = table.reach[leg.index()].stroke_back_mm + d * stagger;
+            let got = last.feet_body_mm[leg.index()];
+            assert!(
+                (got - want).norm() < 1e-9,
+                "{} {leg}: {got} vs {want}",
+                spec.name
+            );
+        }
+        let pushes = table
+            .frames
+            .iter()
+            .filter(|f| f.phase == Phase::Push)
+            .count();
+        assert!(pushes > 0);
+        if spec.push == PushStyle::Shared {
+            assert_eq!(pushes as u32, 4 * spec.frames.push);
+        }
+    }
+}
+
+#[test]
+fn the_papers_plain_sequence_tips_and_the_tool_says_so() {
+    let robot = shipped_robot();
+    let mut spec = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    spec.push = PushStyle::Single;
+    spec.sway = false;
+    spec.reach_clearance_mm = 0.0;
+    let table = gait::plan(&robot, &spec).unwrap();
+    let report = gait::check(&robot, &table);
+    assert!(!report.passed());
+    let (m, frame) = report.min_margin;
+    assert!(m < 0.0, "the plain sequence tips: margin {m}");
+    // It tips when Leg1 (front right) lifts, right after the push.
+    assert_eq!(table.frames[frame].swing_leg, Some(LegId::FrontRight));
+    assert!(
+        report
+            .issues
+            .iter()
+            .any(|i| i.kind == gait::IssueKind::Margin)
+    );
+
+    // With sway but a single push at full 3/4 reach, sway cannot fix it and
+    // the planner says why.
+    spec.sway = true;
+    let table = gait::plan(&robot, &spec).unwrap();
+    assert!(!table.notes.is_empty());
+    assert!(
+        table.notes[0].contains("sway before lifting Leg1 (FR)"),
+        "{}",
+        table.notes[0]
+    );
+    assert!(
+        table.notes[0].contains("keeps every foot inside reach"),
+        "{}",
+        table.notes[0]
+    );
+}
+
+#[test]
+fn generation_is_deterministic() {
+    let robot = shipped_robot();
+    for (_, spec) in shipped_gaits() {
+        let a = serde_json::to_string(&gait::plan(&robot, &spec).unwrap().document()).unwrap();
+        let b = serde_json::to_string(&gait::plan(&robot, &spec).unwrap().document()).unwrap();
+        assert_eq!(a, b);
+    }
+}
+
+// ---- gait-file errors -------------------------------------------------
+
+fn shipped_forward_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(root().join("gaits/forward.yaml")).unwrap();
+    assert_eq!(text.matches(from).count(), 1, "'{from}' must occur once");
+    text.replacen(from, to, 1)
+}
+
+fn gait_error(text: &str) -> String {
+    gait::load_str(text, Path::new("gaits/bad.yaml"))
+        .unwrap_err()
+        .to_string()
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn bad_gait_files_name_file_line_and_problem() {
+    let cases: Vec<(&str, &str, &str, &str)> = vec![
+        (
+            "lift_height_mm: 40",
+            "lift_height_mm: 40\nhop: true",
+            "hop: true",
+            "unknown field `hop`",
+        ),
+        (
+            "direction: forward",
+            "direction: upward",
+            "direction: upward",
+            "direction 'upward' is not forward, backward, left, right or a vector [x, y]",
+        ),
+        (
+            "direction: forward",
+            "direction: [0.5, 0.5]",
+            "direction: [0.5, 0.5]",
+            "must be a unit vector (its length is 0.707107)",
+        ),
+        (
+            "direction: forward",
+            "direction: [0, 0]",
+            "direction: [0, 0]",
+            "must be a finite, non-zero vector",
+        ),
+        (
+            "swing_order: [1, 3, 4, 2]",
+            "swing_order: [1, 3, 3, 2]",
+            "swing_order",
+            "swing_order names leg 3 twice",
+        ),
+        (
+            "swing_order: [1, 3, 4, 2]",
+            "swing_order: [1, 3, 4]",
+            "swing_order",
+            "swing_order must name all four legs once",
+        ),
+        (
+            "swing_order: [1, 3, 4, 2]",
+            "swing_order: [1, 3, 4, 5]",
+            "swing_order",
+            "swing_order holds 5",
+        ),
+        (
+            "reach_fraction: 0.75",
+            "reach_fraction: 1.5",
+            "reach_fraction",
+            "reach_fraction must lie in (0, 1], got 1.5",
+        ),
+        (
+            "reach_fraction: 0.75",
+            "reach_fraction: .nan",
+            "reach_fraction",
+            "reach_fraction must be a finite number, got NaN",
+        ),
+        (
+            "stance_height_mm: -110",
+            "stance_height_mm: 110",
+            "stance_height_mm",
+            "stance_height_mm is the body-frame z of the feet and must be negative",
+        ),
+        (
+            "lift_height_mm: 40",
+            "lift_height_mm: -4",
+            "lift_height_mm",
+            "lift_height_mm must be positive, got -4",
+        ),
+        (
+            "{swing: 20,",
+            "{swing: 2,",
+            "frames:",
+            "frames.swing must be at least 3 (lift, carry, place), got 2",
+        ),
+        (
+            "push: shared",
+            "push: sometimes",
+            "push: sometimes",
+            "unknown variant `sometimes`",
+        ),
+        (
+            "cycle_time_ms: 10000",
+            "cycle_time_ms: 0",
+            "cycle_time_ms",
+            "cycle_time_ms must be positive, got 0",
+        ),
+        (
+            "cycle_time_ms: 10000",
+            "cycle_time_ms: soon",
+            "cycle_time_ms",
+            "invalid floating point",
+        ),
+        (
+            "neutral: robot",
+            "neutral: {reach_mm: -3}",
+            "neutral:",
+            "neutral reach_mm must be a positive finite number, got -3",
+        ),
+        (
+            "reach_clearance_mm: 30",
+            "reach_clearance_mm: -1",
+            "reach_clearance_mm",
+            "reach_clearance_mm must be >= 0, got -1",
+        ),
+    ];
+    for (from, to, at, want) in cases {
+        let text = shipped_forward_with(from, to);
+        let msg = gait_error(&text);
+        let line = line_of(&text, at);
+        assert!(
+            msg.starts_with(&format!("gaits/bad.yaml:{line}:")),
+            "{to}: {msg}"
+        );
+        assert!(msg.contains(want), "{to}: {msg}");
+    }
+    let missing = shipped_forward_with("min_stability_margin_mm: 15\n", "");
+    assert!(gait_error(&missing).contains("missing field `min_stability_margin_mm`"));
+    for junk in ["", "[1, 2]", "name: [", "\u{0}"] {
+        assert!(gait_error(junk).starts_with("gaits/bad.yaml:"), "{junk:?}");
+    }
+}
+
+#[test]
+fn an_unreachable_stance_height_is_a_plan_error() {
+    let robot = shipped_robot();
+    let text = shipped_forward_with("stance_height_mm: -110", "stance_height_mm: -400");
+    let spec = gait::load_str(&text, Path::new("x.yaml")).unwrap();
+    let err = gait::plan(&robot, &spec).unwrap_err().to_string();
+    assert!(
+        err.contains("gait 'forward': Leg1 (FR): the line's base point"),
+        "{err}"
+    );
+    assert!(err.contains("change stance_height_mm"), "{err}");
+}
