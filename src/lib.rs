@@ -19,10 +19,12 @@
 
 pub mod batch;
 pub mod cli;
+pub mod export;
 pub mod gait;
 pub mod kinematics;
 pub mod reach;
 pub mod robot;
+pub mod servo;
 pub mod table;
 pub mod units;
 pub mod yaml;

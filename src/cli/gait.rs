@@ -39,6 +39,78 @@ enum Command {
     /// Print each leg's reachable segment along the travel direction and the part in use.
     #[command(after_help = "Example:\n  spider-gait reach forward")]
     Reach(ReachArgs),
+    /// Write lookup tables (CSV, JSON, C header, binary) and a manifest for the controller.
+    #[command(
+        after_help = "Examples:\n  spider-gait export                      # robots/spider.yaml, every gait in gaits/, into out/\n  spider-gait export --units deg --format csv,c --delimiter tab\n  spider-gait export --gaits gaits/forward.yaml --budget 4096"
+    )]
+    Export(ExportArgs),
+    /// Print a binary table's header and validate it (non-zero exit if invalid).
+    #[command(after_help = "Example:\n  spider-gait inspect out/forward.bin")]
+    Inspect(InspectArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct ExportArgs {
+    /// Gait folders, files or names (default: gaits/).
+    #[arg(long, value_name = "DIR|FILE", num_args = 1..)]
+    gaits: Vec<String>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Formats to write (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ExportFormat::Csv, ExportFormat::Json, ExportFormat::C, ExportFormat::Bin])]
+    format: Vec<ExportFormat>,
+    /// Units of the CSV, C header and binary values (JSON always has degrees and pwm_us).
+    #[arg(long, value_enum, default_value_t = ExportUnits::Pwm)]
+    units: ExportUnits,
+    /// CSV delimiter.
+    #[arg(long, value_enum, default_value_t = Delimiter::Comma)]
+    delimiter: Delimiter,
+    /// Frames per swing for every gait (overrides the gait files; at least 3).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(3..))]
+    frames_per_swing: Option<u32>,
+    /// Export gaits that fail their check, recording the failures in the manifest.
+    #[arg(long)]
+    force: bool,
+    /// Fail when a gait's binary or C payload exceeds this many bytes.
+    #[arg(long, value_name = "BYTES")]
+    budget: Option<u64>,
+}
+
+#[derive(Debug, clap::Args)]
+struct InspectArgs {
+    /// A binary table written by `spider-gait export`.
+    file: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ExportFormat {
+    /// CSV rows `frame,time_ms,phase,leg,L11..L43`.
+    Csv,
+    /// The JSON gait table with `pwm_us`.
+    Json,
+    /// C99 header.
+    C,
+    /// Checksummed binary.
+    Bin,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ExportUnits {
+    /// Servo pulse widths (µs, uint16).
+    Pwm,
+    /// Hundredths of a degree (int16).
+    Deg,
+    /// 1e-4 rad (int16).
+    Rad,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Delimiter {
+    /// `,`
+    Comma,
+    /// Tab.
+    Tab,
 }
 
 #[derive(Debug, clap::Args)]
@@ -85,8 +157,16 @@ enum TableFormat {
 
 /// Runs `spider-gait` with parsed arguments.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
-    let robot = cli.robot.load()?;
     let mut out = String::new();
+    // `inspect` reads a table only; everything else needs the robot.
+    let robot = match &cli.command {
+        Command::Inspect(a) => {
+            let exit = inspect(&a.file, &mut out)?;
+            print(&out)?;
+            return Ok(exit);
+        }
+        _ => cli.robot.load()?,
+    };
     let exit = match &cli.command {
         Command::Generate(a) => {
             let (_, spec) = load_gait(&a.gait)?;
@@ -123,6 +203,8 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
                 Exit::Failure
             }
         }
+        Command::Export(a) => export(&robot, &cli.robot.robot, a, &mut out)?,
+        Command::Inspect(a) => inspect(&a.file, &mut out)?,
         Command::Reach(a) => {
             let (_, spec) = load_gait(&a.gait)?;
             let table = plan(&robot, &spec, &PlanArgs { no_sway: true })?;
@@ -134,22 +216,193 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     Ok(exit)
 }
 
-fn print(text: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|_| stdout.flush())
-    {
-        Ok(()) => Ok(()),
-        Err(e) if super::is_broken_pipe(&e) => Ok(()),
-        Err(e) => Err(write_error("stdout", e)),
+fn export(
+    robot: &Robot,
+    robot_file: &Path,
+    a: &ExportArgs,
+    out: &mut String,
+) -> Result<Exit, CliError> {
+    use crate::export::job::{GaitSource, JobError};
+    use crate::export::{ExportOptions, Format};
+    use crate::table::binary::Units;
+    let mut files: Vec<String> = Vec::new();
+    let args = if a.gaits.is_empty() {
+        vec![GAITS_DIR.to_string()]
+    } else {
+        a.gaits.clone()
+    };
+    for arg in &args {
+        if Path::new(arg).is_dir() {
+            files.extend(gait_files_in(Path::new(arg))?);
+        } else {
+            files.push(arg.clone());
+        }
     }
+    let mut gaits = Vec::new();
+    for f in &files {
+        let (path, spec) = load_gait(f)?;
+        gaits.push(GaitSource { path, spec });
+    }
+    let opts = ExportOptions {
+        out_dir: a.out.clone(),
+        formats: a
+            .format
+            .iter()
+            .map(|f| match f {
+                ExportFormat::Csv => Format::Csv,
+                ExportFormat::Json => Format::Json,
+                ExportFormat::C => Format::CHeader,
+                ExportFormat::Bin => Format::Binary,
+            })
+            .collect(),
+        units: match a.units {
+            ExportUnits::Pwm => Units::PwmMicroseconds,
+            ExportUnits::Deg => Units::CentiDegrees,
+            ExportUnits::Rad => Units::TenThousandthRadians,
+        },
+        delimiter: match a.delimiter {
+            Delimiter::Comma => b',',
+            Delimiter::Tab => b'\t',
+        },
+        frames_per_swing: a.frames_per_swing,
+        force: a.force,
+        budget_bytes: a.budget,
+    };
+    let spinner = super::spinner();
+    let result = crate::export::export(robot, robot_file, &gaits, &opts, &mut |msg| {
+        spinner.set_message(msg.to_string())
+    });
+    spinner.finish_and_clear();
+    let report = result.map_err(|e| match e {
+        JobError::CheckFailed { .. }
+        | JobError::Plan(_)
+        | JobError::Budget { .. }
+        | JobError::Export(_) => CliError::failure(e.to_string()),
+        _ => CliError::usage(e.to_string()),
+    })?;
+    let mut failed = false;
+    for g in &report.gaits {
+        let bin = g
+            .files
+            .iter()
+            .find(|f| f.format == "bin")
+            .map(|f| f.payload_bytes);
+        let _ = writeln!(
+            out,
+            "{}: {} frames, stride {:.1} mm, margin {:.1} mm{}; quantisation ({}): joints {:.4} deg, feet {:.4} mm{}",
+            g.name,
+            g.frames,
+            g.stride_mm,
+            tidy(g.min_stability_margin_mm, 1),
+            if g.check.passed {
+                ""
+            } else {
+                ", FAILED its check (exported with --force)"
+            },
+            g.quantisation.units,
+            g.quantisation.max_joint_error_deg,
+            g.quantisation.max_foot_error_mm,
+            bin.map(|b| format!("; table payload {b} bytes"))
+                .unwrap_or_default()
+        );
+        failed |= !g.check.passed;
+        for f in &g.files {
+            let _ = writeln!(
+                out,
+                "  {}/{} ({} bytes, payload {} bytes)",
+                a.out.display(),
+                f.path,
+                f.bytes,
+                f.payload_bytes
+            );
+        }
+    }
+    let totals: Vec<String> = report
+        .total_bytes
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    let _ = writeln!(
+        out,
+        "wrote {} files for {} gaits into {}/ (bytes per format: {}), manifest {}/{}",
+        report.gaits.iter().map(|g| g.files.len()).sum::<usize>(),
+        report.gaits.len(),
+        a.out.display(),
+        totals.join(", "),
+        a.out.display(),
+        crate::export::job::MANIFEST
+    );
+    Ok(if failed { Exit::Failure } else { Exit::Success })
 }
 
-/// Every `*.yaml` in gaits/, sorted by name.
-pub fn shipped_gaits() -> Result<Vec<String>, CliError> {
-    let dir = Path::new(GAITS_DIR);
+fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {
+    use crate::table::binary::decode;
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError::usage(format!("cannot read '{}': {e}", path.display())))?;
+    let view = decode(&bytes)
+        .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
+    let h = &view.header;
+    let _ = writeln!(
+        out,
+        "{}: valid spider-kit gait table, format version {}",
+        path.display(),
+        h.version
+    );
+    let _ = writeln!(out, "  gait        {} (id {})", h.name_str(), h.gait_id);
+    let _ = writeln!(
+        out,
+        "  frames      {} x {} joints",
+        h.frame_count,
+        crate::table::binary::JOINTS
+    );
+    let _ = writeln!(
+        out,
+        "  units       {} (scale {} per LSB)",
+        h.units.name(),
+        h.scale
+    );
+    let _ = writeln!(
+        out,
+        "  period      {} us ({:.3} s per cycle)",
+        h.frame_period_us,
+        f64::from(h.frame_period_us) * f64::from(h.frame_count) / 1e6
+    );
+    let _ = writeln!(
+        out,
+        "  stride      {:.3} mm",
+        f64::from(h.stride_um) / 1000.0
+    );
+    let _ = writeln!(
+        out,
+        "  channels    {}",
+        h.channels
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let _ = writeln!(
+        out,
+        "  size        {} bytes, CRC-32 {:#010x} ok",
+        bytes.len(),
+        h.crc32
+    );
+    if let Some(first) = view.frame(0) {
+        let _ = writeln!(
+            out,
+            "  frame 0     {}",
+            first
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    Ok(Exit::Success)
+}
+
+/// Every `*.yaml` in a folder, sorted.
+fn gait_files_in(dir: &Path) -> Result<Vec<String>, CliError> {
     let entries = std::fs::read_dir(dir).map_err(|e| {
         CliError::usage(format!("cannot list gait folder '{}': {e}", dir.display()))
     })?;
@@ -167,6 +420,24 @@ pub fn shipped_gaits() -> Result<Vec<String>, CliError> {
         )));
     }
     Ok(names)
+}
+
+fn print(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|_| stdout.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if super::is_broken_pipe(&e) => Ok(()),
+        Err(e) => Err(write_error("stdout", e)),
+    }
+}
+
+/// Every `*.yaml` in gaits/, sorted by name.
+pub fn shipped_gaits() -> Result<Vec<String>, CliError> {
+    gait_files_in(Path::new(GAITS_DIR))
 }
 
 /// Resolves a gait argument: a file, or a name in gaits/.

@@ -218,6 +218,8 @@ impl Output {
                 let tmp = writer
                     .into_inner()
                     .map_err(|e| write_error(&name, e.into_error()))?;
+                crate::export::write::readable_by_all(tmp.as_file())
+                    .map_err(|e| write_error(&name, e))?;
                 tmp.as_file()
                     .sync_all()
                     .map_err(|e| write_error(&name, e))?;
@@ -266,6 +268,19 @@ pub fn write_error(what: &str, e: io::Error) -> CliError {
 /// True when the error is a closed pipe on stdout.
 pub fn is_broken_pipe(e: &io::Error) -> bool {
     e.kind() == io::ErrorKind::BrokenPipe
+}
+
+/// A spinner with a message for multi-step work, drawn only when stderr is
+/// a terminal.
+pub fn spinner() -> indicatif::ProgressBar {
+    if io::stderr().is_terminal() {
+        let s =
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+        s.enable_steady_tick(std::time::Duration::from_millis(100));
+        s
+    } else {
+        indicatif::ProgressBar::hidden()
+    }
 }
 
 /// A progress bar over input bytes, drawn only when stderr is a terminal and

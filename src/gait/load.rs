@@ -77,7 +77,7 @@ type Num = Spanned<f64>;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawGait {
-    name: String,
+    name: Spanned<String>,
     #[serde(default)]
     description: String,
     direction: Spanned<RawDirection>,
@@ -172,6 +172,15 @@ impl<'de> Deserialize<'de> for RawDirection {
     }
 }
 
+/// Gait names become file names and C identifiers.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 31
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
 fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
     let err = |at: (u64, u64), message: String| GaitFileError::Invalid {
         path: path.to_path_buf(),
@@ -201,6 +210,15 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
         }
     };
 
+    if !valid_name(&raw.name.value) {
+        return Err(err(
+            position(&raw.name),
+            format!(
+                "name '{}' must be 1 to 31 ASCII letters, digits, '-' or '_' (it names the exported files)",
+                raw.name.value
+            ),
+        ));
+    }
     let direction = match &raw.direction.value {
         RawDirection::Named(name) => {
             let named = match name.as_str() {
@@ -390,7 +408,7 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
     };
 
     Ok(GaitSpec {
-        name: raw.name,
+        name: raw.name.value,
         description: raw.description,
         direction,
         swing_order,

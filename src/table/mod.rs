@@ -15,6 +15,8 @@ use crate::kinematics::JointAngles;
 use crate::robot::{Knee, LegId};
 use crate::units::rad_to_deg;
 
+pub mod binary;
+
 /// What a frame belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
@@ -233,6 +235,7 @@ impl GaitTable {
                     feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
                     joints_deg: f.joints_rad.map(|q| q.map(|q| q.map(rad_to_deg))),
                     stability_margin_mm: f.stability_margin_mm,
+                    pwm_us: None,
                 })
                 .collect(),
         }
@@ -347,4 +350,7 @@ pub struct FrameDocument {
     pub joints_deg: [Option<[f64; 3]>; 4],
     /// Static stability margin (mm).
     pub stability_margin_mm: f64,
+    /// Servo pulses (µs) per leg and joint: only in exported JSON tables.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pwm_us: Option<[[u16; 3]; 4]>,
 }

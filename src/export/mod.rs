@@ -1,0 +1,280 @@
+//! Lookup-table exporters: one per format behind one trait, and the export
+//! job that writes them with a manifest.
+//!
+//! Serialising ([`Exporter::serialize`]) is kept apart from writing
+//! ([`write::write_atomic`]). Every exporter reads the same
+//! [`EncodedTable`]: the gait table plus its integer encoding in the chosen
+//! units and the servo pulses, so every format carries the same integers.
+
+pub mod binary;
+pub mod c_header;
+pub mod csv;
+pub mod job;
+pub mod json;
+pub mod write;
+
+use nalgebra::Point3;
+
+use crate::kinematics::foot_leg;
+use crate::robot::{LegId, Robot};
+use crate::servo::{PulseOutOfRange, angle_from_pulse_rad, pulse_us};
+use crate::table::GaitTable;
+use crate::table::binary::{JOINTS, Units};
+use crate::units::{deg_to_rad, rad_to_deg};
+
+pub use job::{ExportOptions, ExportReport, export};
+
+/// Why a table cannot be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    /// A frame has no joint angles for a leg (the gait fails its check).
+    #[error(
+        "gait '{gait}' frame {frame}: {leg} has no joint angles (foot out of reach); fix the gait first"
+    )]
+    MissingAngles {
+        /// Gait.
+        gait: String,
+        /// Frame.
+        frame: usize,
+        /// Leg.
+        leg: LegId,
+    },
+    /// A joint angle needs a pulse outside its servo's range.
+    #[error("gait '{gait}' frame {frame}: {source}")]
+    Pulse {
+        /// Gait.
+        gait: String,
+        /// Frame.
+        frame: usize,
+        /// The mapping failure.
+        source: PulseOutOfRange,
+    },
+    /// A serialiser failed (writing into memory; not expected).
+    #[error("gait '{gait}': cannot serialise: {message}")]
+    Serialise {
+        /// Gait.
+        gait: String,
+        /// Why.
+        message: String,
+    },
+    /// The binary encoder refused the table.
+    #[error("gait '{gait}': {source}")]
+    Encode {
+        /// Gait.
+        gait: String,
+        /// Why.
+        source: crate::table::binary::EncodeError,
+    },
+}
+
+/// The output formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Format {
+    /// CSV for LabVIEW and spreadsheets.
+    Csv,
+    /// The JSON gait table plus `pwm_us`.
+    Json,
+    /// C header for microcontrollers.
+    CHeader,
+    /// Checksummed binary for loading into memory.
+    Binary,
+}
+
+impl Format {
+    /// Every format, in manifest order.
+    pub const ALL: [Format; 4] = [Format::Csv, Format::Json, Format::CHeader, Format::Binary];
+
+    /// `csv`, `json`, `c` or `bin`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Json => "json",
+            Format::CHeader => "c",
+            Format::Binary => "bin",
+        }
+    }
+
+    /// File extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Json => "json",
+            Format::CHeader => "h",
+            Format::Binary => "bin",
+        }
+    }
+}
+
+/// A gait table with its integer encoding (what every exporter writes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodedTable<'a> {
+    /// The table.
+    pub table: &'a GaitTable,
+    /// Units of [`Self::values`].
+    pub units: Units,
+    /// Per frame, the 12 joints (L11 … L43) as integers in `units`.
+    pub values: Vec<[i32; JOINTS]>,
+    /// Per frame, the 12 servo pulses (µs), always computed.
+    pub pwm_us: Vec<[u16; JOINTS]>,
+    /// PWM channel of each joint.
+    pub channels: [u8; JOINTS],
+    /// Gait id of the binary header.
+    pub gait_id: u16,
+    /// CRC-32 of the binary form in these units (named in the C header).
+    pub binary_crc32: u32,
+}
+
+/// The binary gait id for a gait name: 1 forward, 2 backward, 3 left,
+/// 4 right, 0 anything else.
+pub fn gait_id(name: &str) -> u16 {
+    match name {
+        "forward" => 1,
+        "backward" => 2,
+        "left" => 3,
+        "right" => 4,
+        _ => 0,
+    }
+}
+
+/// Encodes a table: pulses through the servo calibration (errors, never
+/// clamps) and integer angles in `units`.
+pub fn encode<'a>(
+    robot: &Robot,
+    table: &'a GaitTable,
+    units: Units,
+) -> Result<EncodedTable<'a>, ExportError> {
+    let mut values = Vec::with_capacity(table.frames.len());
+    let mut pwm = Vec::with_capacity(table.frames.len());
+    for f in &table.frames {
+        let mut v = [0i32; JOINTS];
+        let mut p = [0u16; JOINTS];
+        for leg in LegId::ALL {
+            let Some(q) = f.joints_rad[leg.index()] else {
+                return Err(ExportError::MissingAngles {
+                    gait: table.gait_name.clone(),
+                    frame: f.index,
+                    leg,
+                });
+            };
+            for (j, (servo, qj)) in robot.leg(leg).servo.iter().zip(q).enumerate() {
+                let k = leg.index() * 3 + j;
+                p[k] = pulse_us(servo, leg, j + 1, qj).map_err(|source| ExportError::Pulse {
+                    gait: table.gait_name.clone(),
+                    frame: f.index,
+                    source,
+                })?;
+                v[k] = match units {
+                    Units::PwmMicroseconds => i32::from(p[k]),
+                    Units::CentiDegrees => (rad_to_deg(qj) * 100.0).round() as i32,
+                    Units::TenThousandthRadians => (qj * 10_000.0).round() as i32,
+                };
+            }
+        }
+        values.push(v);
+        pwm.push(p);
+    }
+    let channels: [u8; JOINTS] = std::array::from_fn(|k| robot.legs[k / 3].servo[k % 3].channel);
+    let gait_id = gait_id(&table.gait_name);
+    let bin = crate::table::binary::encode(
+        &crate::table::binary::EncodeHeader {
+            gait_id,
+            name: &table.gait_name,
+            units,
+            frame_period_us: frame_period_us(table),
+            stride_um: (table.stride_mm * 1000.0).round() as u32,
+            channels,
+        },
+        &values,
+    )
+    .map_err(|source| ExportError::Encode {
+        gait: table.gait_name.clone(),
+        source,
+    })?;
+    let binary_crc32 = crate::table::binary::crc32(&bin[..bin.len() - 4]);
+    Ok(EncodedTable {
+        table,
+        units,
+        values,
+        pwm_us: pwm,
+        channels,
+        gait_id,
+        binary_crc32,
+    })
+}
+
+/// Frame period rounded to whole microseconds.
+pub fn frame_period_us(table: &GaitTable) -> u32 {
+    (table.frame_period_ms * 1000.0).round().max(1.0) as u32
+}
+
+/// The joint angle (rad) an encoded value commands.
+pub fn decode_angle_rad(robot: &Robot, units: Units, joint: usize, value: i32) -> f64 {
+    let leg = &robot.legs[joint / 3];
+    match units {
+        Units::PwmMicroseconds => angle_from_pulse_rad(&leg.servo[joint % 3], f64::from(value)),
+        Units::CentiDegrees => deg_to_rad(f64::from(value) / 100.0),
+        Units::TenThousandthRadians => f64::from(value) / 10_000.0,
+    }
+}
+
+/// What the integer encoding costs in accuracy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantisation {
+    /// Largest |decoded − intended| joint angle (°).
+    pub max_joint_error_deg: f64,
+    /// Largest distance (mm) between FK of the decoded angles and the
+    /// intended foot.
+    pub max_foot_error_mm: f64,
+}
+
+/// Measures the quantisation error of an encoded table.
+pub fn quantisation(robot: &Robot, enc: &EncodedTable<'_>) -> Quantisation {
+    let mut q_err: f64 = 0.0;
+    let mut p_err: f64 = 0.0;
+    for (f, values) in enc.table.frames.iter().zip(&enc.values) {
+        for leg in LegId::ALL {
+            let l = robot.leg(leg);
+            let Some(q) = f.joints_rad[leg.index()] else {
+                continue;
+            };
+            let decoded: [f64; 3] = std::array::from_fn(|j| {
+                decode_angle_rad(
+                    robot,
+                    enc.units,
+                    leg.index() * 3 + j,
+                    values[leg.index() * 3 + j],
+                )
+            });
+            for j in 0..3 {
+                q_err = q_err.max(rad_to_deg((decoded[j] - q[j]).abs()));
+            }
+            let intended: Point3<f64> = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
+            p_err = p_err.max((foot_leg(l, &decoded) - intended).norm());
+        }
+    }
+    Quantisation {
+        max_joint_error_deg: q_err,
+        max_foot_error_mm: p_err,
+    }
+}
+
+/// One output format.
+pub trait Exporter {
+    /// The format written.
+    fn format(&self) -> Format;
+    /// The file's bytes.
+    fn serialize(&self, table: &EncodedTable<'_>) -> Result<Vec<u8>, ExportError>;
+    /// Bytes of the table data proper (what a controller must hold in
+    /// memory), for the memory report.
+    fn payload_bytes(&self, table: &EncodedTable<'_>) -> usize;
+}
+
+/// The exporter for a format.
+pub fn exporter(format: Format, delimiter: u8) -> Box<dyn Exporter> {
+    match format {
+        Format::Csv => Box::new(csv::CsvExporter { delimiter }),
+        Format::Json => Box::new(json::JsonExporter),
+        Format::CHeader => Box::new(c_header::CHeaderExporter),
+        Format::Binary => Box::new(binary::BinaryExporter),
+    }
+}
