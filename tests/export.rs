@@ -1,0 +1,489 @@
+//! Exported lookup tables: round trips between formats, the binary loader
+//! against damaged input, the C header through a real C compiler,
+//! determinism, atomicity, budgets and servo ranges.
+//!
+//! New export invariants go here; `spider-gait export`/`inspect` CLI
+//! behaviour goes in tests/cli/export.rs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use proptest::prelude::*;
+use spider_kit::export::job::{ExportReport, GaitSource, JobError};
+use spider_kit::export::{ExportOptions, Format, export};
+use spider_kit::gait;
+use spider_kit::robot::{self, Robot};
+use spider_kit::servo::angle_from_pulse_rad;
+use spider_kit::table::TableDocument;
+use spider_kit::table::binary::{BinaryError, Units, decode};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn robot() -> Robot {
+    robot::load(&root().join("robots/spider.yaml")).unwrap()
+}
+
+fn shipped() -> Vec<GaitSource> {
+    ["backward", "forward", "left", "right"]
+        .iter()
+        .map(|n| {
+            let path = root().join("gaits").join(format!("{n}.yaml"));
+            GaitSource {
+                spec: gait::load(&path).unwrap(),
+                path,
+            }
+        })
+        .collect()
+}
+
+fn options(out: &Path, units: Units) -> ExportOptions {
+    ExportOptions {
+        out_dir: out.to_path_buf(),
+        formats: Format::ALL.to_vec(),
+        units,
+        delimiter: b',',
+        frames_per_swing: None,
+        force: false,
+        budget_bytes: None,
+    }
+}
+
+fn run(out: &Path, units: Units, gaits: &[GaitSource]) -> Result<ExportReport, JobError> {
+    export(
+        &robot(),
+        &root().join("robots/spider.yaml"),
+        gaits,
+        &options(out, units),
+        &mut |_| {},
+    )
+}
+
+/// The joint columns of an exported CSV, parsed back into integers in the
+/// table's units (µs, 0.01°, 1e-4 rad).
+fn csv_integers(path: &Path, units: Units) -> Vec<[i32; 12]> {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
+    let scale = match units {
+        Units::PwmMicroseconds => 1.0,
+        Units::CentiDegrees => 100.0,
+        Units::TenThousandthRadians => 10_000.0,
+    };
+    rdr.records()
+        .map(|r| {
+            let r = r.unwrap();
+            std::array::from_fn(|j| {
+                let v: f64 = r[4 + j].parse().unwrap();
+                (v * scale).round() as i32
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn binary_csv_and_json_carry_the_same_integers_for_every_shipped_gait() {
+    for units in [
+        Units::PwmMicroseconds,
+        Units::CentiDegrees,
+        Units::TenThousandthRadians,
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let report = run(dir.path(), units, &shipped()).unwrap();
+        assert_eq!(report.gaits.len(), 4);
+        for g in &report.gaits {
+            let bytes = std::fs::read(dir.path().join(format!("{}.bin", g.name))).unwrap();
+            let view = decode(&bytes).unwrap_or_else(|e| panic!("{}: {e}", g.name));
+            assert_eq!(view.header.name_str(), g.name);
+            assert_eq!(view.header.units, units);
+            assert_eq!(view.header.frame_count as usize, g.frames);
+            let from_bin: Vec<[i32; 12]> = (0..g.frames).map(|f| view.frame(f).unwrap()).collect();
+            let from_csv = csv_integers(&dir.path().join(format!("{}.csv", g.name)), units);
+            assert_eq!(from_bin, from_csv, "{} in {}", g.name, units.name());
+
+            let doc: TableDocument = serde_json::from_slice(
+                &std::fs::read(dir.path().join(format!("{}.json", g.name))).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(doc.frames.len(), g.frames);
+            for (f, frame) in doc.frames.iter().enumerate() {
+                let pwm = frame.pwm_us.expect("exported JSON has pwm_us");
+                let flat: Vec<i32> = pwm.iter().flatten().map(|&p| i32::from(p)).collect();
+                if units == Units::PwmMicroseconds {
+                    assert_eq!(flat, from_bin[f].to_vec(), "{} frame {f}", g.name);
+                }
+                // The JSON angles are the exact ones; the integers are
+                // their rounding.
+                for (k, q) in frame.joints_deg.iter().flatten().flatten().enumerate() {
+                    let want = match units {
+                        Units::PwmMicroseconds => continue,
+                        Units::CentiDegrees => (q * 100.0).round() as i32,
+                        Units::TenThousandthRadians => (q.to_radians() * 10_000.0).round() as i32,
+                    };
+                    assert_eq!(from_bin[f][k], want);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn json_export_is_the_generated_table_plus_pwm() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), Units::PwmMicroseconds, &shipped()[1..2]).unwrap();
+    let mut exported: TableDocument =
+        serde_json::from_slice(&std::fs::read(dir.path().join("forward.json")).unwrap()).unwrap();
+    for f in &mut exported.frames {
+        assert!(f.pwm_us.take().is_some(), "every frame has pwm_us");
+    }
+    let table = gait::plan(&robot(), &shipped()[1].spec).unwrap();
+    assert!(
+        exported == table.document(),
+        "exported JSON minus pwm_us differs from the generated table"
+    );
+}
+
+#[test]
+fn quantisation_report_matches_an_independent_decode() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = robot();
+    let report = run(dir.path(), Units::PwmMicroseconds, &shipped()).unwrap();
+    for g in &report.gaits {
+        let bytes = std::fs::read(dir.path().join(format!("{}.bin", g.name))).unwrap();
+        let view = decode(&bytes).unwrap();
+        let doc: TableDocument = serde_json::from_slice(
+            &std::fs::read(dir.path().join(format!("{}.json", g.name))).unwrap(),
+        )
+        .unwrap();
+        let mut worst: f64 = 0.0;
+        for (f, frame) in doc.frames.iter().enumerate() {
+            for (k, q) in frame.joints_deg.iter().flatten().flatten().enumerate() {
+                let servo = &robot.legs[k / 3].servo[k % 3];
+                let decoded =
+                    angle_from_pulse_rad(servo, f64::from(view.value(f, k).unwrap())).to_degrees();
+                worst = worst.max((decoded - q).abs());
+            }
+        }
+        approx::assert_relative_eq!(worst, g.quantisation.max_joint_error_deg, epsilon = 1e-9);
+        // Half a microsecond at 10 µs per degree.
+        assert!(worst <= 0.05 + 1e-9, "{worst}");
+        assert!(g.quantisation.max_foot_error_mm > 0.0 && g.quantisation.max_foot_error_mm < 1.0);
+    }
+}
+
+#[test]
+fn exports_are_byte_identical() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    run(a.path(), Units::PwmMicroseconds, &shipped()).unwrap();
+    run(b.path(), Units::PwmMicroseconds, &shipped()).unwrap();
+    let mut names: Vec<PathBuf> = std::fs::read_dir(a.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 17, "16 tables and the manifest");
+    for p in names {
+        let name = p.file_name().unwrap();
+        assert_eq!(
+            std::fs::read(&p).unwrap(),
+            std::fs::read(b.path().join(name)).unwrap(),
+            "{name:?}"
+        );
+    }
+}
+
+#[test]
+fn a_failing_export_leaves_older_tables_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), Units::PwmMicroseconds, &shipped()).unwrap();
+    let before: Vec<(PathBuf, Vec<u8>)> = {
+        let mut v: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                let b = std::fs::read(&p).unwrap();
+                (p, b)
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    // The paper's plain sequence under the name "forward": it fails its
+    // check, so nothing may be written.
+    let text = std::fs::read_to_string(root().join("docs/examples/paper-plain-forward.yaml"))
+        .unwrap()
+        .replace("name: paper-plain-forward", "name: forward");
+    let spec = gait::load_str(&text, Path::new("plain.yaml")).unwrap();
+    let err = run(
+        dir.path(),
+        Units::PwmMicroseconds,
+        &[GaitSource {
+            path: PathBuf::from("plain.yaml"),
+            spec,
+        }],
+    )
+    .unwrap_err();
+    assert!(matches!(err, JobError::CheckFailed { .. }), "{err}");
+    assert!(err.to_string().contains("nothing was written"), "{err}");
+    let mut after: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            let b = std::fs::read(&p).unwrap();
+            (p, b)
+        })
+        .collect();
+    after.sort();
+    assert_eq!(before, after, "no file changed, none added");
+}
+
+#[test]
+fn force_exports_a_failing_gait_and_records_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = root().join("docs/examples/paper-plain-forward.yaml");
+    let gaits = [GaitSource {
+        spec: gait::load(&path).unwrap(),
+        path,
+    }];
+    let mut opts = options(dir.path(), Units::PwmMicroseconds);
+    opts.force = true;
+    let report = export(
+        &robot(),
+        &root().join("robots/spider.yaml"),
+        &gaits,
+        &opts,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(!report.gaits[0].check.passed);
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("manifest.json")).unwrap()).unwrap();
+    let failures = manifest["gaits"][0]["check"]["failures"]
+        .as_array()
+        .unwrap();
+    assert!(
+        failures
+            .iter()
+            .any(|f| f.as_str().unwrap().starts_with("margin frame 0")),
+        "{failures:?}"
+    );
+}
+
+#[test]
+fn the_budget_fails_the_export_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut opts = options(&out, Units::PwmMicroseconds);
+    opts.budget_bytes = Some(3000);
+    let err = export(
+        &robot(),
+        &root().join("robots/spider.yaml"),
+        &shipped(),
+        &opts,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains(
+            "gait 'backward': the c payload is 3456 bytes, over the budget of 3000 bytes"
+        ),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_pulse_outside_the_servo_range_is_an_error_not_a_clamp() {
+    let text = std::fs::read_to_string(root().join("robots/spider.yaml"))
+        .unwrap()
+        .replace("{channel: 3}", "{channel: 3, min_us: 1400, max_us: 1600}");
+    let robot = robot::load_str(&text, Path::new("narrow.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = export(
+        &robot,
+        Path::new("narrow.yaml"),
+        &shipped()[1..2],
+        &options(dir.path(), Units::PwmMicroseconds),
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.starts_with("gait 'forward' frame "), "{err}");
+    assert!(
+        err.contains(": L21 at ")
+            && err.contains("outside its servo's range [1400, 1600] us (channel 3)"),
+        "{err}"
+    );
+}
+
+/// A small real table for the exhaustive corruption tests.
+fn small_table() -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = shipped()[1].spec.clone();
+    spec.frames.swing = 3;
+    spec.frames.push = 1;
+    spec.frames.sway = 1;
+    spec.max_joint_step_deg = 180.0;
+    let gaits = [GaitSource {
+        path: PathBuf::from("small.yaml"),
+        spec,
+    }];
+    let mut opts = options(dir.path(), Units::CentiDegrees);
+    opts.formats = vec![Format::Binary];
+    opts.force = true;
+    export(
+        &robot(),
+        &root().join("robots/spider.yaml"),
+        &gaits,
+        &opts,
+        &mut |_| {},
+    )
+    .unwrap();
+    std::fs::read(dir.path().join("forward.bin")).unwrap()
+}
+
+#[test]
+fn the_loader_rejects_every_single_byte_corruption_and_every_truncation() {
+    let table = small_table();
+    assert!(decode(&table).is_ok());
+    assert!(
+        table.len() < 1200,
+        "keep the exhaustive test small: {} bytes",
+        table.len()
+    );
+    let mut damaged = table.clone();
+    for at in 0..table.len() {
+        for delta in 1..=255u8 {
+            damaged[at] = table[at].wrapping_add(delta);
+            assert!(decode(&damaged).is_err(), "byte {at} + {delta} accepted");
+        }
+        damaged[at] = table[at];
+    }
+    for len in 0..table.len() {
+        assert!(
+            decode(&table[..len]).is_err(),
+            "truncated to {len} accepted"
+        );
+    }
+    let mut longer = table.clone();
+    longer.push(0);
+    assert!(matches!(
+        decode(&longer),
+        Err(BinaryError::LengthMismatch { .. })
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    #[test]
+    fn the_loader_never_panics_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        let _ = decode(&bytes);
+    }
+
+    #[test]
+    fn the_loader_never_panics_on_mutated_tables(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+        cut in any::<prop::sample::Index>(),
+        truncate in any::<bool>(),
+    ) {
+        let mut bytes = small_table_cached().to_vec();
+        for (at, v) in &edits {
+            let i = at.index(bytes.len());
+            bytes[i] = *v;
+        }
+        if truncate {
+            bytes.truncate(cut.index(bytes.len()));
+        }
+        let changed = bytes != small_table_cached();
+        let result = decode(&bytes);
+        if changed && edits.len() == 1 {
+            prop_assert!(result.is_err());
+        }
+    }
+
+    #[test]
+    fn the_loader_never_panics_on_valid_headers_with_bad_bodies(
+        frames in 1u32..5, units in 0u8..5, body in prop::collection::vec(any::<u8>(), 0..200),
+    ) {
+        // A header that passes the cheap checks, then arbitrary bytes, with
+        // a correct CRC so the field validation runs.
+        let mut b = small_table_cached()[..96].to_vec();
+        b[20..24].copy_from_slice(&frames.to_le_bytes());
+        b[24] = units;
+        b.extend_from_slice(&body);
+        let len = (b.len() + 4) as u32;
+        b[12..16].copy_from_slice(&len.to_le_bytes());
+        let crc = spider_kit::table::binary::crc32(&b);
+        b.extend_from_slice(&crc.to_le_bytes());
+        let _ = decode(&b);
+    }
+}
+
+fn small_table_cached() -> &'static [u8] {
+    static TABLE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(small_table)
+}
+
+/// Compiles each exported C header with `cc -std=c99 -Wall -Wextra -Werror`
+/// into a program that prints the table back, and compares it with the CSV.
+#[test]
+fn c_headers_compile_cleanly_and_print_back_the_csv() {
+    for units in [Units::PwmMicroseconds, Units::CentiDegrees] {
+        let dir = tempfile::tempdir().unwrap();
+        let report = run(dir.path(), units, &shipped()).unwrap();
+        for g in &report.gaits {
+            let id = spider_kit::export::c_header::c_name(&g.name);
+            let upper = id.to_uppercase();
+            let program = format!(
+                r#"#include <stdio.h>
+#include "{name}.h"
+int main(void) {{
+    unsigned f, j;
+    if (SPIDER_{upper}_JOINTS_PER_FRAME != 12u) return 2;
+    for (f = 0; f < SPIDER_{upper}_FRAME_COUNT; ++f) {{
+        for (j = 0; j < SPIDER_{upper}_JOINTS_PER_FRAME; ++j) {{
+            printf(j ? ",%ld" : "%ld", (long)spider_{id}_table[f][j]);
+        }}
+        printf("\n");
+    }}
+    printf("%s %u %s\n", spider_{id}_joint_names[0], (unsigned)spider_{id}_channels[11], SPIDER_{upper}_UNITS);
+    return 0;
+}}
+"#,
+                name = g.name
+            );
+            let src = dir.path().join(format!("print_{id}.c"));
+            std::fs::write(&src, program).unwrap();
+            let exe = dir.path().join(format!("print_{id}"));
+            let cc = Command::new("cc")
+                .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-o"])
+                .arg(&exe)
+                .arg(&src)
+                .current_dir(dir.path())
+                .output()
+                .expect("a C compiler `cc` is needed for this test (see README: install gcc)");
+            assert!(
+                cc.status.success(),
+                "{}: {}",
+                g.name,
+                String::from_utf8_lossy(&cc.stderr)
+            );
+            let out = Command::new(&exe).output().unwrap();
+            assert!(out.status.success());
+            let text = String::from_utf8(out.stdout).unwrap();
+            let mut lines: Vec<&str> = text.lines().collect();
+            let trailer = lines.pop().unwrap();
+            assert_eq!(trailer, format!("L11 11 {}", units.name()));
+            let from_c: Vec<Vec<i32>> = lines
+                .iter()
+                .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+                .collect();
+            let from_csv: Vec<Vec<i32>> =
+                csv_integers(&dir.path().join(format!("{}.csv", g.name)), units)
+                    .into_iter()
+                    .map(|r| r.to_vec())
+                    .collect();
+            assert_eq!(from_c, from_csv, "{} in {}", g.name, units.name());
+        }
+    }
+}
