@@ -330,7 +330,7 @@ fn the_papers_plain_sequence_tips_and_the_tool_says_so() {
         table.notes[0]
     );
     assert!(
-        table.notes[0].contains("keeps every foot inside reach"),
+        table.notes[0].contains("takes a foot out of reach or a joint past its limit"),
         "{}",
         table.notes[0]
     );

@@ -33,7 +33,7 @@ enum Command {
     Generate(GenerateArgs),
     /// Run every check on gaits (default: all in gaits/); non-zero exit on any failure.
     #[command(
-        after_help = "Examples:\n  spider-gait check\n  spider-gait check forward --no-sway   # the paper's plain sequence"
+        after_help = "Examples:\n  spider-gait check\n  spider-gait check forward --no-sway   # what sway buys\n  spider-gait check docs/examples/paper-plain-forward.yaml   # the paper's plain sequence"
     )]
     Check(CheckArgs),
     /// Print each leg's reachable segment along the travel direction and the part in use.
@@ -115,7 +115,7 @@ enum Delimiter {
 
 #[derive(Debug, clap::Args)]
 struct PlanArgs {
-    /// Plan without body sway (the paper's plain sequence), to see why sway is there.
+    /// Plan without body sway (everything else as in the gait file), to see what sway buys.
     #[arg(long)]
     no_sway: bool,
 }
@@ -189,19 +189,41 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             } else {
                 a.gaits.clone()
             };
-            let mut all_passed = true;
+            // Every gait is reported; a bad one does not hide the others.
+            let mut exit = Exit::Success;
             for name in &names {
-                let (path, spec) = load_gait(name)?;
-                let table = plan(&robot, &spec, &a.plan)?;
-                let report = gait::check(&robot, &table);
-                all_passed &= report.passed();
-                write_check(&path, &table, &report, &mut out);
+                let (path, spec) = match load_gait(name) {
+                    Ok(loaded) => loaded,
+                    Err(e) => {
+                        report_error(&e.message);
+                        let _ =
+                            writeln!(out, "{name}: cannot load (see the error above)\n  FAILED");
+                        exit = Exit::Usage;
+                        continue;
+                    }
+                };
+                match plan(&robot, &spec, &a.plan) {
+                    Ok(table) => {
+                        let report = gait::check(&robot, &table);
+                        if !report.passed() && exit == Exit::Success {
+                            exit = Exit::Failure;
+                        }
+                        write_check(&path, &table, &report, &mut out);
+                    }
+                    Err(e) => {
+                        report_error(&e.message);
+                        let _ = writeln!(
+                            out,
+                            "{}: cannot plan (see the error above)\n  FAILED",
+                            path.display()
+                        );
+                        if exit == Exit::Success {
+                            exit = Exit::Failure;
+                        }
+                    }
+                }
             }
-            if all_passed {
-                Exit::Success
-            } else {
-                Exit::Failure
-            }
+            exit
         }
         Command::Export(a) => export(&robot, &cli.robot.robot, a, &mut out)?,
         Command::Inspect(a) => inspect(&a.file, &mut out)?,
@@ -422,6 +444,13 @@ fn gait_files_in(dir: &Path) -> Result<Vec<String>, CliError> {
     Ok(names)
 }
 
+/// One error line on stderr for a gait that `check` then skips.
+fn report_error(message: &str) {
+    use std::io::Write;
+    let line = message.replace(['\n', '\r'], " ");
+    let _ = writeln!(std::io::stderr(), "spider-gait: error: {line}");
+}
+
 fn print(text: &str) -> Result<(), CliError> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
@@ -588,8 +617,8 @@ fn write_table_text(table: &GaitTable, out: &mut String) {
         table.stride_mm
     );
     let mut header = format!(
-        "{:>5} {:>9} {:<6} {:>3} {:>8} {:>8}",
-        "frame", "time_ms", "phase", "leg", "body_x", "margin"
+        "{:>5} {:>9} {:<6} {:>3} {:>8} {:>8} {:>8}",
+        "frame", "time_ms", "phase", "leg", "body_x", "body_y", "margin"
     );
     for leg in LegId::ALL {
         for j in 1..=3 {
@@ -600,7 +629,7 @@ fn write_table_text(table: &GaitTable, out: &mut String) {
     for f in &table.frames {
         let _ = write!(
             out,
-            "{:>5} {:>9.1} {:<6} {:>3} {:>8.2} {:>8.2}",
+            "{:>5} {:>9.1} {:<6} {:>3} {:>8.2} {:>8.2} {:>8.2}",
             f.index,
             f.time_ms,
             f.phase.name(),
@@ -608,6 +637,7 @@ fn write_table_text(table: &GaitTable, out: &mut String) {
                 .map(|l| l.number().to_string())
                 .unwrap_or_else(|| "-".into()),
             tidy(f.body_world_mm.x, 2),
+            tidy(f.body_world_mm.y, 2),
             tidy(f.stability_margin_mm, 2)
         );
         for q in f.joints_rad {

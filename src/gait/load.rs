@@ -402,6 +402,14 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
 
     let cycle_time_ms = positive(&raw.cycle_time_ms, "cycle_time_ms")?;
     let min_stability_margin_mm = finite(&raw.min_stability_margin_mm, "min_stability_margin_mm")?;
+    if min_stability_margin_mm < 0.0 {
+        return Err(err(
+            position(&raw.min_stability_margin_mm),
+            format!(
+                "min_stability_margin_mm must be >= 0 (a negative margin means the robot tips), got {min_stability_margin_mm}"
+            ),
+        ));
+    }
     let max_joint_step_deg = match &raw.max_joint_step_deg {
         None => 15.0,
         Some(v) => positive(v, "max_joint_step_deg")?,

@@ -46,6 +46,8 @@ pub const MAX_SWAY_MM: f64 = 150.0;
 pub const SWAY_STEP_MM: f64 = 1.0;
 /// Samples of the carry path checked for reach during the sway search.
 const CARRY_SAMPLES: usize = 8;
+/// Samples of the body's straight sway path checked for reach.
+const SWAY_PATH_SAMPLES: usize = 4;
 
 /// A moment of the plan: body and feet in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -347,10 +349,17 @@ fn sway_offset(
             let p_body = Point3::from(world - body);
             solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
         };
-        LegId::ALL
-            .iter()
-            .all(|&leg| ok(leg, &pose.feet[leg.index()]))
-            && ok(swing, landing)
+        // The way there (the sway frames; the last sample is the swayed
+        // pose itself), then the landing and the carry path.
+        (1..=SWAY_PATH_SAMPLES).all(|k| {
+            let s = k as f64 / SWAY_PATH_SAMPLES as f64;
+            let on_the_way = pose.body + Vector3::new(v.x, v.y, 0.0) * s;
+            LegId::ALL.iter().all(|&leg| {
+                let l = robot.leg(leg);
+                let p_body = Point3::from(pose.feet[leg.index()] - on_the_way);
+                solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
+            })
+        }) && ok(swing, landing)
             && (0..=CARRY_SAMPLES).all(|k| {
                 let s = k as f64 / CARRY_SAMPLES as f64;
                 ok(swing, &(lerp(&pose.feet[i], landing, s) + lift))
@@ -411,7 +420,7 @@ fn sway_offset(
         )
     } else {
         format!(
-            "no body shift up to {MAX_SWAY_MM:.0} mm keeps every foot inside reach and joint limits while moving the CoM far enough"
+            "every body shift up to {MAX_SWAY_MM:.0} mm that moves the CoM far enough takes a foot out of reach or a joint past its limit"
         )
     };
     match best_reachable {

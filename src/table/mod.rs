@@ -20,16 +20,17 @@ pub mod binary;
 /// What a frame belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
-    /// All feet down, the body shifts sideways to move the CoM over the
-    /// next support triangle.
+    /// All feet down, the body shifts horizontally (in any direction) to
+    /// move the CoM over the next support triangle.
     Sway,
     /// The swing foot rises straight up.
     Lift,
-    /// The swing foot moves forward at lift height.
+    /// The swing foot moves along the travel direction at lift height.
     Carry,
     /// The swing foot comes straight down.
     Place,
-    /// All feet down, the body moves along the travel direction.
+    /// All feet down, the body moves along the travel direction (the
+    /// cycle's last push also takes back the sway accumulated so far).
     Push,
 }
 
@@ -203,6 +204,7 @@ impl GaitTable {
             frame_count: self.frames.len(),
             speed_mm_s: self.speed_mm_s(),
             required_margin_mm: self.required_margin_mm,
+            max_joint_step_deg: self.max_joint_step_deg,
             min_stability_margin_mm: min_margin,
             min_stability_margin_frame: min_frame,
             joint_order: LegId::ALL
@@ -298,6 +300,8 @@ pub struct TableDocument {
     pub speed_mm_s: f64,
     /// Required margin (mm).
     pub required_margin_mm: f64,
+    /// Largest allowed joint change between consecutive frames (°).
+    pub max_joint_step_deg: f64,
     /// Smallest margin over the cycle (mm).
     pub min_stability_margin_mm: f64,
     /// Frame of the smallest margin.
