@@ -1,13 +1,15 @@
 //! The command-line integration tests: one test binary, one module per topic.
 //!
 //! Where new tests go: `ik.rs` for single `spider-ik` commands (solve, fk,
-//! reach, check-robot), `gait.rs` for `spider-gait`, `batch.rs` for `--input` streams, `robot_file.rs`
+//! reach, check-robot), `gait.rs` for `spider-gait` generate/check/reach, `export.rs` for
+//! `spider-gait export` and `inspect`, `batch.rs` for `--input` streams, `robot_file.rs`
 //! for robot-file errors. Shared helpers live in `common.rs`. Every test
 //! that writes files writes them into its own temporary directory, never
 //! into `out/`.
 
 mod batch;
 mod common;
+mod export;
 mod gait;
 mod ik;
 mod robot_file;
