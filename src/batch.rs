@@ -220,8 +220,16 @@ impl Serialize for Row<'_> {
         use serde::ser::SerializeMap;
         let mut m = ser.serialize_map(Some(self.names.len()))?;
         m.serialize_entry("leg", &self.leg.map(|l| l.number()))?;
-        for (name, v) in self.names[1..self.names.len() - 1].iter().zip(self.values) {
-            m.serialize_entry(name, &v.filter(|x| x.is_finite()))?;
+        // Every field is present; values missing (malformed row, failed
+        // solve) or non-finite are null.
+        for (i, name) in self.names[1..self.names.len() - 1].iter().enumerate() {
+            let v = self
+                .values
+                .get(i)
+                .copied()
+                .flatten()
+                .filter(|x| x.is_finite());
+            m.serialize_entry(name, &v)?;
         }
         m.serialize_entry("status", self.status)?;
         m.end()

@@ -37,7 +37,9 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, YamlError> {
         let message = plain
             .strip_suffix(suffix.as_str())
             .unwrap_or(&plain)
-            .replace(['\n', '\r'], " ");
+            .replace(['\n', '\r'], " ")
+            // A hint about the backend's options means nothing to a user.
+            .replace(", set DuplicateKeyPolicy in Options if acceptable", "");
         YamlError {
             line,
             column,

@@ -293,10 +293,12 @@ fn the_budget_fails_the_export_before_anything_is_written() {
 
 #[test]
 fn a_pulse_outside_the_servo_range_is_an_error_not_a_clamp() {
-    let text = std::fs::read_to_string(root().join("robots/spider.yaml"))
-        .unwrap()
-        .replace("{channel: 3}", "{channel: 3, min_us: 1400, max_us: 1600}");
-    let robot = robot::load_str(&text, Path::new("narrow.yaml")).unwrap();
+    // The loader rejects such a robot (limits the servo cannot reach), so
+    // narrow the servo range of L21 after loading: the exporter is the
+    // last line of defence.
+    let mut robot = robot();
+    robot.legs[1].servo[0].min_us = 1400.0;
+    robot.legs[1].servo[0].max_us = 1600.0;
     let dir = tempfile::tempdir().unwrap();
     let err = export(
         &robot,

@@ -235,9 +235,9 @@ template:
   max_speed_deg_s: [100, 100, 100]
   neutral_reach_mm: 1
   servo:
-    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
-    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
-    - {centre_us: 1500, us_per_deg: 10, direction: 1, min_us: 500, max_us: 2500}
+    - {centre_us: 1500, us_per_deg: 5, direction: 1, min_us: 500, max_us: 2500}
+    - {centre_us: 1500, us_per_deg: 5, direction: 1, min_us: 500, max_us: 2500}
+    - {centre_us: 1500, us_per_deg: 5, direction: 1, min_us: 500, max_us: 2500}
 legs:
   - {id: 1, servo: [{channel: 0}, {channel: 1}, {channel: 2}]}
   - {id: 2, servo: [{channel: 3}, {channel: 4}, {channel: 5}]}

@@ -2,10 +2,9 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
 use spider_kit::cli::{self, gait};
 
 fn main() -> ExitCode {
-    let args = gait::Cli::parse();
+    let args: gait::Cli = cli::parse("spider-gait");
     cli::finish("spider-gait", gait::run(&args))
 }

@@ -2,10 +2,9 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
 use spider_kit::cli::{self, ik};
 
 fn main() -> ExitCode {
-    let args = ik::Cli::parse();
+    let args: ik::Cli = cli::parse("spider-ik");
     cli::finish("spider-ik", ik::run(&args))
 }

@@ -181,7 +181,11 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         Command::Solve(a) if a.input.is_some() => return solve_batch(&robot, a),
         Command::Fk(a) if a.input.is_some() => return fk_batch(&robot, a),
         Command::Solve(a) => solve_one(&robot, a, &mut text)?,
-        Command::Fk(a) => fk_one(&robot, a, &mut text)?,
+        Command::Fk(a) => {
+            let exit = fk_one(&robot, a, &mut text)?;
+            print_stdout(&text)?;
+            return Ok(exit);
+        }
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
     }
@@ -327,7 +331,9 @@ struct FkJson<'a> {
     within_limits: bool,
 }
 
-fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
+/// FK of one set of angles. Angles outside the joint limits still give a
+/// position, with a warning on stderr and exit status 1 (as in batches).
+fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError> {
     let leg_id = need_leg(a.leg)?;
     let leg = robot.leg(leg_id);
     let unit: AngleUnit = a.units.into();
@@ -374,9 +380,6 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
                 tidy(p_body.y, 6),
                 tidy(p_body.z, 6)
             );
-            if !outside.is_empty() {
-                let _ = writeln!(out, "warning: {}", outside.join("; "));
-            }
         }
         FormatArg::Csv => {
             let _ = writeln!(out, "leg,q1,q2,q3,x,y,z,x_body,y_body,z_body,status");
@@ -411,7 +414,16 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<(), CliError> {
             within_limits: outside.is_empty(),
         })),
     }
-    Ok(())
+    if outside.is_empty() {
+        Ok(Exit::Success)
+    } else {
+        let _ = writeln!(
+            std::io::stderr(),
+            "spider-ik: warning: {leg_id}: {}",
+            outside.join("; ")
+        );
+        Ok(Exit::Failure)
+    }
 }
 
 fn batch_format(f: Option<FormatArg>) -> Result<BatchFormat, CliError> {

@@ -89,6 +89,36 @@ pub fn finish(program: &str, outcome: Result<Exit, CliError>) -> ExitCode {
     }
 }
 
+/// Parses the command line. `--help` and `--version` print as usual; any
+/// usage error is printed as one line and exits with status 2.
+pub fn parse<T: clap::Parser>(program: &str) -> T {
+    match T::try_parse() {
+        Ok(args) => args,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
+                || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            {
+                e.exit();
+            }
+            let text = e.to_string();
+            let line: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.starts_with("Usage:"))
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            let line = line.join(" ");
+            let line = line.strip_prefix("error: ").unwrap_or(&line);
+            let _ = writeln!(
+                io::stderr(),
+                "{program}: error: {line} (see {program} --help)"
+            );
+            std::process::exit(Exit::Usage as i32);
+        }
+    }
+}
+
 /// `--robot FILE`, shared by every subcommand.
 #[derive(Debug, Clone, Args)]
 pub struct RobotArgs {
@@ -112,9 +142,9 @@ pub fn parse_leg(s: &str) -> Result<LegId, String> {
 /// `--knee up|down`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum KneeArg {
-    /// Knee above the femur-joint-to-foot line.
+    /// Tibia folds down from the femur (knee above the femur-foot line when the foot is out in front).
     Up,
-    /// Knee below it.
+    /// Tibia folds up from the femur.
     Down,
 }
 

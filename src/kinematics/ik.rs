@@ -8,8 +8,9 @@
 //! for the coxa, the direct angle `atan2(py, px)` or the same turned half a
 //! turn (for a foot behind the coxa axis, reached with the femur pointing
 //! back). The knee branch is chosen by the caller; of the two coxa
-//! candidates the direct one is used when it lies inside the joint limits,
-//! otherwise the turned one.
+//! candidates the direct one is used when it reaches the target inside the
+//! joint limits, otherwise the turned one (whatever made the direct one
+//! fail: limits or reach).
 
 use std::f64::consts::PI;
 use std::fmt;

@@ -426,6 +426,24 @@ impl Validator<'_> {
             leg_at,
         )?;
 
+        // Every angle the limits allow must map to a pulse the servo takes,
+        // or exports would fail (or worse, a controller would clamp).
+        for (j, (s, pair)) in servo.iter().zip(&lim_raw.value).enumerate() {
+            // The degrees as written (exact), not converted back.
+            let [lo, hi] = pair.value;
+            let pulses = [lo, hi].map(|q| s.centre_us + f64::from(s.direction) * s.us_per_deg * q);
+            let (p_lo, p_hi) = (pulses[0].min(pulses[1]), pulses[0].max(pulses[1]));
+            if p_lo < s.min_us - 1e-9 || p_hi > s.max_us + 1e-9 {
+                return self.err(
+                    position(pair),
+                    format!(
+                        "{label} {} limits_deg [{lo}, {hi}] need pulses {p_lo:.1}..{p_hi:.1} us, outside the servo range [{}, {}] us; narrow the limits or recalibrate the servo",
+                        JOINT_NAMES[j], s.min_us, s.max_us
+                    ),
+                );
+            }
+        }
+
         Ok(Leg::new(
             id,
             r.name
@@ -457,6 +475,12 @@ impl Validator<'_> {
             None => 0.0,
         };
         let yaw = self.finite(&v.yaw_deg, &format!("{label} mount yaw_deg"))?;
+        if !(-180.0..=180.0).contains(&yaw) {
+            return self.err(
+                position(&v.yaw_deg),
+                format!("{label} mount yaw_deg must lie within [-180, 180], got {yaw}"),
+            );
+        }
         let Some(id) = mirror_for else {
             return Ok(Mount {
                 x_mm: x,

@@ -126,11 +126,12 @@ impl FromStr for LegId {
 /// Which of the two elbow (knee) solutions of the femur–tibia pair to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Knee {
-    /// The knee lies above the line from the femur joint to the foot
-    /// (the spider posture).
+    /// σ·θ3 ≤ 0 (σ = sign of α1): the tibia folds down from the femur. With
+    /// the foot out in front of the femur joint the knee is then above the
+    /// line from femur joint to foot: the spider posture.
     #[default]
     Up,
-    /// The knee lies below that line.
+    /// σ·θ3 ≥ 0: the tibia folds up from the femur (knee below that line).
     Down,
 }
 

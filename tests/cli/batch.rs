@@ -77,6 +77,16 @@ fn batch_json_lines_have_the_same_fields() {
     assert_eq!(rows[0]["leg"], 1);
     assert_eq!(rows[0]["status"], "ok");
     assert_eq!(rows[2]["status"], "too_far");
+    // A malformed row still has every field (null where unknown).
+    let bad = spider_ik()
+        .args(["solve", "--format", "json", "--input", "-"])
+        .write_stdin("leg,x,y,z\n1,abc,0,0\n")
+        .output()
+        .unwrap();
+    let row: serde_json::Value = serde_json::from_str(stdout(&bad).trim()).unwrap();
+    assert_eq!(row.as_object().unwrap().len(), 8, "{row}");
+    assert!(row["x"].is_null() && row["q3"].is_null());
+    assert_eq!(row["status"], "malformed");
     assert!(rows[2]["q1"].is_null());
     // Field order as in the CSV header.
     let first = stdout(&out).lines().next().unwrap().to_string();

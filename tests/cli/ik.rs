@@ -95,14 +95,50 @@ fn fk_warns_about_angles_outside_the_limits() {
         .args(["fk", "--leg", "2", "70", "0", "0", "--format", "json"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "outside the limits is a failure, as in batches"
+    );
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(v["within_limits"], false);
     let text = spider_ik()
         .args(["fk", "--leg", "2", "70", "0", "0"])
         .output()
         .unwrap();
-    assert!(stdout(&text).contains("warning: L21 = 70.000 deg outside [-60.000, 60.000]"));
+    assert_eq!(text.status.code(), Some(1));
+    assert!(stdout(&text).contains("Leg2 (FL) leg frame:"));
+    assert!(
+        stderr(&text).contains("warning: Leg2 (FL): L21 = 70.000 deg outside [-60.000, 60.000]"),
+        "{}",
+        stderr(&text)
+    );
+}
+
+#[test]
+fn usage_errors_from_the_parser_are_one_line() {
+    for args in [
+        vec!["solve", "--leg", "1", "--knee", "sideways", "1", "2", "3"],
+        vec!["solve", "--leg", "9", "1", "2", "3"],
+        vec!["frobnicate"],
+        vec!["solve", "--leg", "1", "1", "2"],
+    ] {
+        let out = spider_ik().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = stderr(&out);
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("spider-ik: error: "), "{err}");
+        assert!(err.trim_end().ends_with("(see spider-ik --help)"), "{err}");
+    }
+    let knee = spider_ik()
+        .args(["solve", "--leg", "1", "--knee", "sideways", "1", "2", "3"])
+        .output()
+        .unwrap();
+    assert!(
+        stderr(&knee).contains("possible values: up, down"),
+        "{}",
+        stderr(&knee)
+    );
 }
 
 #[test]

@@ -198,3 +198,36 @@ fn malformed_yaml_and_empty_files_are_errors_not_panics() {
         assert!(msg.starts_with("spider-ik: error: "), "{msg}");
     }
 }
+
+#[test]
+fn joint_limits_the_servo_cannot_reach_are_rejected() {
+    let text = shipped_robot_with("{channel: 3}", "{channel: 3, min_us: 1400, max_us: 1600}");
+    let (line, msg) = check(&text);
+    assert_eq!(line, line_of(&text, "- [-60, 60]"));
+    assert!(
+        msg.contains("leg 2 (FL) coxa limits_deg [-60, 60] need pulses 900.0..2100.0 us, outside the servo range [1400, 1600] us"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn mount_yaw_outside_a_half_turn_is_rejected() {
+    let text = shipped_robot_with(
+        "  - id: 2\n    name: FL\n",
+        "  - id: 2\n    name: FL\n    mount: {x_mm: 110, y_mm: 80, yaw_deg: 400}\n",
+    );
+    let (line, msg) = check(&text);
+    assert_eq!(line, line_of(&text, "yaw_deg: 400"));
+    assert!(
+        msg.contains("leg 2 (FL) mount yaw_deg must lie within [-180, 180], got 400"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn duplicate_keys_are_reported_without_backend_jargon() {
+    let text = shipped_robot_with("  mass_kg: 2.2\n", "  mass_kg: 2.2\n  mass_kg: 2.3\n");
+    let (line, msg) = check(&text);
+    assert_eq!(line, line_of(&text, "mass_kg: 2.3"));
+    assert!(msg.ends_with("duplicate mapping key: mass_kg"), "{msg}");
+}
