@@ -7,9 +7,12 @@
 //! - `ik/library`: [`spider_kit::kinematics::solve_leg`], the library API
 //!   (finiteness checks, reach checks, joint-limit checks, `Result`);
 //! - `ik/bare`: the same closed form written inline with plain `f64` calls
-//!   (eqs. (3)–(4) with the factored discriminant and the corrected eq. (5)
-//!   exactly as in `src/kinematics/ik.rs`, minus the theta offsets, no
-//!   checks, no `Result`): the floor the library is measured against;
+//!   (eqs. (3)–(4) with the factored discriminant, eq. (4) as one angle
+//!   difference, and the corrected eq. (5) exactly as in
+//!   `src/kinematics/ik.rs`, no checks, no `Result`): the floor the library
+//!   is measured against;
+//! - `ik/literal`: eq. (4) with its two `atan2` and eq. (5) as the tibia
+//!   direction from the knee (`atan2` + `sin_cos`), for reference;
 //! - `ik/textbook`: the textbook form, `q3 = −acos(...)` and the expanded
 //!   `sqrt(a² + b² − c²)`, for reference only (it loses accuracy near the
 //!   workspace boundary);
@@ -98,9 +101,31 @@ fn bare(k: &LegParams, p: &[f64; 3]) -> [f64; 3] {
     let b = 2.0 * l2 * z;
     let c = dist * dist + l2 * l2 - l3 * l3;
     let disc = ((max - dist) * (l3 - l2 + dist) * (dist + l2 - l3) * (dist + max)).max(0.0);
-    let root = disc.sqrt();
-    let th2 = c.atan2(-root) - a.atan2(b);
-    // Corrected eq. (5).
+    let s = -disc.sqrt();
+    // Eq. (4) as one angle difference, as the library evaluates it.
+    let th2 = (c * b - s * a).atan2(s * b + c * a);
+    // Corrected eq. (5), from the same triangle.
+    let th3 = s.atan2(dist * dist - l2 * l2 - l3 * l3);
+    [th1 - k.offset[0], th2 - k.offset[1], th3 - k.offset[2]]
+}
+
+/// Eq. (4) literally (two atan2) and the corrected eq. (5) as the tibia
+/// direction from the knee (one more atan2 and a sin/cos): the form the
+/// library used before, for reference.
+#[inline]
+fn literal(k: &LegParams, p: &[f64; 3]) -> [f64; 3] {
+    let [px, py, pz] = *p;
+    let th1 = py.atan2(px);
+    let r = px.hypot(py) - k.l1;
+    let z = pz;
+    let (l2, l3) = (k.l2, k.l3);
+    let dist = r.hypot(z);
+    let max = l2 + l3;
+    let a = 2.0 * l2 * r;
+    let b = 2.0 * l2 * z;
+    let c = dist * dist + l2 * l2 - l3 * l3;
+    let disc = ((max - dist) * (l3 - l2 + dist) * (dist + l2 - l3) * (dist + max)).max(0.0);
+    let th2 = c.atan2(-disc.sqrt()) - a.atan2(b);
     let (s2, c2) = th2.sin_cos();
     let th3 = (z - l2 * s2).atan2(r - l2 * c2) - th2;
     [th1 - k.offset[0], th2 - k.offset[1], th3 - k.offset[2]]
@@ -162,6 +187,10 @@ fn fixture(leg: &Leg, k: &LegParams) -> (Vec<[f64; 3]>, Vec<Point3<f64>>) {
             "bare baseline differs"
         );
         assert!(
+            angle_error(&literal(k, &xyz), &sol.q_rad) < 1e-12,
+            "literal baseline differs"
+        );
+        assert!(
             angle_error(&textbook(k, &xyz), &sol.q_rad) < 1e-6,
             "textbook baseline differs"
         );
@@ -192,6 +221,13 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             for p in black_box(&xyz) {
                 black_box(bare(black_box(&params), black_box(p)));
+            }
+        })
+    });
+    g.bench_function("literal", |b| {
+        b.iter(|| {
+            for p in black_box(&xyz) {
+                black_box(literal(black_box(&params), black_box(p)));
             }
         })
     });

@@ -1,8 +1,9 @@
 //! Streaming batch IK and FK over CSV.
 //!
-//! Input is read record by record and every result is written before the
-//! next record is read (through buffered I/O), so memory stays flat whatever
-//! the input size. Formats (documented in README):
+//! Two threads: one reads and parses the CSV, the other solves and writes,
+//! handing over chunks of [`CHUNK_ROWS`] rows through a channel holding at
+//! most [`CHANNEL_CHUNKS`] of them, so memory stays flat whatever the input
+//! size and rows come out in input order. Formats (documented in README):
 //!
 //! - IK input `leg,x,y,z` → output `leg,x,y,z,q1,q2,q3,status`;
 //! - FK input `leg,q1,q2,q3` → output
@@ -10,11 +11,14 @@
 //!
 //! either as CSV or as JSON lines with the same field names. `status` is
 //! `ok` or a short reason: `too_far`, `too_close`, `limit_L{i}{j}`,
-//! `non_finite`, `malformed`. Numbers are written in the shortest form that
-//! reads back to the same `f64` (ryu), so nothing is lost in the file.
+//! `non_finite`, `malformed`. In CSV the input columns are echoed as given
+//! (trimmed); computed numbers are written in the shortest form that reads
+//! back to the same `f64` (zmij), so nothing is lost in the file.
 
 use std::borrow::Cow;
 use std::io::{self, Read, Write};
+use std::ops::Range;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 
 use nalgebra::Point3;
 use serde::Serialize;
@@ -144,46 +148,86 @@ const FK_OUT_HEADER: [&str; 11] = [
     "leg", "q1", "q2", "q3", "x", "y", "z", "x_body", "y_body", "z_body", "status",
 ];
 
-/// How often (in rows) the progress callback is called.
-const PROGRESS_EVERY_ROWS: u64 = 1 << 15;
+/// Rows per chunk handed from the reading thread to the solving thread.
+pub const CHUNK_ROWS: usize = 4096;
+/// Chunks the channel holds at most (bounds memory).
+pub const CHANNEL_CHUNKS: usize = 4;
+/// Bytes buffered before a write to the output.
+const WRITE_BUFFER_BYTES: usize = 1 << 16;
 
-/// One parsed-or-not input row.
-enum Parsed {
-    Ok(LegId, [f64; 3]),
-    Malformed(String),
+/// Column layout of one kind of batch.
+struct Layout {
+    header_in: &'static str,
+    input_names: [&'static str; 3],
+    header_out: &'static [&'static str],
 }
 
-fn parse_row(rec: &csv::ByteRecord, names: [&str; 3]) -> Parsed {
-    if rec.len() != 4 {
-        return Parsed::Malformed(format!("expected 4 fields, found {}", rec.len()));
-    }
-    let text = |i: usize| String::from_utf8_lossy(&rec[i]).into_owned();
-    let Some(leg) = std::str::from_utf8(&rec[0])
-        .ok()
-        .and_then(|s| s.parse::<LegId>().ok())
-    else {
-        return Parsed::Malformed(format!(
-            "leg '{}' is not 1, 2, 3, 4, FR, FL, BL or BR",
-            text(0)
-        ));
-    };
-    let mut v = [0.0; 3];
-    for i in 0..3 {
-        match std::str::from_utf8(&rec[i + 1])
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok())
-        {
-            Some(x) => v[i] = x,
-            None => {
-                return Parsed::Malformed(format!(
-                    "{} '{}' is not a number",
-                    names[i],
-                    text(i + 1)
-                ));
-            }
+/// One input row: its trimmed raw fields (ranges into the chunk's bytes,
+/// for echoing) and what they parse to.
+struct InRow {
+    line: u64,
+    fields: [Range<u32>; 4],
+    field_count: usize,
+    parsed: Result<(LegId, [f64; 3]), String>,
+}
+
+/// Rows read and parsed, ready to be solved.
+struct Chunk {
+    rows: Vec<InRow>,
+    raw: Vec<u8>,
+    end_byte: u64,
+}
+
+impl Chunk {
+    fn new() -> Chunk {
+        Chunk {
+            rows: Vec::with_capacity(CHUNK_ROWS),
+            raw: Vec::with_capacity(CHUNK_ROWS * 32),
+            end_byte: 0,
         }
     }
-    Parsed::Ok(leg, v)
+
+    fn field(&self, row: &InRow, i: usize) -> &[u8] {
+        let r = &row.fields[i];
+        &self.raw[r.start as usize..r.end as usize]
+    }
+
+    fn push(&mut self, rec: &csv::ByteRecord, names: [&str; 3]) {
+        let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        let mut fields: [Range<u32>; 4] = [0..0, 0..0, 0..0, 0..0];
+        for (slot, f) in fields.iter_mut().zip(rec.iter()) {
+            let start = self.raw.len() as u32;
+            self.raw.extend_from_slice(f.trim_ascii());
+            *slot = start..self.raw.len() as u32;
+        }
+        let mut row = InRow {
+            line,
+            fields,
+            field_count: rec.len(),
+            parsed: Err(String::new()),
+        };
+        row.parsed = self.parse(&row, names);
+        self.rows.push(row);
+    }
+
+    fn parse(&self, row: &InRow, names: [&str; 3]) -> Result<(LegId, [f64; 3]), String> {
+        if row.field_count != 4 {
+            return Err(format!("expected 4 fields, found {}", row.field_count));
+        }
+        let text = |i: usize| String::from_utf8_lossy(self.field(row, i)).into_owned();
+        let leg = std::str::from_utf8(self.field(row, 0))
+            .ok()
+            .and_then(|s| s.parse::<LegId>().ok())
+            .ok_or_else(|| format!("leg '{}' is not 1, 2, 3, 4, FR, FL, BL or BR", text(0)))?;
+        let mut v = [0.0; 3];
+        for (i, slot) in v.iter_mut().enumerate() {
+            *slot = std::str::from_utf8(self.field(row, i + 1))
+                .ok()
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| format!("{} '{}' is not a number", names[i], text(i + 1)))?;
+        }
+        Ok((leg, v))
+    }
 }
 
 fn check_header(
@@ -205,9 +249,53 @@ fn check_header(
     Ok(())
 }
 
+/// The reading thread: header check, then chunks of parsed rows until the
+/// end of the input, an error, or the consumer hanging up.
+fn read_chunks<R: Read>(input: R, layout: &Layout, tx: SyncSender<Result<Chunk, BatchError>>) {
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .buffer_capacity(1 << 16)
+        .from_reader(input);
+    if let Err(e) = check_header(&mut rdr, layout.header_in) {
+        let _ = tx.send(Err(e));
+        return;
+    }
+    let mut rec = csv::ByteRecord::new();
+    loop {
+        let mut chunk = Chunk::new();
+        let mut done = false;
+        let mut failure = None;
+        while chunk.rows.len() < CHUNK_ROWS {
+            match rdr.read_byte_record(&mut rec) {
+                Ok(true) => chunk.push(&rec, layout.input_names),
+                Ok(false) => {
+                    done = true;
+                    break;
+                }
+                Err(e) => {
+                    failure = Some(BatchError::from(e));
+                    break;
+                }
+            }
+        }
+        chunk.end_byte = rdr.position().byte();
+        if tx.send(Ok(chunk)).is_err() {
+            return;
+        }
+        if let Some(e) = failure {
+            let _ = tx.send(Err(e));
+            return;
+        }
+        if done {
+            return;
+        }
+    }
+}
+
 /// One output row: `leg`, the named values, `status`. The same row is
-/// written as CSV fields or as a JSON object (non-finite numbers become
-/// `null` in JSON).
+/// written as CSV fields or as a JSON object (every field present;
+/// unknown or non-finite numbers are `null` in JSON).
 struct Row<'a> {
     names: &'a [&'static str],
     leg: Option<LegId>,
@@ -220,8 +308,6 @@ impl Serialize for Row<'_> {
         use serde::ser::SerializeMap;
         let mut m = ser.serialize_map(Some(self.names.len()))?;
         m.serialize_entry("leg", &self.leg.map(|l| l.number()))?;
-        // Every field is present; values missing (malformed row, failed
-        // solve) or non-finite are null.
         for (i, name) in self.names[1..self.names.len() - 1].iter().enumerate() {
             let v = self
                 .values
@@ -236,69 +322,95 @@ impl Serialize for Row<'_> {
     }
 }
 
-/// Output sink for both formats.
-enum Sink<W: Write> {
-    Csv(Box<csv::Writer<W>>),
-    Json(io::BufWriter<W>),
+/// Appends `field` as one CSV field, quoted when it holds a delimiter,
+/// quote or line break (RFC 4180).
+fn push_csv_field(out: &mut Vec<u8>, field: &[u8]) {
+    if field
+        .iter()
+        .any(|&b| matches!(b, b',' | b'"' | b'\n' | b'\r'))
+    {
+        out.push(b'"');
+        for &b in field {
+            if b == b'"' {
+                out.push(b'"');
+            }
+            out.push(b);
+        }
+        out.push(b'"');
+    } else {
+        out.extend_from_slice(field);
+    }
+}
+
+/// The leg number as CSV text.
+fn leg_text(leg: LegId) -> &'static [u8] {
+    [b"1", b"2", b"3", b"4"][leg.index()]
+}
+
+/// Buffered output in either format.
+struct Sink<W: Write> {
+    out: W,
+    buf: Vec<u8>,
+    format: BatchFormat,
+    float: zmij::Buffer,
 }
 
 impl<W: Write> Sink<W> {
-    fn new(out: W, format: BatchFormat, names: &[&str]) -> Result<Self, BatchError> {
-        Ok(match format {
-            BatchFormat::Csv => {
-                let mut w = csv::WriterBuilder::new()
-                    .flexible(true)
-                    .buffer_capacity(1 << 16)
-                    .from_writer(out);
-                w.write_record(names)?;
-                Sink::Csv(Box::new(w))
-            }
-            BatchFormat::JsonLines => Sink::Json(io::BufWriter::with_capacity(1 << 16, out)),
-        })
+    fn new(out: W, format: BatchFormat, names: &[&str]) -> Sink<W> {
+        let mut buf = Vec::with_capacity(WRITE_BUFFER_BYTES + 4096);
+        if format == BatchFormat::Csv {
+            buf.extend_from_slice(names.join(",").as_bytes());
+            buf.push(b'\n');
+        }
+        Sink {
+            out,
+            buf,
+            format,
+            float: zmij::Buffer::new(),
+        }
     }
 
-    /// Writes a row; `raw` (a malformed input record) is echoed as-is in CSV.
-    fn row(&mut self, row: &Row<'_>, raw: Option<&csv::ByteRecord>) -> Result<(), BatchError> {
-        match self {
-            Sink::Csv(w) => {
-                let width = row.names.len();
-                let mut written = 0;
-                if let Some(raw) = raw {
-                    for f in raw.iter().take(4) {
-                        w.write_field(f)?;
-                        written += 1;
-                    }
-                } else {
-                    w.write_field(row.leg.map(leg_text).unwrap_or(""))?;
-                    written += 1;
-                    let mut buf = ryu::Buffer::new();
-                    for v in row.values {
-                        match v {
-                            Some(x) => w.write_field(buf.format(*x))?,
-                            None => w.write_field("")?,
-                        }
-                        written += 1;
+    /// Writes one row. In CSV the input columns are echoed from `chunk`.
+    fn row(&mut self, chunk: &Chunk, input: &InRow, row: &Row<'_>) -> Result<(), BatchError> {
+        match self.format {
+            BatchFormat::Csv => {
+                let echoed = input.field_count.min(4);
+                match row.leg {
+                    Some(leg) => self.buf.extend_from_slice(leg_text(leg)),
+                    None => push_csv_field(&mut self.buf, chunk.field(input, 0)),
+                }
+                for i in 1..4 {
+                    self.buf.push(b',');
+                    if i < echoed {
+                        push_csv_field(&mut self.buf, chunk.field(input, i));
                     }
                 }
-                for _ in written..width - 1 {
-                    w.write_field("")?;
+                let computed = row.names.len() - 5;
+                for k in 0..computed {
+                    self.buf.push(b',');
+                    if let Some(Some(v)) = row.values.get(3 + k) {
+                        self.buf.extend_from_slice(self.float.format(*v).as_bytes());
+                    }
                 }
-                w.write_field(row.status)?;
-                w.write_record(None::<&[u8]>)?;
+                self.buf.push(b',');
+                self.buf.extend_from_slice(row.status.as_bytes());
+                self.buf.push(b'\n');
             }
-            Sink::Json(w) => {
-                serde_json::to_writer(&mut *w, row).map_err(io::Error::from)?;
-                w.write_all(b"\n")?;
+            BatchFormat::JsonLines => {
+                serde_json::to_writer(&mut self.buf, row).map_err(io::Error::from)?;
+                self.buf.push(b'\n');
             }
+        }
+        if self.buf.len() >= WRITE_BUFFER_BYTES {
+            self.out.write_all(&self.buf)?;
+            self.buf.clear();
         }
         Ok(())
     }
 
-    fn finish(self) -> Result<(), BatchError> {
-        match self {
-            Sink::Csv(mut w) => w.flush()?,
-            Sink::Json(mut w) => w.flush()?,
-        }
+    fn finish(mut self) -> Result<(), BatchError> {
+        self.out.write_all(&self.buf)?;
+        self.out.flush()?;
         Ok(())
     }
 }
@@ -328,11 +440,6 @@ impl Failures {
     }
 }
 
-/// The leg number as CSV text.
-fn leg_text(leg: LegId) -> &'static str {
-    ["1", "2", "3", "4"][leg.index()]
-}
-
 /// What one input row became: status, and output values (None = blank).
 struct Outcome<const N: usize> {
     values: [Option<f64>; N],
@@ -340,16 +447,78 @@ struct Outcome<const N: usize> {
     failure: Option<String>,
 }
 
-/// The shared streaming loop: header check, per-row parse, `compute`,
-/// write, failure accounting, progress.
-/// Column layout of one kind of batch.
-struct Layout {
-    header_in: &'static str,
-    input_names: [&'static str; 3],
-    header_out: &'static [&'static str],
+/// The solving side: takes chunks in order, computes, writes.
+#[allow(clippy::too_many_arguments)]
+fn consume<W: Write, const N: usize>(
+    rx: Receiver<Result<Chunk, BatchError>>,
+    output: W,
+    opts: &BatchOptions,
+    progress: &mut dyn FnMut(u64),
+    layout: &Layout,
+    compute: &mut impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
+) -> Result<BatchSummary, BatchError> {
+    let mut sink: Option<Sink<W>> = None;
+    let mut output = Some(output);
+    let mut fails = Failures {
+        summary: BatchSummary::default(),
+        strict: opts.strict,
+    };
+    for message in rx {
+        let chunk = message?;
+        // The header is written once the input's header is known good.
+        if let Some(out) = output.take() {
+            sink = Some(Sink::new(out, opts.format, layout.header_out));
+        }
+        let Some(sink) = sink.as_mut() else { continue };
+        for input in &chunk.rows {
+            fails.summary.rows += 1;
+            match &input.parsed {
+                Err(message) => {
+                    fails.record(input.line, "malformed", message.clone())?;
+                    let row = Row {
+                        names: layout.header_out,
+                        leg: None,
+                        values: &[],
+                        status: "malformed",
+                    };
+                    sink.row(&chunk, input, &row)?;
+                }
+                Ok((leg, given)) => {
+                    let out = compute(*leg, *given);
+                    if let Some(message) = out.failure {
+                        fails.record(input.line, &out.status, message)?;
+                    }
+                    let mut values = [None; 12];
+                    values[..3].copy_from_slice(&given.map(Some));
+                    values[3..3 + N].copy_from_slice(&out.values);
+                    let row = Row {
+                        names: layout.header_out,
+                        leg: Some(*leg),
+                        values: &values[..3 + N],
+                        status: &out.status,
+                    };
+                    sink.row(&chunk, input, &row)?;
+                }
+            }
+        }
+        progress(chunk.end_byte);
+    }
+    match sink {
+        Some(s) => s.finish()?,
+        // The reader ended without sending anything (it reports every
+        // error it meets, so this is an input without even a header).
+        None => {
+            return Err(BatchError::Csv {
+                line: 1,
+                message: "the input is empty: a header line is needed".to_string(),
+            });
+        }
+    }
+    Ok(fails.summary)
 }
 
-fn stream<R: Read, W: Write, const N: usize>(
+/// Runs the reader thread and the consumer.
+fn stream<R: Read + Send, W: Write, const N: usize>(
     input: R,
     output: W,
     opts: &BatchOptions,
@@ -357,62 +526,11 @@ fn stream<R: Read, W: Write, const N: usize>(
     layout: &Layout,
     mut compute: impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
 ) -> Result<BatchSummary, BatchError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .buffer_capacity(1 << 16)
-        .from_reader(input);
-    let Layout {
-        header_in,
-        input_names,
-        header_out,
-    } = *layout;
-    check_header(&mut rdr, header_in)?;
-    let mut sink = Sink::new(output, opts.format, header_out)?;
-    let mut fails = Failures {
-        summary: BatchSummary::default(),
-        strict: opts.strict,
-    };
-    let mut rec = csv::ByteRecord::new();
-    while rdr.read_byte_record(&mut rec)? {
-        fails.summary.rows += 1;
-        let pos = rec.position().cloned().unwrap_or_else(csv::Position::new);
-        if fails.summary.rows % PROGRESS_EVERY_ROWS == 0 {
-            progress(pos.byte());
-        }
-        match parse_row(&rec, input_names) {
-            Parsed::Malformed(message) => {
-                fails.record(pos.line(), "malformed", message)?;
-                let row = Row {
-                    names: header_out,
-                    leg: None,
-                    values: &[],
-                    status: "malformed",
-                };
-                sink.row(&row, Some(&rec))?;
-            }
-            Parsed::Ok(leg, given) => {
-                let out = compute(leg, given);
-                if let Some(message) = out.failure {
-                    fails.record(pos.line(), &out.status, message)?;
-                }
-                let mut values = [None; 12];
-                values[..3].copy_from_slice(&given.map(Some));
-                values[3..3 + N].copy_from_slice(&out.values);
-                let row = Row {
-                    names: header_out,
-                    leg: Some(leg),
-                    values: &values[..3 + N],
-                    status: &out.status,
-                };
-                sink.row(&row, None)?;
-            }
-        }
-    }
-    progress(rdr.position().byte());
-    sink.finish()?;
-    Ok(fails.summary)
+    std::thread::scope(|scope| {
+        let (tx, rx) = sync_channel(CHANNEL_CHUNKS);
+        scope.spawn(move || read_chunks(input, layout, tx));
+        consume(rx, output, opts, progress, layout, &mut compute)
+    })
 }
 
 /// Streams IK over `input` (CSV `leg,x,y,z`) into `output`.
@@ -421,7 +539,7 @@ fn stream<R: Read, W: Write, const N: usize>(
 /// In strict mode the first malformed or unreachable row ends the run with
 /// [`BatchError::Row`]; otherwise it is marked in the status column and
 /// counted in the summary.
-pub fn solve_stream<R: Read, W: Write>(
+pub fn solve_stream<R: Read + Send, W: Write>(
     robot: &Robot,
     input: R,
     output: W,
@@ -430,58 +548,53 @@ pub fn solve_stream<R: Read, W: Write>(
 ) -> Result<BatchSummary, BatchError> {
     let knee = opts.knee.unwrap_or(robot.default_knee);
     let (frame, unit) = (opts.frame, opts.unit);
-    stream(
-        input,
-        output,
-        opts,
-        progress,
-        &Layout {
-            header_in: IK_HEADER,
-            input_names: ["x", "y", "z"],
-            header_out: &IK_OUT_HEADER,
-        },
-        |leg_id, p| {
-            let leg = robot.leg(leg_id);
-            if let Some(i) = p.iter().position(|v| !v.is_finite()) {
-                let e = IkError::NonFinite {
-                    leg: leg_id,
-                    axis: ['x', 'y', 'z'][i],
-                    value: p[i],
-                };
-                return Outcome {
-                    values: [None; 3],
-                    status: Cow::Borrowed("non_finite"),
-                    failure: Some(e.to_string()),
-                };
-            }
-            let target = Point3::new(p[0], p[1], p[2]);
-            let target_leg = match frame {
-                Frame::Leg => target,
-                Frame::Body => leg.leg_from_body_point(&target),
+    let layout = Layout {
+        header_in: IK_HEADER,
+        input_names: ["x", "y", "z"],
+        header_out: &IK_OUT_HEADER,
+    };
+    stream(input, output, opts, progress, &layout, |leg_id, p| {
+        let leg = robot.leg(leg_id);
+        if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+            let e = IkError::NonFinite {
+                leg: leg_id,
+                axis: ['x', 'y', 'z'][i],
+                value: p[i],
             };
-            match solve_leg(leg, &target_leg, knee) {
-                Ok(sol) => Outcome {
-                    values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
-                    status: Cow::Borrowed("ok"),
-                    failure: None,
+            return Outcome {
+                values: [None; 3],
+                status: Cow::Borrowed("non_finite"),
+                failure: Some(e.to_string()),
+            };
+        }
+        let target = Point3::new(p[0], p[1], p[2]);
+        let target_leg = match frame {
+            Frame::Leg => target,
+            Frame::Body => leg.leg_from_body_point(&target),
+        };
+        match solve_leg(leg, &target_leg, knee) {
+            Ok(sol) => Outcome {
+                values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
+                status: Cow::Borrowed("ok"),
+                failure: None,
+            },
+            Err(e) => Outcome {
+                values: [None; 3],
+                status: match &e {
+                    IkError::NonFinite { .. } => Cow::Borrowed("non_finite"),
+                    IkError::Unreachable { reason, .. } => Cow::Owned(reason.code(leg_id)),
                 },
-                Err(e) => Outcome {
-                    values: [None; 3],
-                    status: match &e {
-                        IkError::NonFinite { .. } => Cow::Borrowed("non_finite"),
-                        IkError::Unreachable { reason, .. } => Cow::Owned(reason.code(leg_id)),
-                    },
-                    failure: Some(e.to_string()),
-                },
-            }
-        },
-    )
+                failure: Some(e.to_string()),
+            },
+        }
+    })
 }
 
 /// Streams FK over `input` (CSV `leg,q1,q2,q3`, angles in `opts.unit`) into
 /// `output`. Rows whose angles leave the joint limits still get positions
-/// but are marked `limit_L{i}{j}` and counted as failed.
-pub fn fk_stream<R: Read, W: Write>(
+/// but are marked `limit_L{i}{j}` (the first such joint) and counted as
+/// failed.
+pub fn fk_stream<R: Read + Send, W: Write>(
     robot: &Robot,
     input: R,
     output: W,
@@ -489,50 +602,44 @@ pub fn fk_stream<R: Read, W: Write>(
     progress: &mut dyn FnMut(u64),
 ) -> Result<BatchSummary, BatchError> {
     let unit = opts.unit;
-    stream(
-        input,
-        output,
-        opts,
-        progress,
-        &Layout {
-            header_in: FK_HEADER,
-            input_names: ["q1", "q2", "q3"],
-            header_out: &FK_OUT_HEADER,
-        },
-        |leg_id, q_in| {
-            let leg = robot.leg(leg_id);
-            if let Some(i) = q_in.iter().position(|v| !v.is_finite()) {
-                return Outcome {
-                    values: [None; 6],
-                    status: Cow::Borrowed("non_finite"),
-                    failure: Some(format!(
-                        "{leg_id}: q{} = {} is not a finite number",
-                        i + 1,
-                        q_in[i]
-                    )),
-                };
-            }
-            let q_rad = q_in.map(|a| unit.to_rad(a));
-            let l = foot_leg(leg, &q_rad);
-            let b = leg.body_from_leg_point(&l);
-            let values = [l.x, l.y, l.z, b.x, b.y, b.z].map(Some);
-            match (0..3).find(|&j| !leg.limits[j].contains(q_rad[j])) {
-                None => Outcome {
-                    values,
-                    status: Cow::Borrowed("ok"),
-                    failure: None,
-                },
-                Some(j) => Outcome {
-                    values,
-                    status: Cow::Owned(format!("limit_{}", leg_id.joint_name(j + 1))),
-                    failure: Some(format!(
-                        "{leg_id}: q{} = {} {} is outside the joint limits",
-                        j + 1,
-                        q_in[j],
-                        unit.name()
-                    )),
-                },
-            }
-        },
-    )
+    let layout = Layout {
+        header_in: FK_HEADER,
+        input_names: ["q1", "q2", "q3"],
+        header_out: &FK_OUT_HEADER,
+    };
+    stream(input, output, opts, progress, &layout, |leg_id, q_in| {
+        let leg = robot.leg(leg_id);
+        if let Some(i) = q_in.iter().position(|v| !v.is_finite()) {
+            return Outcome {
+                values: [None; 6],
+                status: Cow::Borrowed("non_finite"),
+                failure: Some(format!(
+                    "{leg_id}: q{} = {} is not a finite number",
+                    i + 1,
+                    q_in[i]
+                )),
+            };
+        }
+        let q_rad = q_in.map(|a| unit.to_rad(a));
+        let l = foot_leg(leg, &q_rad);
+        let b = leg.body_from_leg_point(&l);
+        let values = [l.x, l.y, l.z, b.x, b.y, b.z].map(Some);
+        match (0..3).find(|&j| !leg.limits[j].contains(q_rad[j])) {
+            None => Outcome {
+                values,
+                status: Cow::Borrowed("ok"),
+                failure: None,
+            },
+            Some(j) => Outcome {
+                values,
+                status: Cow::Owned(format!("limit_{}", leg_id.joint_name(j + 1))),
+                failure: Some(format!(
+                    "{leg_id}: q{} = {} {} is outside the joint limits",
+                    j + 1,
+                    q_in[j],
+                    unit.name()
+                )),
+            },
+        }
+    })
 }

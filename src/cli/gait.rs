@@ -662,7 +662,7 @@ fn write_table_csv(table: &GaitTable, out: &mut String) {
             out,
             "{},{},{},{}",
             f.index,
-            ryu::Buffer::new().format(f.time_ms),
+            zmij::Buffer::new().format(f.time_ms),
             f.phase.name(),
             f.swing_leg
                 .map(|l| l.number().to_string())
@@ -672,7 +672,7 @@ fn write_table_csv(table: &GaitTable, out: &mut String) {
             match q {
                 Some(q) => {
                     for v in q {
-                        let _ = write!(out, ",{}", ryu::Buffer::new().format(rad_to_deg(v)));
+                        let _ = write!(out, ",{}", zmij::Buffer::new().format(rad_to_deg(v)));
                     }
                 }
                 None => out.push_str(",,,"),

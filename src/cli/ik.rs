@@ -223,7 +223,7 @@ fn json_line(value: &impl Serialize) -> String {
 }
 
 fn fmt_f(v: f64) -> String {
-    ryu::Buffer::new().format(v).to_string()
+    zmij::Buffer::new().format(v).to_string()
 }
 
 #[derive(Serialize)]
@@ -438,7 +438,7 @@ fn batch_format(f: Option<FormatArg>) -> Result<BatchFormat, CliError> {
 
 type StreamFn = fn(
     &Robot,
-    Box<dyn std::io::Read>,
+    Box<dyn std::io::Read + Send>,
     &mut Output,
     &BatchOptions,
     &mut dyn FnMut(u64),

@@ -189,9 +189,9 @@ pub enum FormatArg {
 
 /// Opens `--input`: a file, or `-` for stdin. Returns the reader and the
 /// file's length (for progress), if known.
-pub fn open_input(path: &Path) -> Result<(Box<dyn Read>, Option<u64>), CliError> {
+pub fn open_input(path: &Path) -> Result<(Box<dyn Read + Send>, Option<u64>), CliError> {
     if path.as_os_str() == "-" {
-        return Ok((Box::new(io::stdin().lock()), None));
+        return Ok((Box::new(io::stdin()), None));
     }
     let file = File::open(path)
         .map_err(|e| CliError::usage(format!("cannot open input '{}': {e}", path.display())))?;

@@ -184,11 +184,17 @@ fn planar(l2: f64, l3: f64, r: f64, z: f64, fold_negative: bool) -> Result<(f64,
     // (L2 + L3 − R)(L3 − L2 + R)(R + L2 − L3)(R + L2 + L3).
     let disc = ((max - dist) * (l3 - l2 + dist) * (dist + l2 - l3) * (dist + max)).max(0.0);
     let root = disc.sqrt();
-    let th2 = c.atan2(if fold_negative { -root } else { root }) - a.atan2(b);
-    // Corrected eq. (5): the tibia points from the knee to the foot.
-    let (s2, c2) = th2.sin_cos();
-    let th3 = (z - l2 * s2).atan2(r - l2 * c2) - th2;
-    Ok((wrap_pi(th2), wrap_pi(th3)))
+    let s = if fold_negative { -root } else { root };
+    // Eq. (4), atan2(c, s) − atan2(a, b), evaluated as one angle
+    // difference: atan2(c·b − s·a, s·b + c·a). Same angle, one atan2 fewer,
+    // and already in (−π, π].
+    let th2 = (c * b - s * a).atan2(s * b + c * a);
+    // Corrected eq. (5): cos θ3 = (R² − L2² − L3²) / (2 L2 L3) and
+    // sin θ3 = s / (2 L2 L3) (s = ±sqrt(a² + b² − c²) = ±4·area of the
+    // femur–tibia–foot triangle), from the same triangle as θ2, so the two
+    // angles agree to rounding even at full stretch.
+    let th3 = s.atan2(dist * dist - l2 * l2 - l3 * l3);
+    Ok((th2, th3))
 }
 
 /// Checks q against the limits; on failure returns the worst joint.

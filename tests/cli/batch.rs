@@ -20,13 +20,16 @@ fn batch_csv_solves_every_row_and_marks_failures() {
     assert_eq!(lines[0], "leg,x,y,z,q1,q2,q3,status");
     assert_eq!(lines.len(), 5);
     assert!(
-        lines[1].starts_with("1,130.0,0.0,-110.0,0.0,10.7693"),
+        lines[1].starts_with("1,130,0,-110,0.0,10.7693"),
         "{}",
         lines[1]
     );
     assert!(lines[1].ends_with(",ok"));
-    assert!(lines[2].starts_with("2,150.0,20.0,-90.0,"));
-    assert_eq!(lines[3], "3,400.0,0.0,0.0,,,,too_far");
+    assert!(
+        lines[2].starts_with("2,150,20,-90,"),
+        "input columns are echoed as given"
+    );
+    assert_eq!(lines[3], "3,400,0,0,,,,too_far");
     assert!(lines[4].ends_with(",ok"));
     let err = stderr(&out);
     assert!(
@@ -139,7 +142,7 @@ fn malformed_rows_are_reported_with_their_line() {
     assert_eq!(lines[2], "9,1,2,3,,,,malformed");
     assert_eq!(lines[3], "1,abc,0,0,,,,malformed");
     assert_eq!(lines[4], "1,2,3,,,,,malformed");
-    assert_eq!(lines[5], "1,NaN,0.0,0.0,,,,non_finite");
+    assert_eq!(lines[5], "1,NaN,0,0,,,,non_finite");
     let err = stderr(&out);
     assert!(
         err.contains("bad.csv:3: leg '9' is not 1, 2, 3, 4, FR, FL, BL or BR"),
@@ -212,7 +215,7 @@ fn output_file_is_written_when_complete() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(stdout(&out).is_empty());
     let text = std::fs::read_to_string(&output).unwrap();
-    assert!(text.starts_with("leg,x,y,z,q1,q2,q3,status\n1,130.0,0.0,-110.0,"));
+    assert!(text.starts_with("leg,x,y,z,q1,q2,q3,status\n1,130,0,-110,"));
 }
 
 #[test]
