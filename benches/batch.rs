@@ -11,7 +11,7 @@
 //! - `batch/binary_end_to_end`: the release binary,
 //!   `spider-ik solve --input FILE --output OUT`, on the same rows written to
 //!   a temporary file (process start, robot load, file I/O and the atomic
-//!   rename of the output included).
+//!   rename of the output included; each run writes a new output file).
 
 use std::hint::black_box;
 use std::io::Write;
@@ -136,18 +136,27 @@ fn benches(c: &mut Criterion) {
         let out_path = dir.path().join("angles.csv");
         std::fs::write(&in_path, &input).expect("write the input file");
         g.bench_function("binary_end_to_end", |b| {
-            b.iter(|| {
-                let status = Command::new(&bin)
-                    .current_dir(manifest)
-                    .arg("solve")
-                    .arg("--input")
-                    .arg(&in_path)
-                    .arg("--output")
-                    .arg(&out_path)
-                    .status()
-                    .expect("run spider-ik");
-                assert!(status.success(), "spider-ik failed: {status}");
-            })
+            // Each run writes a new output file: replacing an 85 MB file
+            // from the run before would add freeing its blocks to the
+            // measurement, which is not the tool's work.
+            b.iter_batched(
+                || {
+                    let _ = std::fs::remove_file(&out_path);
+                },
+                |()| {
+                    let status = Command::new(&bin)
+                        .current_dir(manifest)
+                        .arg("solve")
+                        .arg("--input")
+                        .arg(&in_path)
+                        .arg("--output")
+                        .arg(&out_path)
+                        .status()
+                        .expect("run spider-ik");
+                    assert!(status.success(), "spider-ik failed: {status}");
+                },
+                criterion::BatchSize::PerIteration,
+            )
         });
         let written = std::fs::metadata(&out_path).map(|m| m.len()).unwrap_or(0);
         assert_eq!(written, capacity as u64, "binary output differs in size");

@@ -1,9 +1,10 @@
 //! Streaming batch IK and FK over CSV.
 //!
-//! Two threads: one reads and parses the CSV, the other solves and writes,
-//! handing over chunks of [`CHUNK_ROWS`] rows through a channel holding at
-//! most [`CHANNEL_CHUNKS`] of them, so memory stays flat whatever the input
-//! size and rows come out in input order. Formats (documented in README):
+//! Three stages on three threads: one reads and parses the CSV, the calling
+//! thread solves and formats, one writes. Chunks of [`CHUNK_ROWS`] rows and
+//! output buffers pass through channels holding at most [`CHANNEL_CHUNKS`]
+//! of each, so memory stays flat whatever the input size, and rows come out
+//! in input order. Formats (documented in README):
 //!
 //! - IK input `leg,x,y,z` → output `leg,x,y,z,q1,q2,q3,status`;
 //! - FK input `leg,q1,q2,q3` → output
@@ -251,7 +252,12 @@ fn check_header(
 
 /// The reading thread: header check, then chunks of parsed rows until the
 /// end of the input, an error, or the consumer hanging up.
-fn read_chunks<R: Read>(input: R, layout: &Layout, tx: SyncSender<Result<Chunk, BatchError>>) {
+fn read_chunks<R: Read>(
+    input: R,
+    layout: &Layout,
+    tx: SyncSender<Result<Chunk, BatchError>>,
+    recycled: Receiver<Chunk>,
+) {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
@@ -263,7 +269,15 @@ fn read_chunks<R: Read>(input: R, layout: &Layout, tx: SyncSender<Result<Chunk, 
     }
     let mut rec = csv::ByteRecord::new();
     loop {
-        let mut chunk = Chunk::new();
+        // Reuse the chunks the solver is done with: no fresh pages per chunk.
+        let mut chunk = match recycled.try_recv() {
+            Ok(mut c) => {
+                c.rows.clear();
+                c.raw.clear();
+                c
+            }
+            Err(_) => Chunk::new(),
+        };
         let mut done = false;
         let mut failure = None;
         while chunk.rows.len() < CHUNK_ROWS {
@@ -347,23 +361,35 @@ fn leg_text(leg: LegId) -> &'static [u8] {
     [b"1", b"2", b"3", b"4"][leg.index()]
 }
 
-/// Buffered output in either format.
-struct Sink<W: Write> {
-    out: W,
+/// Formats rows into buffers of [`WRITE_BUFFER_BYTES`] and hands full ones
+/// to the writing thread.
+struct Sink {
+    tx: SyncSender<Vec<u8>>,
+    free: Receiver<Vec<u8>>,
     buf: Vec<u8>,
     format: BatchFormat,
     float: zmij::Buffer,
 }
 
-impl<W: Write> Sink<W> {
-    fn new(out: W, format: BatchFormat, names: &[&str]) -> Sink<W> {
+/// The writing thread hung up (its own error is reported instead).
+fn writer_gone() -> BatchError {
+    BatchError::Io(io::Error::new(io::ErrorKind::BrokenPipe, "output closed"))
+}
+
+impl Sink {
+    fn new(
+        (tx, free): (SyncSender<Vec<u8>>, Receiver<Vec<u8>>),
+        format: BatchFormat,
+        names: &[&str],
+    ) -> Sink {
         let mut buf = Vec::with_capacity(WRITE_BUFFER_BYTES + 4096);
         if format == BatchFormat::Csv {
             buf.extend_from_slice(names.join(",").as_bytes());
             buf.push(b'\n');
         }
         Sink {
-            out,
+            tx,
+            free,
             buf,
             format,
             float: zmij::Buffer::new(),
@@ -402,16 +428,21 @@ impl<W: Write> Sink<W> {
             }
         }
         if self.buf.len() >= WRITE_BUFFER_BYTES {
-            self.out.write_all(&self.buf)?;
-            self.buf.clear();
+            let empty = match self.free.try_recv() {
+                Ok(mut b) => {
+                    b.clear();
+                    b
+                }
+                Err(_) => Vec::with_capacity(WRITE_BUFFER_BYTES + 4096),
+            };
+            let full = std::mem::replace(&mut self.buf, empty);
+            self.tx.send(full).map_err(|_| writer_gone())?;
         }
         Ok(())
     }
 
-    fn finish(mut self) -> Result<(), BatchError> {
-        self.out.write_all(&self.buf)?;
-        self.out.flush()?;
-        Ok(())
+    fn finish(self) -> Result<(), BatchError> {
+        self.tx.send(self.buf).map_err(|_| writer_gone())
     }
 }
 
@@ -449,15 +480,16 @@ struct Outcome<const N: usize> {
 
 /// The solving side: takes chunks in order, computes, writes.
 #[allow(clippy::too_many_arguments)]
-fn consume<W: Write, const N: usize>(
+fn consume<const N: usize>(
     rx: Receiver<Result<Chunk, BatchError>>,
-    output: W,
+    recycle: SyncSender<Chunk>,
+    output: (SyncSender<Vec<u8>>, Receiver<Vec<u8>>),
     opts: &BatchOptions,
     progress: &mut dyn FnMut(u64),
     layout: &Layout,
     compute: &mut impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
 ) -> Result<BatchSummary, BatchError> {
-    let mut sink: Option<Sink<W>> = None;
+    let mut sink: Option<Sink> = None;
     let mut output = Some(output);
     let mut fails = Failures {
         summary: BatchSummary::default(),
@@ -502,6 +534,9 @@ fn consume<W: Write, const N: usize>(
             }
         }
         progress(chunk.end_byte);
+        // Hand the chunk back for reuse; if the reader is gone or has
+        // enough spare chunks, drop it.
+        let _ = recycle.try_send(chunk);
     }
     match sink {
         Some(s) => s.finish()?,
@@ -517,8 +552,9 @@ fn consume<W: Write, const N: usize>(
     Ok(fails.summary)
 }
 
-/// Runs the reader thread and the consumer.
-fn stream<R: Read + Send, W: Write, const N: usize>(
+/// Runs the three stages: the reading thread, the solving stage on the
+/// calling thread, the writing thread.
+fn stream<R: Read + Send, W: Write + Send, const N: usize>(
     input: R,
     output: W,
     opts: &BatchOptions,
@@ -528,8 +564,36 @@ fn stream<R: Read + Send, W: Write, const N: usize>(
 ) -> Result<BatchSummary, BatchError> {
     std::thread::scope(|scope| {
         let (tx, rx) = sync_channel(CHANNEL_CHUNKS);
-        scope.spawn(move || read_chunks(input, layout, tx));
-        consume(rx, output, opts, progress, layout, &mut compute)
+        let (recycle, recycled) = sync_channel::<Chunk>(CHANNEL_CHUNKS);
+        scope.spawn(move || read_chunks(input, layout, tx, recycled));
+        let (wtx, wrx) = sync_channel::<Vec<u8>>(CHANNEL_CHUNKS);
+        let (free_tx, free_rx) = sync_channel::<Vec<u8>>(CHANNEL_CHUNKS);
+        let writer = scope.spawn(move || -> io::Result<()> {
+            let mut out = output;
+            for buf in wrx {
+                out.write_all(&buf)?;
+                let _ = free_tx.try_send(buf);
+            }
+            out.flush()
+        });
+        let solved = consume(
+            rx,
+            recycle,
+            (wtx, free_rx),
+            opts,
+            progress,
+            layout,
+            &mut compute,
+        );
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(io::Error::other("the writing thread failed")));
+        // A write error (a closed pipe, a full disk) explains a stopped
+        // consumer better than the consumer's own "output closed".
+        match (solved, written) {
+            (_, Err(e)) => Err(BatchError::Io(e)),
+            (solved, Ok(())) => solved,
+        }
     })
 }
 
@@ -539,7 +603,7 @@ fn stream<R: Read + Send, W: Write, const N: usize>(
 /// In strict mode the first malformed or unreachable row ends the run with
 /// [`BatchError::Row`]; otherwise it is marked in the status column and
 /// counted in the summary.
-pub fn solve_stream<R: Read + Send, W: Write>(
+pub fn solve_stream<R: Read + Send, W: Write + Send>(
     robot: &Robot,
     input: R,
     output: W,
@@ -594,7 +658,7 @@ pub fn solve_stream<R: Read + Send, W: Write>(
 /// `output`. Rows whose angles leave the joint limits still get positions
 /// but are marked `limit_L{i}{j}` (the first such joint) and counted as
 /// failed.
-pub fn fk_stream<R: Read + Send, W: Write>(
+pub fn fk_stream<R: Read + Send, W: Write + Send>(
     robot: &Robot,
     input: R,
     output: W,

@@ -200,10 +200,11 @@ pub fn open_input(path: &Path) -> Result<(Box<dyn Read + Send>, Option<u64>), Cl
 }
 
 /// Where output goes: stdout, or a file written beside its target and
-/// renamed into place only when the command succeeds (no half-written file).
+/// renamed into place only when the command succeeds (no half-written file;
+/// not fsync'ed, unlike exported tables).
 pub enum Output {
     /// Standard output.
-    Stdout(io::StdoutLock<'static>),
+    Stdout(io::Stdout),
     /// A temporary file next to `target`.
     File {
         /// Buffered temporary file.
@@ -217,8 +218,8 @@ impl Output {
     /// Opens stdout (`None` or `-`) or a temporary file beside `path`.
     pub fn open(path: Option<&Path>) -> Result<Output, CliError> {
         match path {
-            None => Ok(Output::Stdout(io::stdout().lock())),
-            Some(p) if p.as_os_str() == "-" => Ok(Output::Stdout(io::stdout().lock())),
+            None => Ok(Output::Stdout(io::stdout())),
+            Some(p) if p.as_os_str() == "-" => Ok(Output::Stdout(io::stdout())),
             Some(p) => {
                 let dir = match p.parent() {
                     Some(d) if !d.as_os_str().is_empty() => d,
@@ -250,9 +251,10 @@ impl Output {
                     .map_err(|e| write_error(&name, e.into_error()))?;
                 crate::export::write::readable_by_all(tmp.as_file())
                     .map_err(|e| write_error(&name, e))?;
-                tmp.as_file()
-                    .sync_all()
-                    .map_err(|e| write_error(&name, e))?;
+                // Renamed into place only when complete, so an interrupted
+                // run never leaves a partial file under the target name. Not
+                // fsync'ed: batch outputs can be large and are easy to
+                // remake (exported tables, which go onto robots, are).
                 tmp.persist(&target)
                     .map_err(|e| write_error(&name, e.error))?;
                 Ok(())

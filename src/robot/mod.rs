@@ -112,11 +112,19 @@ impl FromStr for LegId {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let t = s.trim();
-        let leg = match t.to_ascii_uppercase().as_str() {
-            "1" | "FR" => LegId::FrontRight,
-            "2" | "FL" => LegId::FrontLeft,
-            "3" | "BL" => LegId::BackLeft,
-            "4" | "BR" => LegId::BackRight,
+        // Case-insensitive without allocating (batches parse one per row).
+        let leg = match t.as_bytes() {
+            b"1" => LegId::FrontRight,
+            b"2" => LegId::FrontLeft,
+            b"3" => LegId::BackLeft,
+            b"4" => LegId::BackRight,
+            [a, b] => match [a.to_ascii_uppercase(), b.to_ascii_uppercase()] {
+                [b'F', b'R'] => LegId::FrontRight,
+                [b'F', b'L'] => LegId::FrontLeft,
+                [b'B', b'L'] => LegId::BackLeft,
+                [b'B', b'R'] => LegId::BackRight,
+                _ => return Err(ParseLegError(t.to_string())),
+            },
             _ => return Err(ParseLegError(t.to_string())),
         };
         Ok(leg)
