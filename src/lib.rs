@@ -22,6 +22,7 @@ pub mod cli;
 pub mod export;
 pub mod gait;
 pub mod kinematics;
+pub mod plot;
 pub mod reach;
 pub mod robot;
 pub mod servo;

@@ -214,3 +214,76 @@ pub fn reach_along(
         knee.unwrap_or(robot.default_knee),
     )
 }
+
+/// A leg's reachable region in its vertical plane, for the reach map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorkspaceMap {
+    /// The leg.
+    pub leg: LegId,
+    /// Foot positions (r, z) in mm: r along the coxa direction from the coxa
+    /// axis, z the leg-frame height, for a grid of femur and tibia angles
+    /// inside their limits.
+    pub points: Vec<(f64, f64)>,
+    /// The region's edges where one joint sits at a limit, labelled like
+    /// `q2 = -80°`.
+    pub limit_curves: Vec<(String, Vec<(f64, f64)>)>,
+    /// The femur joint (r, z).
+    pub femur_joint: (f64, f64),
+    /// L2 + L3 (mm).
+    pub max_reach_mm: f64,
+    /// |L2 − L3| (mm).
+    pub min_reach_mm: f64,
+}
+
+/// Samples the reachable region of `leg` in its vertical plane: femur and
+/// tibia angles over their limits in steps of `step_deg`, coxa along its
+/// plane (θ1 = 0).
+pub fn workspace_map(robot: &Robot, leg: LegId, step_deg: f64) -> WorkspaceMap {
+    use crate::kinematics::foot_leg;
+    let l = robot.leg(leg);
+    let q1 = -l.dh[0].theta_offset_rad;
+    let step = step_deg.max(0.05).to_radians();
+    let span = |j: usize| {
+        let (lo, hi) = (l.limits[j].min_rad, l.limits[j].max_rad);
+        let n = ((hi - lo) / step).ceil().max(1.0) as usize;
+        (0..=n).map(move |k| lo + (hi - lo) * k as f64 / n as f64)
+    };
+    let at = |q2: f64, q3: f64| {
+        let p = foot_leg(l, &[q1, q2, q3]);
+        (p.x, p.z)
+    };
+    let mut points = Vec::new();
+    for q2 in span(1) {
+        for q3 in span(2) {
+            points.push(at(q2, q3));
+        }
+    }
+    let deg = |r: f64| format!("{:.0}°", r.to_degrees());
+    let (l2, l3) = (l.limits[1], l.limits[2]);
+    let limit_curves = vec![
+        (
+            format!("q2 = {}", deg(l2.min_rad)),
+            span(2).map(|q3| at(l2.min_rad, q3)).collect(),
+        ),
+        (
+            format!("q2 = {}", deg(l2.max_rad)),
+            span(2).map(|q3| at(l2.max_rad, q3)).collect(),
+        ),
+        (
+            format!("q3 = {}", deg(l3.min_rad)),
+            span(1).map(|q2| at(q2, l3.min_rad)).collect(),
+        ),
+        (
+            format!("q3 = {}", deg(l3.max_rad)),
+            span(1).map(|q2| at(q2, l3.max_rad)).collect(),
+        ),
+    ];
+    WorkspaceMap {
+        leg,
+        points,
+        limit_curves,
+        femur_joint: (l.l1_mm(), l.dh[0].d_mm),
+        max_reach_mm: l.l2_mm() + l.l3_mm(),
+        min_reach_mm: (l.l2_mm() - l.l3_mm()).abs(),
+    }
+}

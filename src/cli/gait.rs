@@ -44,6 +44,11 @@ enum Command {
         after_help = "Examples:\n  spider-gait export                      # robots/spider.yaml, every gait in gaits/, into out/\n  spider-gait export --units deg --format csv,c --delimiter tab\n  spider-gait export --gaits gaits/forward.yaml --budget 4096"
     )]
     Export(ExportArgs),
+    /// Draw the charts of gaits (default: all in gaits/): joint angles (Figs. 7-10), margin, feet, swing, GIF.
+    #[command(
+        after_help = "Examples:\n  spider-gait plot                          # every gait into out/plots/\n  spider-gait plot forward --format svg --size 1200x800 --out report/"
+    )]
+    Plot(PlotArgs),
     /// Print a binary table's header and validate it (non-zero exit if invalid).
     #[command(after_help = "Example:\n  spider-gait inspect out/forward.bin")]
     Inspect(InspectArgs),
@@ -75,6 +80,75 @@ struct ExportArgs {
     /// Fail when a gait's binary or C payload exceeds this many bytes.
     #[arg(long, value_name = "BYTES")]
     budget: Option<u64>,
+    /// Do not draw the plots into OUT/plots/.
+    #[arg(long)]
+    no_plots: bool,
+    /// Plot size in pixels, WIDTHxHEIGHT.
+    #[arg(long = "plot-size", value_name = "WxH", default_value = "1000x700", value_parser = parse_size)]
+    plot_size: (u32, u32),
+}
+
+#[derive(Debug, clap::Args)]
+struct PlotArgs {
+    /// Gait files or names (default: every *.yaml in gaits/).
+    gaits: Vec<String>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out/plots")]
+    out: PathBuf,
+    #[command(flatten)]
+    style: PlotStyleArgs,
+}
+
+/// Options shared by `plot` and `export`.
+#[derive(Debug, clap::Args)]
+struct PlotStyleArgs {
+    /// Image formats (comma-separated).
+    #[arg(long = "plot-format", visible_alias = "format", value_enum, value_delimiter = ',', default_values_t = [PlotFormatArg::Png, PlotFormatArg::Svg])]
+    formats: Vec<PlotFormatArg>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "1000x700", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Leave out the animated GIF.
+    #[arg(long)]
+    no_animation: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PlotFormatArg {
+    /// PNG bitmap.
+    Png,
+    /// SVG vector graphics.
+    Svg,
+}
+
+impl PlotStyleArgs {
+    fn options(&self) -> crate::plot::PlotOptions {
+        crate::plot::PlotOptions {
+            formats: self
+                .formats
+                .iter()
+                .map(|f| match f {
+                    PlotFormatArg::Png => crate::plot::PlotFormat::Png,
+                    PlotFormatArg::Svg => crate::plot::PlotFormat::Svg,
+                })
+                .collect(),
+            size: self.size,
+            animation: !self.no_animation,
+        }
+    }
+}
+
+/// `WIDTHxHEIGHT`, each 200..=8000 pixels.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad =
+        || format!("size '{s}' must be WIDTHxHEIGHT in pixels, each 200 to 8000, e.g. 1000x700");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 #[derive(Debug, clap::Args)]
@@ -226,6 +300,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             exit
         }
         Command::Export(a) => export(&robot, &cli.robot.robot, a, &mut out)?,
+        Command::Plot(a) => plot(&robot, a, &mut out)?,
         Command::Inspect(a) => inspect(&a.file, &mut out)?,
         Command::Reach(a) => {
             let (_, spec) = load_gait(&a.gait)?;
@@ -354,7 +429,53 @@ fn export(
         a.out.display(),
         crate::export::job::MANIFEST
     );
+    if !a.no_plots {
+        let dir = a.out.join("plots");
+        let opts = crate::plot::PlotOptions {
+            size: a.plot_size,
+            ..crate::plot::PlotOptions::default()
+        };
+        let mut count = 0;
+        for g in &gaits {
+            let mut spec = g.spec.clone();
+            if let Some(n) = a.frames_per_swing {
+                spec.frames.swing = n;
+            }
+            let table = gait::plan(robot, &spec).map_err(|e| CliError::failure(e.to_string()))?;
+            count += crate::plot::gait_plots(robot, &table, &dir, &opts)
+                .map_err(|e| CliError::usage(e.to_string()))?
+                .len();
+        }
+        let _ = writeln!(
+            out,
+            "drew {count} plots into {}/ (--no-plots to skip)",
+            dir.display()
+        );
+    }
     Ok(if failed { Exit::Failure } else { Exit::Success })
+}
+
+fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError> {
+    let names = if a.gaits.is_empty() {
+        shipped_gaits()?
+    } else {
+        a.gaits.clone()
+    };
+    let opts = a.style.options();
+    let spinner = super::spinner();
+    let mut count = 0;
+    for name in &names {
+        let (_, spec) = load_gait(name)?;
+        let table = plan(robot, &spec, &PlanArgs { no_sway: false })?;
+        spinner.set_message(format!("drawing {}", spec.name));
+        let files = crate::plot::gait_plots(robot, &table, &a.out, &opts)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        count += files.len();
+        let _ = writeln!(out, "{}: {} files", spec.name, files.len());
+    }
+    spinner.finish_and_clear();
+    let _ = writeln!(out, "wrote {count} plots into {}/", a.out.display());
+    Ok(Exit::Success)
 }
 
 fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {

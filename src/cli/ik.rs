@@ -50,6 +50,25 @@ enum Command {
     Reach(ReachArgs),
     /// Validate a robot file and print a summary (or the resolved robot as JSON).
     CheckRobot(CheckRobotArgs),
+    /// A leg's reachable region in its vertical plane, with the joint limits; --plot draws it.
+    #[command(after_help = "Example:\n  spider-ik workspace --leg 1 --plot out/leg1-reach.png")]
+    Workspace(WorkspaceArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct WorkspaceArgs {
+    /// Leg: 1..4 or FR, FL, BL, BR.
+    #[arg(long, value_parser = parse_leg)]
+    leg: LegId,
+    /// Draw the reach map into FILE (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "1000x800", value_parser = super::gait::parse_size)]
+    size: (u32, u32),
+    /// Sampling step of the femur and tibia angles (degrees).
+    #[arg(long, value_name = "DEG", default_value_t = 1.0)]
+    step: f64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -188,6 +207,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         }
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
+        Command::Workspace(a) => workspace(&robot, a, &mut text)?,
     }
     print_stdout(&text)?;
     Ok(Exit::Success)
@@ -607,6 +627,40 @@ fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<(), CliError>
             end_mm: p3(seg.end_body()),
             length_mm: seg.length_mm(),
         })),
+    }
+    Ok(())
+}
+
+fn workspace(robot: &Robot, a: &WorkspaceArgs, out: &mut String) -> Result<(), CliError> {
+    if !(a.step.is_finite() && (0.05..=30.0).contains(&a.step)) {
+        return Err(CliError::usage(format!(
+            "--step {} must be between 0.05 and 30 degrees",
+            a.step
+        )));
+    }
+    let map = crate::reach::workspace_map(robot, a.leg, a.step);
+    let (mut r_lo, mut r_hi, mut z_lo, mut z_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(r, z) in &map.points {
+        r_lo = r_lo.min(r);
+        r_hi = r_hi.max(r);
+        z_lo = z_lo.min(z);
+        z_hi = z_hi.max(z);
+    }
+    let _ = writeln!(
+        out,
+        "{}: {} samples every {} deg inside the femur and tibia limits; r {:.1} .. {:.1} mm, z {:.1} .. {:.1} mm (leg frame)",
+        a.leg,
+        map.points.len(),
+        a.step,
+        tidy(r_lo, 1),
+        tidy(r_hi, 1),
+        tidy(z_lo, 1),
+        tidy(z_hi, 1)
+    );
+    if let Some(path) = &a.plot {
+        crate::plot::workspace_plot(&map, path, a.size)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        let _ = writeln!(out, "wrote {}", path.display());
     }
     Ok(())
 }

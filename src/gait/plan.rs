@@ -10,7 +10,7 @@ use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 use super::stability::{incentre, stability_margin};
 use super::{GaitSpec, NeutralRule, PushStyle};
-use crate::kinematics::solve_leg;
+use crate::kinematics::{joint_frames_leg, solve_leg};
 use crate::reach::{ReachError, reach_segment};
 use crate::robot::{Knee, LegId, Robot};
 use crate::table::{Frame, GaitTable, LegReach, Phase};
@@ -295,6 +295,21 @@ fn make_frame(
             .ok()
             .map(|s| s.q_rad)
     });
+    let skeleton = LegId::ALL.map(|leg| {
+        let l = robot.leg(leg);
+        joints[leg.index()].map(|q| {
+            let [t1, t2, t3] = joint_frames_leg(l, &q);
+            let at = |t: &nalgebra::Matrix4<f64>| {
+                l.body_from_leg_point(&Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)]))
+            };
+            [
+                l.body_from_leg_point(&Point3::origin()),
+                at(&t1),
+                at(&t2),
+                at(&t3),
+            ]
+        })
+    });
     let support: Vec<Point2<f64>> = (0..4)
         .filter(|&n| stance[n])
         .map(|n| feet_world[n].xy())
@@ -311,6 +326,7 @@ fn make_frame(
         feet_world_mm: feet_world,
         joints_rad: joints,
         stability_margin_mm: stability_margin(&support, &com),
+        skeleton_body_mm: skeleton,
     }
 }
 
