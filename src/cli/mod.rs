@@ -7,7 +7,7 @@
 //! | status | meaning |
 //! |---|---|
 //! | 0 | success |
-//! | 1 | a target is unreachable, or some batch rows failed |
+//! | 1 | a target is unreachable, some batch rows failed, FK angles are outside the limits, a gait fails its check, a table is invalid |
 //! | 2 | bad usage or bad input file (robot file, CSV header, I/O) |
 
 pub mod gait;
@@ -106,7 +106,7 @@ pub fn parse<T: clap::Parser>(program: &str) -> T {
                 .lines()
                 .take_while(|l| !l.starts_with("Usage:"))
                 .map(str::trim)
-                .filter(|l| !l.is_empty())
+                .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
                 .collect();
             let line = line.join(" ");
             let line = line.strip_prefix("error: ").unwrap_or(&line);

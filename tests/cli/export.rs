@@ -14,6 +14,10 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(text.contains("wrote 16 files for 4 gaits into"), "{text}");
+    // The plots come along unless --no-plots.
+    assert!(text.contains("drew 68 plots into"), "{text}");
+    assert!(dir.path().join("plots/forward-leg1.png").is_file());
+    assert!(dir.path().join("plots/right.gif").is_file());
     assert!(
         text.contains("quantisation (pwm_us): joints 0.05"),
         "{text}"
@@ -55,6 +59,7 @@ fn export_options_choose_gaits_formats_units_and_delimiter() {
     let out = spider_gait()
         .args([
             "export",
+            "--no-plots",
             "--gaits",
             "gaits/left.yaml",
             "--format",
@@ -106,6 +111,7 @@ fn frames_per_swing_overrides_the_gait_files() {
     let out = spider_gait()
         .args([
             "export",
+            "--no-plots",
             "--gaits",
             "forward",
             "--format",
@@ -136,6 +142,7 @@ fn a_gait_that_fails_its_check_is_refused_unless_forced() {
     let out = spider_gait()
         .args([
             "export",
+            "--no-plots",
             "--gaits",
             "docs/examples/paper-plain-forward.yaml",
         ])
@@ -156,6 +163,7 @@ fn a_gait_that_fails_its_check_is_refused_unless_forced() {
     let forced = spider_gait()
         .args([
             "export",
+            "--no-plots",
             "--force",
             "--gaits",
             "docs/examples/paper-plain-forward.yaml",
@@ -195,7 +203,14 @@ fn budget_fails_the_export() {
 fn inspect_rejects_damaged_and_foreign_files() {
     let dir = tempfile::tempdir().unwrap();
     let out = spider_gait()
-        .args(["export", "--gaits", "right", "--format", "bin"])
+        .args([
+            "export",
+            "--no-plots",
+            "--gaits",
+            "right",
+            "--format",
+            "bin",
+        ])
         .arg("--out")
         .arg(dir.path())
         .output()
