@@ -160,3 +160,38 @@ fn unknown_gaits_and_bad_gait_files_are_usage_errors() {
         stderr(&out)
     );
 }
+
+#[test]
+fn plot_draws_the_charts_of_a_gait() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_gait()
+        .args([
+            "plot",
+            "left",
+            "--format",
+            "svg",
+            "--size",
+            "640x400",
+            "--no-animation",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stdout(&out).contains("left: 8 files"), "{}", stdout(&out));
+    assert!(dir.path().join("left-leg2.svg").is_file());
+    assert!(!dir.path().join("left.gif").exists());
+
+    let bad = spider_gait()
+        .args(["plot", "--size", "10x10"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("size '10x10' must be WIDTHxHEIGHT in pixels, each 200 to 8000"),
+        "{}",
+        stderr(&bad)
+    );
+    assert_eq!(stderr(&bad).lines().count(), 1);
+}

@@ -354,3 +354,39 @@ fn help_shows_examples_and_version_works() {
     let v = spider_ik().arg("--version").output().unwrap();
     assert!(stdout(&v).starts_with("spider-ik "));
 }
+
+#[test]
+fn workspace_summarises_and_draws_the_reach_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("reach.png");
+    let out = spider_ik()
+        .args(["workspace", "--leg", "BR", "--step", "2", "--plot"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stdout(&out).starts_with("Leg4 (BR): "), "{}", stdout(&out));
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    let bad = spider_ik()
+        .args(["workspace", "--leg", "1", "--step", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--step 0 must be between 0.05 and 30 degrees"));
+    let unwritable = spider_ik()
+        .args([
+            "workspace",
+            "--leg",
+            "1",
+            "--plot",
+            "/nonexistent/dir/x.png",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(unwritable.status.code(), Some(2));
+    assert!(
+        stderr(&unwritable).contains("/nonexistent/dir/x.png"),
+        "{}",
+        stderr(&unwritable)
+    );
+}
