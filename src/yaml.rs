@@ -4,6 +4,8 @@
 //! use [`Spanned`] for values whose position they report in validation
 //! errors. Swapping the backend means changing this file only.
 
+use std::path::{Path, PathBuf};
+
 use serde::de::DeserializeOwned;
 
 /// A value with the line and column it was read from.
@@ -51,4 +53,75 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, YamlError> {
 /// Line and column of a spanned value (1-based).
 pub fn position<T>(value: &Spanned<T>) -> (u64, u64) {
     (value.referenced.line(), value.referenced.column())
+}
+
+/// Why an input file (robot, gait) could not be loaded. Every message
+/// starts with the file, and the line and column where there is one.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file could not be read.
+    #[error("cannot read {what} '{path}': {source}")]
+    Read {
+        /// `robot file`, `gait file`, …
+        what: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Malformed YAML, an unknown or missing field, a wrong type.
+    #[error("{path}:{line}:{column}: {message}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// 1-based column.
+        column: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Well-formed, but a value is not acceptable.
+    #[error("{path}:{line}:{column}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the offending value.
+        line: u64,
+        /// 1-based column of the offending value.
+        column: u64,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+}
+
+impl FileError {
+    /// A validation error at `at` (line, column) of `path`.
+    pub fn invalid(path: &Path, at: (u64, u64), message: String) -> FileError {
+        FileError::Invalid {
+            path: path.to_path_buf(),
+            line: at.0,
+            column: at.1,
+            message,
+        }
+    }
+}
+
+/// Reads `path` (a `what`, for the message) as text.
+pub fn read(path: &Path, what: &'static str) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(|source| FileError::Read {
+        what,
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Parses `text` into `T`, naming `path` in errors.
+pub fn parse<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, FileError> {
+    from_str(text).map_err(|e| FileError::Syntax {
+        path: path.to_path_buf(),
+        line: e.line,
+        column: e.column,
+        message: e.message,
+    })
 }

@@ -4,7 +4,7 @@
 //! types and bad values are errors naming the file, line and column.
 
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::{Point2, Vector2};
 use serde::Deserialize;
@@ -13,62 +13,19 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use super::{FrameCounts, GaitSpec, NeutralRule, PushStyle, TravelDirection};
 use crate::reach::Direction;
 use crate::robot::{Knee, LegId};
-use crate::yaml::{self, Spanned, position};
+use crate::yaml::{self, FileError, Spanned, position};
 
-/// Why a gait file could not be loaded.
-#[derive(Debug, thiserror::Error)]
-pub enum GaitFileError {
-    /// The file could not be read.
-    #[error("cannot read gait file '{path}': {source}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// Malformed YAML, unknown or missing field, wrong type.
-    #[error("{path}:{line}:{column}: {message}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// 1-based column.
-        column: u64,
-        /// What is wrong.
-        message: String,
-    },
-    /// A value is not acceptable.
-    #[error("{path}:{line}:{column}: {message}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// 1-based column.
-        column: u64,
-        /// What is wrong and what was expected.
-        message: String,
-    },
-}
+/// Why a gait file could not be loaded (file, line, column, message).
+pub type GaitFileError = FileError;
 
 /// Loads and validates a gait file.
 pub fn load(path: &Path) -> Result<GaitSpec, GaitFileError> {
-    let text = std::fs::read_to_string(path).map_err(|source| GaitFileError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    load_str(&text, path)
+    load_str(&yaml::read(path, "gait file")?, path)
 }
 
 /// Validates a gait description given as text; `path` names it in errors.
 pub fn load_str(text: &str, path: &Path) -> Result<GaitSpec, GaitFileError> {
-    let raw: RawGait = yaml::from_str(text).map_err(|e| GaitFileError::Syntax {
-        path: path.to_path_buf(),
-        line: e.line,
-        column: e.column,
-        message: e.message,
-    })?;
+    let raw: RawGait = yaml::parse(text, path)?;
     validate(raw, path)
 }
 
@@ -182,12 +139,7 @@ fn valid_name(name: &str) -> bool {
 }
 
 fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
-    let err = |at: (u64, u64), message: String| GaitFileError::Invalid {
-        path: path.to_path_buf(),
-        line: at.0,
-        column: at.1,
-        message,
-    };
+    let err = |at: (u64, u64), message: String| FileError::invalid(path, at, message);
     let finite = |v: &Num, what: &str| -> Result<f64, GaitFileError> {
         if v.value.is_finite() {
             Ok(v.value)

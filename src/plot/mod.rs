@@ -147,6 +147,56 @@ fn range_of(values: impl Iterator<Item = f64>, pad_fraction: f64, min_span: f64)
     )
 }
 
+/// The chart type of every report chart.
+type Chart2d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A titled chart over `x` × `y` with its mesh and axis titles drawn: the
+/// layout every report chart shares.
+fn cartesian<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    (x_desc, y_desc): (&str, &str),
+) -> Result<Chart2d<'a, DB>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22).into_font().style(FontStyle::Bold))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// The legend box, in the same style on every chart.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart2d<'a, DB>,
+    at: SeriesLabelPosition,
+    font_size: u32,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(at)
+        .label_font(("sans-serif", font_size))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .draw()
+        .map_err(err)
+}
+
 /// The joint-angle chart of one leg (the paper's Figs. 7–10).
 struct JointChart<'a> {
     table: &'a GaitTable,
@@ -159,25 +209,13 @@ impl Chart for JointChart<'_> {
         let series = series::joint_angles_deg(self.table, self.leg);
         let n = self.table.frames.len() as f64;
         let (lo, hi) = range_of(series.iter().flatten().map(|p| p.1), 0.12, 10.0);
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                &self.title,
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..n - 0.5, lo..hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("walking sequence step (frame)")
-            .y_desc("joint angle (deg)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 13))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            area,
+            &self.title,
+            (-0.5, n - 0.5),
+            (lo, hi),
+            ("walking sequence step (frame)", "joint angle (deg)"),
+        )?;
         // Phase marks: a band per swing (in the swinging leg's colour) and
         // per push, labelled along the top.
         let spans = series::phase_spans(self.table);
@@ -219,14 +257,7 @@ impl Chart for JointChart<'_> {
                     PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 15)?;
         Ok(())
     }
 }
@@ -283,27 +314,16 @@ impl Chart for MarginChart<'_> {
             0.08,
             10.0,
         );
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "Gait '{}': static stability margin per frame",
-                    self.table.gait_name
-                ),
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..n - 0.5, lo..hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("walking sequence step (frame)")
-            .y_desc("stability margin (mm)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            area,
+            &format!(
+                "Gait '{}': static stability margin per frame",
+                self.table.gait_name
+            ),
+            (-0.5, n - 0.5),
+            (lo, hi),
+            ("walking sequence step (frame)", "stability margin (mm)"),
+        )?;
         chart
             .draw_series(LineSeries::new(
                 points.iter().copied(),
@@ -326,14 +346,7 @@ impl Chart for MarginChart<'_> {
                 BLACK.mix(0.6),
             ))
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 15)?;
         Ok(())
     }
 }
@@ -379,27 +392,16 @@ impl Chart for FeetTopChart<'_> {
                 area.dim_in_pixel().1.saturating_sub(100),
             ),
         );
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "Gait '{}': feet from above (body frame)",
-                    self.table.gait_name
-                ),
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x forward (mm)")
-            .y_desc("y left (mm)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            area,
+            &format!(
+                "Gait '{}': feet from above (body frame)",
+                self.table.gait_name
+            ),
+            (x.0, x.1),
+            (y.0, y.1),
+            ("x forward (mm)", "y left (mm)"),
+        )?;
         let b = &self.robot.body;
         let (hl, hw) = (b.length_mm / 2.0, b.width_mm / 2.0);
         chart
@@ -459,14 +461,7 @@ impl Chart for FeetTopChart<'_> {
             .map_err(err)?
             .label("centre of mass")
             .legend(|(x, y)| Cross::new((x + 12, y), 5, BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerMiddle)
-            .label_font(("sans-serif", 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::LowerMiddle, 13)?;
         Ok(())
     }
 }
@@ -483,27 +478,19 @@ impl Chart for SwingSideChart<'_> {
             range_of(points.iter().map(|p| p.0), 0.08, 20.0),
             range_of(points.iter().map(|p| p.1).chain([0.0]), 0.15, 20.0),
         );
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "Gait '{}': swing of {leg} seen from the side",
-                    self.table.gait_name
-                ),
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("foot travel along the walking direction (mm, world)")
-            .y_desc("foot height above the ground (mm)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            area,
+            &format!(
+                "Gait '{}': swing of {leg} seen from the side",
+                self.table.gait_name
+            ),
+            (x.0, x.1),
+            (y.0, y.1),
+            (
+                "foot travel along the walking direction (mm, world)",
+                "foot height above the ground (mm)",
+            ),
+        )?;
         chart
             .draw_series(LineSeries::new(
                 vec![(x.0, 0.0), (x.1, 0.0)],
@@ -526,14 +513,7 @@ impl Chart for SwingSideChart<'_> {
             .map_err(err)?
             .label("one frame")
             .legend(move |(x, y)| Circle::new((x + 12, y), 4, color.filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
         Ok(())
     }
 }
@@ -565,24 +545,16 @@ impl Chart for WorkspaceChart<'_> {
                 area.dim_in_pixel().1.saturating_sub(100),
             ),
         );
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!("{}: reachable region in its vertical plane", m.leg),
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("r: out along the coxa from its axis (mm)")
-            .y_desc("z: up, leg frame (mm)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            area,
+            &format!("{}: reachable region in its vertical plane", m.leg),
+            (x.0, x.1),
+            (y.0, y.1),
+            (
+                "r: out along the coxa from its axis (mm)",
+                "z: up, leg frame (mm)",
+            ),
+        )?;
         chart
             .draw_series(
                 m.points
@@ -629,14 +601,7 @@ impl Chart for WorkspaceChart<'_> {
             .map_err(err)?
             .label("femur joint")
             .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
         Ok(())
     }
 }

@@ -7,71 +7,27 @@
 //! column and what was expected.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::Point3;
 use serde::Deserialize;
 
 use super::{Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, ServoCalibration};
 use crate::units::deg_to_rad;
-use crate::yaml::{self, Spanned, position};
+use crate::yaml::{self, FileError, Spanned, position};
 
-/// Why a robot file could not be loaded.
-#[derive(Debug, thiserror::Error)]
-pub enum RobotError {
-    /// The file could not be read.
-    #[error("cannot read robot file '{path}': {source}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The YAML is malformed or does not match the format (unknown field,
-    /// missing field, wrong type).
-    #[error("{path}:{line}:{column}: {message}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// 1-based column.
-        column: u64,
-        /// What is wrong.
-        message: String,
-    },
-    /// The YAML is well formed but a value is not acceptable.
-    #[error("{path}:{line}:{column}: {message}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line of the offending value.
-        line: u64,
-        /// 1-based column of the offending value.
-        column: u64,
-        /// What is wrong and what was expected.
-        message: String,
-    },
-}
+/// Why a robot file could not be loaded (file, line, column, message).
+pub type RobotError = FileError;
 
 /// Loads and validates a robot file.
 pub fn load(path: &Path) -> Result<Robot, RobotError> {
-    let text = std::fs::read_to_string(path).map_err(|source| RobotError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    load_str(&text, path)
+    load_str(&yaml::read(path, "robot file")?, path)
 }
 
 /// Validates a robot description given as text; `path` is only used in
 /// error messages.
 pub fn load_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
-    let raw: RawRobot = yaml::from_str(text).map_err(|e| RobotError::Syntax {
-        path: path.to_path_buf(),
-        line: e.line,
-        column: e.column,
-        message: e.message,
-    })?;
+    let raw: RawRobot = yaml::parse(text, path)?;
     Validator { path }.robot(raw)
 }
 
@@ -191,12 +147,7 @@ struct Validator<'a> {
 
 impl Validator<'_> {
     fn err<T>(&self, at: (u64, u64), message: String) -> Result<T, RobotError> {
-        Err(RobotError::Invalid {
-            path: self.path.to_path_buf(),
-            line: at.0,
-            column: at.1,
-            message,
-        })
+        Err(FileError::invalid(self.path, at, message))
     }
 
     fn finite(&self, v: &Num, what: &str) -> Result<f64, RobotError> {
