@@ -214,7 +214,11 @@ pub fn export(
                 gait: spec.name.clone(),
                 path: g.path.display().to_string(),
                 count: report.issues.len(),
-                first: report.issues[0].to_string(),
+                first: report
+                    .issues
+                    .first()
+                    .map(|i| i.to_string())
+                    .unwrap_or_default(),
             });
         }
         progress(&format!("{}: encoding", spec.name));

@@ -222,7 +222,7 @@ impl Validator<'_> {
             .filter(|id| slots[id.index()].is_none())
             .map(|id| format!("{} ({})", id.number(), id.short_name()))
             .collect();
-        if !missing.is_empty() {
+        let Ok(legs) = <[Leg; 4]>::try_from(slots.into_iter().flatten().collect::<Vec<_>>()) else {
             return self.err(
                 position(&raw.legs),
                 format!(
@@ -230,8 +230,7 @@ impl Validator<'_> {
                     missing.join(", ")
                 ),
             );
-        }
-        let legs = slots.map(|s| s.expect("every slot was filled above"));
+        };
         Ok(Robot {
             name: raw.name,
             description: raw.description,
