@@ -489,3 +489,37 @@ int main(void) {{
         }
     }
 }
+
+/// Snapshots of what users parse: the CSV and the C header of a small
+/// table (integers only, so no floating-point last digits are involved).
+#[test]
+fn exporter_outputs_are_stable() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = shipped()[1].spec.clone();
+    spec.frames.swing = 3;
+    spec.frames.push = 1;
+    spec.frames.sway = 1;
+    spec.max_joint_step_deg = 180.0;
+    spec.name = "tiny".to_string();
+    let gaits = [GaitSource {
+        path: PathBuf::from("tiny.yaml"),
+        spec,
+    }];
+    let mut opts = options(dir.path(), Units::PwmMicroseconds);
+    opts.formats = vec![Format::Csv, Format::CHeader];
+    opts.force = true;
+    export(
+        &robot(),
+        &root().join("robots/spider.yaml"),
+        &gaits,
+        &opts,
+        &mut |_| {},
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("tiny.csv")).unwrap();
+    insta::assert_snapshot!("tiny_csv", csv);
+    let header = std::fs::read_to_string(dir.path().join("tiny.h")).unwrap();
+    // The version line changes with every release; the rest must not.
+    let header = header.replacen(env!("CARGO_PKG_VERSION"), "VERSION", 1);
+    insta::assert_snapshot!("tiny_c_header", header);
+}
