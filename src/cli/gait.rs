@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use super::{CliError, Exit, RobotArgs, tidy, write_error};
+use super::{CliError, Exit, RobotArgs, tidy};
 use crate::gait::{self, CheckReport, GaitSpec};
 use crate::robot::{LegId, Robot};
 use crate::table::GaitTable;
@@ -236,7 +236,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     let robot = match &cli.command {
         Command::Inspect(a) => {
             let exit = inspect(&a.file, &mut out)?;
-            print(&out)?;
+            super::print_stdout(&out)?;
             return Ok(exit);
         }
         _ => cli.robot.load()?,
@@ -309,7 +309,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             Exit::Success
         }
     };
-    print(&out)?;
+    super::print_stdout(&out)?;
     Ok(exit)
 }
 
@@ -570,19 +570,6 @@ fn report_error(message: &str) {
     use std::io::Write;
     let line = message.replace(['\n', '\r'], " ");
     let _ = writeln!(std::io::stderr(), "spider-gait: error: {line}");
-}
-
-fn print(text: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|_| stdout.flush())
-    {
-        Ok(()) => Ok(()),
-        Err(e) if super::is_broken_pipe(&e) => Ok(()),
-        Err(e) => Err(write_error("stdout", e)),
-    }
 }
 
 /// Every `*.yaml` in gaits/, sorted by name.

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::{
     CliError, Exit, FormatArg, KneeArg, Output, RobotArgs, UnitsArg, is_broken_pipe, open_input,
-    parse_leg, progress_bar, tidy, write_error,
+    parse_leg, progress_bar, tidy,
 };
 use crate::batch::{self, BatchError, BatchFormat, BatchOptions, BatchSummary, Frame};
 use crate::kinematics::{IkError, foot_leg, solve_leg};
@@ -202,24 +202,15 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         Command::Solve(a) => solve_one(&robot, a, &mut text)?,
         Command::Fk(a) => {
             let exit = fk_one(&robot, a, &mut text)?;
-            print_stdout(&text)?;
+            super::print_stdout(&text)?;
             return Ok(exit);
         }
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
         Command::Workspace(a) => workspace(&robot, a, &mut text)?,
     }
-    print_stdout(&text)?;
+    super::print_stdout(&text)?;
     Ok(Exit::Success)
-}
-
-fn print_stdout(text: &str) -> Result<(), CliError> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Ok(()) => Ok(()),
-        Err(e) if is_broken_pipe(&e) => Ok(()),
-        Err(e) => Err(write_error("stdout", e)),
-    }
 }
 
 fn need_leg(leg: Option<LegId>) -> Result<LegId, CliError> {
@@ -372,9 +363,12 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError>
     let q_rad = qin.map(|v| unit.to_rad(v));
     let p_leg = foot_leg(leg, &q_rad);
     let p_body = leg.body_from_leg_point(&p_leg);
-    let outside: Vec<String> = (0..3)
+    let outside_joints: Vec<usize> = (0..3)
         .filter(|&j| !leg.limits[j].contains(q_rad[j]))
-        .map(|j| {
+        .collect();
+    let outside: Vec<String> = outside_joints
+        .iter()
+        .map(|&j| {
             format!(
                 "{} = {:.3} deg outside [{:.3}, {:.3}]",
                 leg_id.joint_name(j + 1),
@@ -403,13 +397,9 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError>
         }
         FormatArg::Csv => {
             let _ = writeln!(out, "leg,q1,q2,q3,x,y,z,x_body,y_body,z_body,status");
-            let status = if outside.is_empty() {
-                "ok".to_string()
-            } else {
-                (0..3)
-                    .find(|&j| !leg.limits[j].contains(q_rad[j]))
-                    .map(|j| format!("limit_{}", leg_id.joint_name(j + 1)))
-                    .unwrap_or_default()
+            let status = match outside_joints.first() {
+                None => "ok".to_string(),
+                Some(&j) => format!("limit_{}", leg_id.joint_name(j + 1)),
             };
             let row: Vec<String> = [
                 qin[0], qin[1], qin[2], p_leg.x, p_leg.y, p_leg.z, p_body.x, p_body.y, p_body.z,
@@ -495,13 +485,9 @@ fn run_batch(
                 exit,
             });
         }
-        Err(e @ BatchError::Io(_)) => return Err(CliError::usage(format!("{name}: {e}"))),
         Err(e) => return Err(CliError::usage(format!("{name}: {e}"))),
     };
-    match out.commit() {
-        Ok(()) => {}
-        Err(e) => return Err(e),
-    }
+    out.commit()?;
     if summary.failed == 0 {
         return Ok(Exit::Success);
     }

@@ -292,6 +292,17 @@ pub fn tidy(v: f64, decimals: i32) -> f64 {
     if r == 0.0 { 0.0 } else { r }
 }
 
+/// Writes `text` to stdout. A closed pipe (e.g. into `head`) is not an
+/// error.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    let mut out = io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if is_broken_pipe(&e) => Ok(()),
+        Err(e) => Err(write_error("stdout", e)),
+    }
+}
+
 /// An error writing `what`.
 pub fn write_error(what: &str, e: io::Error) -> CliError {
     CliError::usage(format!("cannot write {what}: {e}"))
