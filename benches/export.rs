@@ -28,6 +28,7 @@ fn default_export(c: &mut Criterion) {
         .collect();
     let out = tempfile::tempdir().expect("temp dir");
     let opts = ExportOptions {
+        transitions: true,
         out_dir: out.path().to_path_buf(),
         formats: Format::ALL.to_vec(),
         units: Units::PwmMicroseconds,

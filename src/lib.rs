@@ -26,6 +26,7 @@ pub mod plot;
 pub mod reach;
 pub mod robot;
 pub mod servo;
+pub mod sim;
 pub mod table;
 pub mod units;
 pub mod yaml;

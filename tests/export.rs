@@ -39,6 +39,7 @@ fn shipped() -> Vec<GaitSource> {
 }
 
 fn options(out: &Path, units: Units) -> ExportOptions {
+        transitions: true,
     ExportOptions {
         out_dir: out.to_path_buf(),
         formats: Format::ALL.to_vec(),

@@ -83,6 +83,10 @@ struct ExportArgs {
     /// Do not draw the plots into OUT/plots/.
     #[arg(long)]
     no_plots: bool,
+    /// Do not write the transition tables (OUT/transitions/A-to-B.*) that a
+    /// controller plays to switch from gait A to gait B.
+    #[arg(long)]
+    no_transitions: bool,
     /// Plot size in pixels, WIDTHxHEIGHT.
     #[arg(long = "plot-size", value_name = "WxH", default_value = "1000x700", value_parser = parse_size)]
     plot_size: (u32, u32),
@@ -341,6 +345,7 @@ fn export(
         gaits.push(GaitSource { path, spec });
     }
     let opts = ExportOptions {
+        transitions: !a.no_transitions,
         out_dir: a.out.clone(),
         formats: a
             .format
@@ -414,6 +419,31 @@ fn export(
             );
         }
     }
+    if !report.transitions.is_empty() {
+        let _ = writeln!(
+            out,
+            "transitions ({}/{}A-to-B.*, {} files):",
+            a.out.display(),
+            crate::export::job::TRANSITIONS_DIR,
+            report.transitions.iter().map(|g| g.files.len()).sum::<usize>()
+        );
+    }
+    for g in &report.transitions {
+        let _ = writeln!(
+            out,
+            "  {}: {} frames ({:.1} s), margin {:.1} mm{}",
+            g.name,
+            g.frames,
+            g.cycle_time_ms / 1000.0,
+            tidy(g.min_stability_margin_mm, 1),
+            if g.check.passed {
+                ""
+            } else {
+                ", FAILED its check (exported with --force)"
+            }
+        );
+        failed |= !g.check.passed;
+    }
     let totals: Vec<String> = report
         .total_bytes
         .iter()
@@ -422,7 +452,12 @@ fn export(
     let _ = writeln!(
         out,
         "wrote {} files for {} gaits into {}/ (bytes per format: {}), manifest {}/{}",
-        report.gaits.iter().map(|g| g.files.len()).sum::<usize>(),
+        report
+            .gaits
+            .iter()
+            .chain(&report.transitions)
+            .map(|g| g.files.len())
+            .sum::<usize>(),
         report.gaits.len(),
         a.out.display(),
         totals.join(", "),
@@ -530,6 +565,28 @@ fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {
         bytes.len(),
         h.crc32
     );
+    if view.has_records() {
+        let safe = (0..h.frame_count as usize)
+            .filter(|&k| view.record(k).is_some_and(|r| r.all_feet_down()))
+            .count();
+        let last = view.record(h.frame_count as usize - 1);
+        let _ = writeln!(
+            out,
+            "  records     stance, phase and body motion per frame; {safe} frames with all feet down; body at the end {}",
+            last.map(|r| format!(
+                "({:.3}, {:.3}, {:.3}) mm",
+                f64::from(r.body_um[0]) / 1000.0,
+                f64::from(r.body_um[1]) / 1000.0,
+                f64::from(r.body_um[2]) / 1000.0
+            ))
+            .unwrap_or_default()
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "  records     none (format version 1: no stance flags or body motion)"
+        );
+    }
     if let Some(first) = view.frame(0) {
         let _ = writeln!(
             out,

@@ -2,7 +2,7 @@
 //! [`crate::table::binary`]).
 
 use super::{EncodedTable, ExportError, Exporter, Format, frame_period_us};
-use crate::table::binary::{EncodeHeader, JOINTS, encode};
+use crate::table::binary::{EncodeHeader, FRAME_RECORD_SIZE, JOINTS, encode};
 
 /// Writes the binary table.
 pub struct BinaryExporter;
@@ -23,6 +23,7 @@ impl Exporter for BinaryExporter {
                 channels: t.channels,
             },
             &t.values,
+            Some(&t.records),
         )
         .map_err(|source| ExportError::Encode {
             gait: t.table.gait_name.clone(),
@@ -31,6 +32,6 @@ impl Exporter for BinaryExporter {
     }
 
     fn payload_bytes(&self, t: &EncodedTable<'_>) -> usize {
-        t.values.len() * JOINTS * 2
+        t.values.len() * (JOINTS * 2 + FRAME_RECORD_SIZE)
     }
 }

@@ -30,6 +30,10 @@ pub struct ExportOptions {
     pub force: bool,
     /// Largest binary or C payload allowed per gait (bytes).
     pub budget_bytes: Option<u64>,
+    /// Also plan, check and write a transition table for every ordered pair
+    /// of gaits, into `transitions/` (what a controller plays to switch
+    /// gaits without a jump).
+    pub transitions: bool,
 }
 
 /// A gait to export and the file it came from.
@@ -145,6 +149,9 @@ pub struct GaitRecord {
     pub min_stability_margin_mm: f64,
     /// Check result.
     pub check: CheckRecord,
+    /// For a transition table: the gaits it joins, `[from, to]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joins: Option<[String; 2]>,
     /// Quantisation of the integer encoding.
     pub quantisation: QuantisationRecord,
     /// Files written.
@@ -170,12 +177,30 @@ pub struct ExportReport {
     pub formats: Vec<&'static str>,
     /// The gaits.
     pub gaits: Vec<GaitRecord>,
+    /// The transition tables (in `transitions/`).
+    pub transitions: Vec<GaitRecord>,
     /// Total bytes per format (files).
     pub total_bytes: BTreeMap<String, usize>,
 }
 
 /// The manifest's file name.
 pub const MANIFEST: &str = "manifest.json";
+
+/// The folder (inside the output folder) of the transition tables.
+pub const TRANSITIONS_DIR: &str = "transitions/";
+
+fn check_failed(gait: &str, path: &str, report: &gait::CheckReport) -> JobError {
+    JobError::CheckFailed {
+        gait: gait.to_string(),
+        path: path.to_string(),
+        count: report.issues.len(),
+        first: report
+            .issues
+            .first()
+            .map(|i| i.to_string())
+            .unwrap_or_default(),
+    }
+}
 
 /// Runs the export. `progress` is told each step (gait name and what).
 pub fn export(
@@ -198,9 +223,8 @@ pub fn export(
         f
     };
 
-    // 1. Plan, check, encode, serialise everything in memory.
-    let mut pending: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let mut records = Vec::new();
+    // 1. Plan and check every gait, then every transition.
+    let mut planned = Vec::with_capacity(gaits.len());
     for g in gaits {
         progress(&format!("{}: planning", g.spec.name));
         let mut spec = g.spec.clone();
@@ -210,19 +234,46 @@ pub fn export(
         let table = gait::plan(robot, &spec)?;
         let report = gait::check(robot, &table);
         if !report.passed() && !opts.force {
-            return Err(JobError::CheckFailed {
-                gait: spec.name.clone(),
-                path: g.path.display().to_string(),
-                count: report.issues.len(),
-                first: report
-                    .issues
-                    .first()
-                    .map(|i| i.to_string())
-                    .unwrap_or_default(),
-            });
+            return Err(check_failed(&spec.name, &g.path.display().to_string(), &report));
         }
-        progress(&format!("{}: encoding", spec.name));
-        let enc = encode(robot, &table, opts.units)?;
+        planned.push((g, spec, table, report));
+    }
+    let mut transitions = Vec::new();
+    if opts.transitions {
+        for (_, _, from, _) in &planned {
+            for (_, to_spec, to, _) in &planned {
+                if from.gait_name == to.gait_name {
+                    continue;
+                }
+                progress(&format!("{}-to-{}: planning", from.gait_name, to.gait_name));
+                let t = gait::plan_transition(robot, from, to, to_spec)?;
+                let report = gait::check_transition(robot, from, &t, to);
+                let source = format!("transition from '{}' to '{}'", from.gait_name, to.gait_name);
+                if !report.passed() && !opts.force {
+                    return Err(check_failed(&t.gait_name, &source, &report));
+                }
+                let joins = [from.gait_name.clone(), to.gait_name.clone()];
+                transitions.push((source, t, report, joins));
+            }
+        }
+    }
+
+    // 2. Encode and serialise everything in memory.
+    let mut pending: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    let mut records = Vec::new();
+    let mut transition_records = Vec::new();
+    let jobs = planned
+        .iter()
+        .map(|(g, _, t, r)| ("", g.path.display().to_string(), t, r, None))
+        .chain(
+            transitions
+                .iter()
+                .map(|(s, t, r, j)| (TRANSITIONS_DIR, s.clone(), t, r, Some(j.clone()))),
+        );
+    for (dir, source, table, report, joins) in jobs {
+        let name = &table.gait_name;
+        progress(&format!("{name}: encoding"));
+        let enc = encode(robot, table, opts.units)?;
         let Quantisation {
             max_joint_error_deg,
             max_foot_error_mm,
@@ -235,42 +286,48 @@ pub fn export(
             if let (Some(budget), Format::Binary | Format::CHeader) = (opts.budget_bytes, format) {
                 if payload as u64 > budget {
                     return Err(JobError::Budget {
-                        gait: spec.name.clone(),
+                        gait: name.clone(),
                         format: format.name(),
                         bytes: payload,
                         budget,
                     });
                 }
             }
-            let name = format!("{}.{}", spec.name, format.extension());
+            let file = format!("{dir}{name}.{}", format.extension());
             files.push(FileRecord {
-                path: name.clone(),
+                path: file.clone(),
                 format: format.name(),
                 bytes: bytes.len(),
                 payload_bytes: payload,
                 sha256: sha256_hex(&bytes),
             });
-            pending.push((opts.out_dir.join(name), bytes));
+            pending.push((opts.out_dir.join(file), bytes));
         }
-        records.push(GaitRecord {
-            name: spec.name.clone(),
-            source: g.path.display().to_string(),
+        let record = GaitRecord {
+            name: name.clone(),
+            source,
             frames: table.frames.len(),
             stride_mm: table.stride_mm,
             cycle_time_ms: table.cycle_time_ms,
-            frame_period_us: super::frame_period_us(&table),
+            frame_period_us: super::frame_period_us(table),
             min_stability_margin_mm: report.min_margin.0,
             check: CheckRecord {
                 passed: report.passed(),
                 failures: report.issues.iter().map(|i| i.to_string()).collect(),
             },
+            joins: joins.clone(),
             quantisation: QuantisationRecord {
                 units: opts.units.name(),
                 max_joint_error_deg,
                 max_foot_error_mm,
             },
             files,
-        });
+        };
+        if joins.is_some() {
+            transition_records.push(record);
+        } else {
+            records.push(record);
+        }
     }
 
     let total_bytes = formats
@@ -278,6 +335,7 @@ pub fn export(
         .map(|f| {
             let sum = records
                 .iter()
+                .chain(&transition_records)
                 .flat_map(|r| &r.files)
                 .filter(|x| x.format == f.name())
                 .map(|x| x.bytes)
@@ -295,14 +353,21 @@ pub fn export(
         units: opts.units.name(),
         formats: formats.iter().map(|f| f.name()).collect(),
         gaits: records,
+        transitions: transition_records,
         total_bytes,
     };
 
     // 2. Write: every table atomically, the manifest last.
-    std::fs::create_dir_all(&opts.out_dir).map_err(|source| JobError::Write {
-        path: opts.out_dir.clone(),
-        source,
-    })?;
+    let mut dirs: Vec<&Path> = pending.iter().filter_map(|(p, _)| p.parent()).collect();
+    dirs.push(&opts.out_dir);
+    dirs.sort();
+    dirs.dedup();
+    for dir in dirs {
+        std::fs::create_dir_all(dir).map_err(|source| JobError::Write {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
     for (path, bytes) in &pending {
         progress(&format!("writing {}", path.display()));
         write_atomic(path, bytes).map_err(|source| JobError::Write {

@@ -118,6 +118,8 @@ pub struct EncodedTable<'a> {
     pub pwm_us: Vec<[u16; JOINTS]>,
     /// PWM channel of each joint.
     pub channels: [u8; JOINTS],
+    /// Per frame, the binary table's frame record.
+    pub records: Vec<crate::table::binary::FrameRecord>,
     /// Gait id of the binary header.
     pub gait_id: u16,
     /// CRC-32 of the binary form in these units (named in the C header).
@@ -125,14 +127,20 @@ pub struct EncodedTable<'a> {
 }
 
 /// The binary gait id for a gait name: 1 forward, 2 backward, 3 left,
-/// 4 right, 0 anything else.
+/// 4 right; a transition table `A-to-B` between two of them is
+/// 256·id(A) + id(B); 0 anything else.
 pub fn gait_id(name: &str) -> u16 {
-    match name {
+    let base = |n: &str| match n {
         "forward" => 1,
         "backward" => 2,
         "left" => 3,
         "right" => 4,
         _ => 0,
+    };
+    match name.split_once("-to-") {
+        Some((a, b)) if base(a) != 0 && base(b) != 0 => 256 * base(a) + base(b),
+        Some(_) => 0,
+        None => base(name),
     }
 }
 
@@ -175,6 +183,7 @@ pub fn encode<'a>(
     }
     let channels: [u8; JOINTS] = std::array::from_fn(|k| robot.legs[k / 3].servo[k % 3].channel);
     let gait_id = gait_id(&table.gait_name);
+    let records = table.frame_records();
     let bin = crate::table::binary::encode(
         &crate::table::binary::EncodeHeader {
             gait_id,
@@ -185,6 +194,7 @@ pub fn encode<'a>(
             channels,
         },
         &values,
+        Some(&records),
     )
     .map_err(|source| ExportError::Encode {
         gait: table.gait_name.clone(),
@@ -197,6 +207,7 @@ pub fn encode<'a>(
         values,
         pwm_us: pwm,
         channels,
+        records,
         gait_id,
         binary_crc32,
     })

@@ -10,7 +10,7 @@ use nalgebra::{Point3, Vector3};
 
 use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
 use crate::robot::{LegId, Robot};
-use crate::table::GaitTable;
+use crate::table::{Frame, GaitTable};
 use crate::units::rad_to_deg;
 
 /// Tolerance for positions that must agree exactly (mm).
@@ -103,6 +103,73 @@ impl CheckReport {
 
 /// Runs every check on `table` for `robot`.
 pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
+    let n = table.frames.len();
+    let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+    let shift = d * table.stride_mm;
+    // Consecutive frames, including the wrap from the last frame to the
+    // first frame of the next cycle (one stride on).
+    let pairs: Vec<(Frame, &Frame)> = (0..n)
+        .map(|k| {
+            if k + 1 < n {
+                (table.frames[k].clone(), &table.frames[k + 1])
+            } else {
+                (shifted(&table.frames[k], -shift), &table.frames[0])
+            }
+        })
+        .collect();
+    check_with(robot, table, &pairs, true)
+}
+
+/// Runs the checks that apply to a transition table `t` from gait `from`
+/// to gait `to` (planned by [`super::plan::plan_transition`]): reach,
+/// limits, FK, margin for its frames; slip, joint speed and joint step
+/// between its frames and across both seams (the last frame of `from` to
+/// its first frame, its last frame to the first frame of `to`), comparing
+/// the seams in the body frame.
+pub fn check_transition(
+    robot: &Robot,
+    from: &GaitTable,
+    t: &GaitTable,
+    to: &GaitTable,
+) -> CheckReport {
+    let n = t.frames.len();
+    let mut pairs: Vec<(Frame, &Frame)> = Vec::with_capacity(n + 1);
+    if let (Some(from_end), Some(first)) = (from.frames.last(), t.frames.first()) {
+        // The transition starts where `from`'s cycle ends, its body at the
+        // transition's start body position.
+        let start = t.start_body_world_mm();
+        pairs.push((shifted(from_end, start - from_end.body_world_mm), first));
+    }
+    for k in 1..n {
+        pairs.push((t.frames[k - 1].clone(), &t.frames[k]));
+    }
+    let joined: Vec<Frame>;
+    if let (Some(end), Some(to_first)) = (t.frames.last(), to.frames.first()) {
+        // `to` starts from its start pose; move `to`'s frame into the
+        // transition's world so that its stance feet can be compared.
+        let offset = end.body_world_mm - to.start_body_world_mm();
+        joined = vec![shifted(to_first, offset)];
+        pairs.push((end.clone(), &joined[0]));
+    }
+    check_with(robot, t, &pairs, false)
+}
+
+/// `f` with its body and feet moved by `offset` in the world.
+fn shifted(f: &Frame, offset: Vector3<f64>) -> Frame {
+    let mut g = f.clone();
+    g.body_world_mm += offset;
+    for p in &mut g.feet_world_mm {
+        *p += offset;
+    }
+    g
+}
+
+fn check_with(
+    robot: &Robot,
+    table: &GaitTable,
+    pairs: &[(Frame, &Frame)],
+    cycle: bool,
+) -> CheckReport {
     let mut issues = Vec::new();
     let n = table.frames.len();
     let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
@@ -173,24 +240,13 @@ pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
         }
     }
 
-    // Consecutive frames, including the wrap from the last frame to the
-    // first frame of the next cycle (one stride on).
-    let pair = |k: usize| -> (usize, usize, Vector3<f64>) {
-        if k + 1 < n {
-            (k, k + 1, Vector3::zeros())
-        } else {
-            (k, 0, shift)
-        }
-    };
     let period_s = table.frame_period_ms / 1000.0;
     let mut max_speed = (0.0, 0, LegId::FrontRight, 1);
-    for k in 0..n {
-        let (a, b, offset) = pair(k);
-        let (fa, fb) = (&table.frames[a], &table.frames[b]);
+    for (fa, fb) in pairs {
         for leg in LegId::ALL {
             let i = leg.index();
             if fa.stance[i] && fb.stance[i] {
-                let slip = (fb.feet_world_mm[i] + offset - fa.feet_world_mm[i]).norm();
+                let slip = (fb.feet_world_mm[i] - fa.feet_world_mm[i]).norm();
                 if slip > POSITION_TOLERANCE_MM {
                     issues.push(Issue {
                         kind: IssueKind::Slip,
@@ -243,7 +299,7 @@ pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
     // Stride: each leg swings once, by exactly one stride along the travel
     // direction; its foot leaves from where it stood and lands where it
     // then stands.
-    for leg in LegId::ALL {
+    for leg in LegId::ALL.into_iter().filter(|_| cycle) {
         let i = leg.index();
         let swing: Vec<usize> = (0..n).filter(|&k| !table.frames[k].stance[i]).collect();
         let (Some(&first), Some(&last)) = (swing.first(), swing.last()) else {

@@ -20,9 +20,9 @@ use crate::reach::Direction;
 use crate::robot::{Knee, LegId};
 use crate::units::Millimetres;
 
-pub use check::{CheckReport, Issue, IssueKind, check};
+pub use check::{CheckReport, Issue, IssueKind, check, check_transition};
 pub use load::{GaitFileError, load, load_str};
-pub use plan::{PlanError, plan};
+pub use plan::{PlanError, plan, plan_transition};
 
 /// The travel direction of a gait in the body x–y plane.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,15 +5,16 @@
 //! ```text
 //! offset size  field
 //!      0    8  magic "SPKGAIT\0"
-//!      8    2  format version (1)
+//!      8    2  format version (2; version 1 is still read)
 //!     10    2  header size (96)
-//!     12    4  file size in bytes (header + payload + 4-byte CRC)
-//!     16    2  gait id (1 forward, 2 backward, 3 left, 4 right, 0 other)
+//!     12    4  file size in bytes (header + values + records + 4-byte CRC)
+//!     16    2  gait id (1 forward, 2 backward, 3 left, 4 right, 0 other;
+//!              a transition from gait a to gait b is 256·a + b)
 //!     18    2  joints per frame (12)
 //!     20    4  frame count (≥ 1)
 //!     24    1  units (1 PWM µs, 2 hundredths of a degree, 3 1e-4 rad)
 //!     25    1  value type (1 uint16, 2 int16)
-//!     26    2  reserved, 0
+//!     26    2  frame record size (16 in version 2; 0 in version 1)
 //!     28    4  scale: units per LSB, IEEE-754 f32 (1.0, 0.01, 0.0001)
 //!     32    4  frame period (µs, ≥ 1)
 //!     36    4  stride (µm)
@@ -21,8 +22,10 @@
 //!     52    4  reserved, 0
 //!     56   32  gait name, UTF-8, NUL-padded (at least one NUL)
 //!     88    8  reserved, 0
-//!     96    …  payload: frame count × 12 values of 2 bytes, frame by frame,
+//!     96    …  values: frame count × 12 values of 2 bytes, frame by frame,
 //!              joints in the order L11 L12 L13 L21 … L43
+//!      …    …  (version 2) frame records: frame count × 16 bytes, see
+//!              [`FrameRecord`]
 //!    end−4  4  CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it
 //! ```
 //!
@@ -34,8 +37,10 @@ use core::fmt;
 
 /// The magic bytes at offset 0.
 pub const MAGIC: [u8; 8] = *b"SPKGAIT\0";
-/// The format version this code writes and reads.
-pub const VERSION: u16 = 1;
+/// The format version this code writes (it also reads version 1).
+pub const VERSION: u16 = 2;
+/// Bytes of one frame record (version 2).
+pub const FRAME_RECORD_SIZE: usize = 16;
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 96;
 /// Joints per frame.
@@ -126,6 +131,9 @@ pub struct Header {
     pub units: Units,
     /// Units per LSB.
     pub scale: f32,
+    /// Bytes of each frame record: 16 in version 2, 0 in version 1 (no
+    /// records).
+    pub frame_record_size: u16,
     /// Frame period (µs).
     pub frame_period_us: u32,
     /// Stride (µm).
@@ -146,12 +154,87 @@ impl Header {
     }
 }
 
+/// What a frame is doing (version 2 frame records), so that a controller
+/// can tell where it may switch gaits and a simulator how the body moves.
+///
+/// Layout, 16 bytes: `u8` stance mask (bit *i* set: the foot of Leg *i*+1
+/// is on the ground), `u8` phase (1 sway, 2 lift, 3 carry, 4 place,
+/// 5 push), `u8` swing leg (1–4 during lift, carry and place, else 0), `u8`
+/// reserved (0), then `i32` x, y, z of the body at this frame relative to
+/// the body at the table's start pose, in micrometres, along the body axes
+/// (the body never turns).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameRecord {
+    /// Bit *i* set: the foot of Leg *i*+1 is on the ground.
+    pub stance_mask: u8,
+    /// Phase code: 1 sway, 2 lift, 3 carry, 4 place, 5 push.
+    pub phase: u8,
+    /// The swinging leg (1–4), 0 when all feet are down.
+    pub swing_leg: u8,
+    /// Body position relative to the start pose (µm, body axes).
+    pub body_um: [i32; 3],
+}
+
+impl FrameRecord {
+    /// Every foot is on the ground.
+    pub const ALL_FEET_DOWN: u8 = 0b1111;
+
+    /// True when all four feet stand: a frame after which a controller may
+    /// switch tables.
+    pub fn all_feet_down(&self) -> bool {
+        self.stance_mask == Self::ALL_FEET_DOWN
+    }
+
+    /// Why these values are inconsistent, or `None` when they are valid.
+    fn defect(&self) -> Option<&'static str> {
+        let swinging = matches!(self.phase, 2..=4);
+        if !(1..=5).contains(&self.phase) {
+            Some("phase code")
+        } else if swinging && !(1..=4).contains(&self.swing_leg) {
+            Some("swing leg")
+        } else if swinging && self.stance_mask != Self::ALL_FEET_DOWN & !(1 << (self.swing_leg - 1))
+        {
+            Some("stance mask (must be every leg but the swing leg)")
+        } else if !swinging && (self.swing_leg != 0 || self.stance_mask != Self::ALL_FEET_DOWN) {
+            Some("stance mask or swing leg (sway and push frames have all feet down)")
+        } else {
+            None
+        }
+    }
+
+    fn to_bytes(self) -> [u8; FRAME_RECORD_SIZE] {
+        let mut b = [0u8; FRAME_RECORD_SIZE];
+        b[0] = self.stance_mask;
+        b[1] = self.phase;
+        b[2] = self.swing_leg;
+        for (k, v) in self.body_um.iter().enumerate() {
+            b[4 + 4 * k..8 + 4 * k].copy_from_slice(&v.to_le_bytes());
+        }
+        b
+    }
+
+    fn from_bytes(b: &[u8]) -> Option<(FrameRecord, u8)> {
+        let b: &[u8; FRAME_RECORD_SIZE] = b.get(..FRAME_RECORD_SIZE)?.try_into().ok()?;
+        let i = |k: usize| i32::from_le_bytes([b[4 + 4 * k], b[5 + 4 * k], b[6 + 4 * k], b[7 + 4 * k]]);
+        Some((
+            FrameRecord {
+                stance_mask: b[0],
+                phase: b[1],
+                swing_leg: b[2],
+                body_um: [i(0), i(1), i(2)],
+            },
+            b[3],
+        ))
+    }
+}
+
 /// A validated table borrowed from its bytes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableView<'a> {
     /// The header.
     pub header: Header,
     payload: &'a [u8],
+    records: &'a [u8],
 }
 
 impl TableView<'_> {
@@ -166,6 +249,18 @@ impl TableView<'_> {
             Units::PwmMicroseconds => i32::from(u16::from_le_bytes(b)),
             _ => i32::from(i16::from_le_bytes(b)),
         })
+    }
+
+    /// The record of `frame` (version 2), or `None` out of range or in a
+    /// version 1 table.
+    pub fn record(&self, frame: usize) -> Option<FrameRecord> {
+        let at = frame.checked_mul(FRAME_RECORD_SIZE)?;
+        FrameRecord::from_bytes(self.records.get(at..)?).map(|(r, _)| r)
+    }
+
+    /// True when the table has frame records (version 2).
+    pub fn has_records(&self) -> bool {
+        !self.records.is_empty()
     }
 
     /// The twelve values of `frame`.
@@ -228,6 +323,13 @@ pub enum BinaryError {
         /// Field name.
         field: &'static str,
     },
+    /// A frame record holds inconsistent values.
+    BadRecord {
+        /// Frame.
+        frame: usize,
+        /// What is wrong.
+        field: &'static str,
+    },
     /// A payload value is outside the range its units allow.
     ValueOutOfRange {
         /// Frame.
@@ -250,7 +352,7 @@ impl fmt::Display for BinaryError {
             BinaryError::BadMagic => f.write_str("not a spider-kit gait table (bad magic bytes)"),
             BinaryError::UnsupportedVersion { version } => write!(
                 f,
-                "format version {version} is not supported (this loader reads version {VERSION})"
+                "format version {version} is not supported (this loader reads versions 1 and {VERSION})"
             ),
             BinaryError::BadHeaderSize { size } => {
                 write!(f, "header size {size} is wrong (expected {HEADER_SIZE})")
@@ -271,6 +373,9 @@ impl fmt::Display for BinaryError {
                 f,
                 "corrupted: CRC-32 is {computed:#010x}, the file says {stored:#010x}"
             ),
+            BinaryError::BadRecord { frame, field } => {
+                write!(f, "invalid {field} in the record of frame {frame}")
+            }
             BinaryError::BadField { offset, field } => {
                 write!(f, "invalid {field} (header offset {offset})")
             }
@@ -312,7 +417,7 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
         return Err(BinaryError::BadMagic);
     }
     let version = u16_at(bytes, 8);
-    if version != VERSION {
+    if version != 1 && version != VERSION {
         return Err(BinaryError::UnsupportedVersion { version });
     }
     let header_size = u16_at(bytes, 10);
@@ -328,10 +433,12 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     }
     let joints = u16_at(bytes, 18);
     let frames = u32_at(bytes, 20);
+    let record_size = if version == 1 { 0 } else { FRAME_RECORD_SIZE };
     let payload_len = (frames as u64) * u64::from(joints) * 2;
+    let records_len = (frames as u64) * record_size as u64;
     if joints as usize != JOINTS
         || frames == 0
-        || (HEADER_SIZE as u64 + payload_len + CRC_SIZE as u64) != len as u64
+        || (HEADER_SIZE as u64 + payload_len + records_len + CRC_SIZE as u64) != len as u64
     {
         return Err(BinaryError::PayloadMismatch {
             frames,
@@ -351,8 +458,9 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     if bytes[25] != units.value_type() {
         return bad(25, "value type");
     }
-    if u16_at(bytes, 26) != 0 {
-        return bad(26, "reserved field");
+    let frame_record_size = u16_at(bytes, 26);
+    if usize::from(frame_record_size) != record_size {
+        return bad(26, "frame record size");
     }
     let scale = f32::from_le_bytes([bytes[28], bytes[29], bytes[30], bytes[31]]);
     if scale.to_bits() != units.scale().to_bits() {
@@ -394,13 +502,15 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
             frame_count: frames,
             units,
             scale,
+            frame_record_size,
             frame_period_us,
             stride_um,
             channels,
             name,
             crc32: stored,
         },
-        payload: &bytes[HEADER_SIZE..len - CRC_SIZE],
+        payload: &bytes[HEADER_SIZE..HEADER_SIZE + payload_len as usize],
+        records: &bytes[HEADER_SIZE + payload_len as usize..len - CRC_SIZE],
     };
     let (lo, hi) = units.valid_range();
     for frame in 0..frames as usize {
@@ -422,6 +532,28 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
                     });
                 }
             }
+        }
+    }
+    for frame in 0..if view.has_records() { frames as usize } else { 0 } {
+        let Some((record, reserved)) = view
+            .records
+            .get(frame * FRAME_RECORD_SIZE..)
+            .and_then(FrameRecord::from_bytes)
+        else {
+            return Err(BinaryError::PayloadMismatch {
+                frames,
+                joints,
+                actual: len,
+            });
+        };
+        if reserved != 0 {
+            return Err(BinaryError::BadRecord {
+                frame,
+                field: "reserved byte",
+            });
+        }
+        if let Some(field) = record.defect() {
+            return Err(BinaryError::BadRecord { frame, field });
         }
     }
     Ok(view)
@@ -475,20 +607,60 @@ pub enum EncodeError {
     /// No frames.
     #[error("a table needs at least one frame")]
     Empty,
+    /// Not one record per frame.
+    #[error("{records} frame records for {frames} frames")]
+    RecordCount {
+        /// Records given.
+        records: usize,
+        /// Frames given.
+        frames: usize,
+    },
+    /// A record is inconsistent.
+    #[error("invalid {field} in the record of frame {frame}")]
+    BadRecord {
+        /// Frame.
+        frame: usize,
+        /// What is wrong.
+        field: &'static str,
+    },
 }
 
-/// Writes a binary table (see the layout above).
-pub fn encode(h: &EncodeHeader<'_>, frames: &[[i32; JOINTS]]) -> Result<Vec<u8>, EncodeError> {
+/// Writes a binary table (see the layout above): version 2 with one record
+/// per frame, or version 1 when `records` is `None`.
+pub fn encode(
+    h: &EncodeHeader<'_>,
+    frames: &[[i32; JOINTS]],
+    records: Option<&[FrameRecord]>,
+) -> Result<Vec<u8>, EncodeError> {
     if frames.is_empty() {
         return Err(EncodeError::Empty);
     }
     if h.name.len() >= NAME_LEN || h.name.is_empty() || h.name.contains('\0') {
         return Err(EncodeError::BadName(h.name.to_string()));
     }
-    let len = HEADER_SIZE + frames.len() * JOINTS * 2 + CRC_SIZE;
+    if let Some(records) = records {
+        if records.len() != frames.len() {
+            return Err(EncodeError::RecordCount {
+                records: records.len(),
+                frames: frames.len(),
+            });
+        }
+        if let Some((frame, field)) = records
+            .iter()
+            .enumerate()
+            .find_map(|(k, r)| r.defect().map(|d| (k, d)))
+        {
+            return Err(EncodeError::BadRecord { frame, field });
+        }
+    }
+    let (version, record_size) = match records {
+        Some(_) => (VERSION, FRAME_RECORD_SIZE),
+        None => (1, 0),
+    };
+    let len = HEADER_SIZE + frames.len() * (JOINTS * 2 + record_size) + CRC_SIZE;
     let mut b = Vec::with_capacity(len);
     b.extend_from_slice(&MAGIC);
-    b.extend_from_slice(&VERSION.to_le_bytes());
+    b.extend_from_slice(&version.to_le_bytes());
     b.extend_from_slice(&(HEADER_SIZE as u16).to_le_bytes());
     b.extend_from_slice(&(len as u32).to_le_bytes());
     b.extend_from_slice(&h.gait_id.to_le_bytes());
@@ -496,7 +668,7 @@ pub fn encode(h: &EncodeHeader<'_>, frames: &[[i32; JOINTS]]) -> Result<Vec<u8>,
     b.extend_from_slice(&(frames.len() as u32).to_le_bytes());
     b.push(h.units.code());
     b.push(h.units.value_type());
-    b.extend_from_slice(&[0, 0]);
+    b.extend_from_slice(&(record_size as u16).to_le_bytes());
     b.extend_from_slice(&h.units.scale().to_le_bytes());
     b.extend_from_slice(&h.frame_period_us.to_le_bytes());
     b.extend_from_slice(&h.stride_um.to_le_bytes());
@@ -525,6 +697,10 @@ pub fn encode(h: &EncodeHeader<'_>, frames: &[[i32; JOINTS]]) -> Result<Vec<u8>,
             b.extend_from_slice(&bytes);
         }
     }
+    for r in records.unwrap_or_default() {
+        b.extend_from_slice(&r.to_bytes());
+    }
+    debug_assert_eq!(b.len(), len - CRC_SIZE);
     let crc = crc32(&b);
     b.extend_from_slice(&crc.to_le_bytes());
     Ok(b)
@@ -534,7 +710,30 @@ pub fn encode(h: &EncodeHeader<'_>, frames: &[[i32; JOINTS]]) -> Result<Vec<u8>,
 mod tests {
     use super::*;
 
+    fn records(n: usize) -> Vec<FrameRecord> {
+        (0..n)
+            .map(|k| match k % 3 {
+                0 => FrameRecord {
+                    stance_mask: 0b1111,
+                    phase: 5,
+                    swing_leg: 0,
+                    body_um: [k as i32 * 1000, -7, 0],
+                },
+                _ => FrameRecord {
+                    stance_mask: 0b1110,
+                    phase: 3,
+                    swing_leg: 1,
+                    body_um: [k as i32 * 1000, 0, 0],
+                },
+            })
+            .collect()
+    }
+
     fn sample(units: Units) -> Vec<u8> {
+        sample_version(units, true)
+    }
+
+    fn sample_version(units: Units, with_records: bool) -> Vec<u8> {
         let frames: Vec<[i32; JOINTS]> = (0..3)
             .map(|f| {
                 core::array::from_fn(|j| {
@@ -556,6 +755,7 @@ mod tests {
                 channels: core::array::from_fn(|j| j as u8),
             },
             &frames,
+            with_records.then(|| records(3)).as_deref(),
         )
         .unwrap()
     }
@@ -568,8 +768,18 @@ mod tests {
             Units::TenThousandthRadians,
         ] {
             let bytes = sample(units);
-            assert_eq!(bytes.len(), HEADER_SIZE + 3 * 24 + 4);
+            assert_eq!(bytes.len(), HEADER_SIZE + 3 * 24 + 3 * 16 + 4);
             let view = decode(&bytes).unwrap();
+            assert_eq!(view.header.version, 2);
+            assert_eq!(view.record(1), Some(records(3)[1]));
+            assert_eq!(view.record(3), None);
+            let old = sample_version(units, false);
+            assert_eq!(old.len(), HEADER_SIZE + 3 * 24 + 4);
+            let v1 = decode(&old).unwrap();
+            assert_eq!(v1.header.version, 1);
+            assert!(!v1.has_records());
+            assert_eq!(v1.record(0), None);
+            assert_eq!(v1.frame(2), view.frame(2));
             assert_eq!(view.header.name_str(), "forward");
             assert_eq!(view.header.frame_count, 3);
             assert_eq!(view.header.units, units);
@@ -594,10 +804,10 @@ mod tests {
         b[0] = b'X';
         assert_eq!(decode(&b), Err(BinaryError::BadMagic));
         let mut b = good.clone();
-        b[8] = 2;
+        b[8] = 3;
         assert_eq!(
             decode(&b),
-            Err(BinaryError::UnsupportedVersion { version: 2 })
+            Err(BinaryError::UnsupportedVersion { version: 3 })
         );
         assert!(matches!(
             decode(&good[..good.len() - 1]),
@@ -615,5 +825,63 @@ mod tests {
             .to_string()
             .starts_with("corrupted: CRC-32 is 0x00000002")
         );
+    }
+
+    /// Re-seals `b` with a fresh CRC, so that only the field check can fail.
+    fn reseal(b: &mut [u8]) {
+        let n = b.len() - CRC_SIZE;
+        let crc = crc32(&b[..n]);
+        b[n..].copy_from_slice(&crc.to_le_bytes());
+    }
+
+    #[test]
+    fn rejects_inconsistent_records() {
+        let good = sample(Units::PwmMicroseconds);
+        let rec = |frame: usize| HEADER_SIZE + 3 * 24 + frame * FRAME_RECORD_SIZE;
+        // A push frame with a foot up; a carry frame naming no swing leg; a
+        // phase code out of range; a reserved byte set; a version 2 header
+        // claiming version 1.
+        for (at, value, frame, field) in [
+            (rec(0), 0b0111, 0, "stance mask or swing leg"),
+            (rec(1) + 2, 0, 1, "swing leg"),
+            (rec(1) + 1, 9, 1, "phase code"),
+            (rec(2) + 3, 1, 2, "reserved byte"),
+        ] {
+            let mut b = good.clone();
+            b[at] = value;
+            reseal(&mut b);
+            match decode(&b) {
+                Err(BinaryError::BadRecord { frame: f, field: why }) => {
+                    assert_eq!(f, frame);
+                    assert!(why.starts_with(field), "{why}");
+                }
+                other => panic!("expected a record error, got {other:?}"),
+            }
+        }
+        let mut b = good.clone();
+        b[8] = 1;
+        reseal(&mut b);
+        assert!(matches!(decode(&b), Err(BinaryError::PayloadMismatch { .. })));
+        let bad = FrameRecord {
+            stance_mask: 0b1111,
+            phase: 2,
+            swing_leg: 3,
+            body_um: [0; 3],
+        };
+        assert!(matches!(
+            encode(
+                &EncodeHeader {
+                    gait_id: 1,
+                    name: "x",
+                    units: Units::PwmMicroseconds,
+                    frame_period_us: 1,
+                    stride_um: 0,
+                    channels: core::array::from_fn(|j| j as u8),
+                },
+                &[[1500; JOINTS]],
+                Some(&[bad]),
+            ),
+            Err(EncodeError::BadRecord { frame: 0, .. })
+        ));
     }
 }

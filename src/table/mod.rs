@@ -46,6 +46,25 @@ impl Phase {
         }
     }
 
+    /// The code of the binary table's frame record: 1 sway, 2 lift,
+    /// 3 carry, 4 place, 5 push.
+    pub fn code(self) -> u8 {
+        match self {
+            Phase::Sway => 1,
+            Phase::Lift => 2,
+            Phase::Carry => 3,
+            Phase::Place => 4,
+            Phase::Push => 5,
+        }
+    }
+
+    /// The phase with this record code.
+    pub fn from_code(code: u8) -> Option<Phase> {
+        [Phase::Sway, Phase::Lift, Phase::Carry, Phase::Place, Phase::Push]
+            .into_iter()
+            .find(|p| p.code() == code)
+    }
+
     /// True for lift, carry and place.
     pub fn is_swing(self) -> bool {
         matches!(self, Phase::Lift | Phase::Carry | Phase::Place)
@@ -170,6 +189,38 @@ impl GaitTable {
             .iter()
             .map(|f| (f.stability_margin_mm, f.index))
             .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// Body origin at the start pose (the pose before frame 0): the last
+    /// frame's body, one stride back along the travel direction.
+    pub fn start_body_world_mm(&self) -> Point3<f64> {
+        let last = self
+            .frames
+            .last()
+            .map(|f| f.body_world_mm)
+            .unwrap_or_else(Point3::origin);
+        let d = self.direction_body * self.stride_mm;
+        last - nalgebra::Vector3::new(d.x, d.y, 0.0)
+    }
+
+    /// The binary table's record of every frame: stance, phase, swing leg,
+    /// and the body relative to the start pose in micrometres.
+    pub fn frame_records(&self) -> Vec<binary::FrameRecord> {
+        let start = self.start_body_world_mm();
+        self.frames
+            .iter()
+            .map(|f| {
+                let rel = (f.body_world_mm - start) * 1000.0;
+                binary::FrameRecord {
+                    stance_mask: (0..4)
+                        .filter(|&i| f.stance[i])
+                        .fold(0u8, |m, i| m | 1 << i),
+                    phase: f.phase.code(),
+                    swing_leg: f.swing_leg.map_or(0, |l| l.number()),
+                    body_um: [rel.x, rel.y, rel.z].map(|v| v.round() as i32),
+                }
+            })
+            .collect()
     }
 
     /// Average body speed (mm/s).
