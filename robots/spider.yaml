@@ -25,6 +25,16 @@ body:
   # front), 35 mm above the plate (board stack). Body frame, mm.
   com_mm: [8.0, 0.0, 35.0]
 
+# The obstacle sensor of the paper (GH-311, an HC-SR04-class ultrasonic
+# ranger) at the front edge of the chassis plate, looking forward. Beam and
+# range are the usual HC-SR04 datasheet figures (15 deg half angle, 2-400 cm).
+sensors:
+  ultrasonic:
+    position_mm: [130, 0, 20]
+    yaw_deg: 0
+    beam_width_deg: 30
+    range_cm: [2, 400]
+
 # Every leg takes these values unless it gives its own.
 template:
   # Hip servos at the chassis corners. Given for the front-left leg; the

@@ -22,6 +22,29 @@ pub struct RobotDocument {
     pub body: BodyDocument,
     /// The four legs, Leg1 first.
     pub legs: Vec<LegDocument>,
+    /// Sensors, when the robot file has them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<SensorsDocument>,
+}
+
+/// The `sensors:` section.
+#[derive(Debug, Clone, Serialize)]
+pub struct SensorsDocument {
+    /// The obstacle ranger.
+    pub ultrasonic: UltrasonicDocument,
+}
+
+/// The ultrasonic ranger.
+#[derive(Debug, Clone, Serialize)]
+pub struct UltrasonicDocument {
+    /// Body frame, mm.
+    pub position_mm: [f64; 3],
+    /// Degrees from +x towards +y.
+    pub yaw_deg: f64,
+    /// Full cone angle, degrees.
+    pub beam_width_deg: f64,
+    /// [min, max], cm.
+    pub range_cm: [f64; 2],
 }
 
 /// Body fields.
@@ -157,6 +180,19 @@ impl Robot {
                 ],
             },
             legs: self.legs.iter().map(leg_document).collect(),
+            sensors: self.sensors.ultrasonic.map(|u| SensorsDocument {
+                ultrasonic: UltrasonicDocument {
+                    position_mm: [
+                        u.position_body_mm.x,
+                        u.position_body_mm.y,
+                        u.position_body_mm.z,
+                    ],
+                    // Degrees as written (the radians round-trip to 1e-9°).
+                    yaw_deg: (rad_to_deg(u.yaw_rad) * 1e9).round() / 1e9,
+                    beam_width_deg: (rad_to_deg(u.beam_width_rad) * 1e9).round() / 1e9,
+                    range_cm: [u.min_range_cm, u.max_range_cm],
+                },
+            }),
         }
     }
 }

@@ -12,7 +12,10 @@ use std::path::Path;
 use nalgebra::Point3;
 use serde::Deserialize;
 
-use super::{Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, ServoCalibration};
+use super::{
+    Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, Sensors, ServoCalibration,
+    Ultrasonic,
+};
 use crate::units::deg_to_rad;
 use crate::yaml::{self, FileError, Spanned, position};
 
@@ -45,6 +48,25 @@ struct RawRobot {
     #[serde(default)]
     template: Option<RawTemplate>,
     legs: Spanned<Vec<Spanned<RawLeg>>>,
+    #[serde(default)]
+    sensors: Option<RawSensors>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSensors {
+    #[serde(default)]
+    ultrasonic: Option<Spanned<RawUltrasonic>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawUltrasonic {
+    position_mm: Spanned<[f64; 3]>,
+    #[serde(default)]
+    yaw_deg: Option<Num>,
+    beam_width_deg: Num,
+    range_cm: Spanned<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -231,12 +253,67 @@ impl Validator<'_> {
                 ),
             );
         };
+        let sensors = Sensors {
+            ultrasonic: match raw.sensors.as_ref().and_then(|s| s.ultrasonic.as_ref()) {
+                Some(u) => Some(self.ultrasonic(u)?),
+                None => None,
+            },
+        };
         Ok(Robot {
             name: raw.name,
             description: raw.description,
             default_knee,
             body,
             legs,
+            sensors,
+        })
+    }
+
+    fn ultrasonic(&self, raw: &Spanned<RawUltrasonic>) -> Result<Ultrasonic, RobotError> {
+        let u = &raw.value;
+        let p = u.position_mm.value;
+        if p.iter().any(|v| !v.is_finite()) {
+            return self.err(
+                position(&u.position_mm),
+                format!(
+                    "sensors.ultrasonic.position_mm must be three finite numbers [x, y, z], got {p:?}"
+                ),
+            );
+        }
+        let yaw = match &u.yaw_deg {
+            Some(v) => self.finite(v, "sensors.ultrasonic.yaw_deg")?,
+            None => 0.0,
+        };
+        if !(-180.0..=180.0).contains(&yaw) {
+            return self.err(
+                position(u.yaw_deg.as_ref().unwrap_or(&u.beam_width_deg)),
+                format!("sensors.ultrasonic.yaw_deg must lie within [-180, 180], got {yaw}"),
+            );
+        }
+        let beam = self.positive(&u.beam_width_deg, "sensors.ultrasonic.beam_width_deg")?;
+        if beam >= 180.0 {
+            return self.err(
+                position(&u.beam_width_deg),
+                format!(
+                    "sensors.ultrasonic.beam_width_deg is the full cone angle and must be below 180, got {beam}"
+                ),
+            );
+        }
+        let [lo, hi] = u.range_cm.value;
+        if !lo.is_finite() || !hi.is_finite() || lo < 0.0 || lo >= hi {
+            return self.err(
+                position(&u.range_cm),
+                format!(
+                    "sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max, got [{lo}, {hi}]"
+                ),
+            );
+        }
+        Ok(Ultrasonic {
+            position_body_mm: Point3::new(p[0], p[1], p[2]),
+            yaw_rad: deg_to_rad(yaw),
+            beam_width_rad: deg_to_rad(beam),
+            min_range_cm: lo,
+            max_range_cm: hi,
         })
     }
 

@@ -360,6 +360,29 @@ pub struct Body {
     pub com_body_mm: Point3<f64>,
 }
 
+/// The ultrasonic ranger that looks for obstacles (the paper's GH-311).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ultrasonic {
+    /// Where the transducer sits, body frame (mm).
+    pub position_body_mm: Point3<f64>,
+    /// Where it looks in the body x–y plane: 0 along +x (forward), positive
+    /// towards +y (rad).
+    pub yaw_rad: Radians,
+    /// Full angle of its beam (rad), in (0, 180°).
+    pub beam_width_rad: Radians,
+    /// Nearest distance it reports (cm).
+    pub min_range_cm: f64,
+    /// Farthest distance it reports (cm); beyond it, no echo.
+    pub max_range_cm: f64,
+}
+
+/// The robot's sensors, for the runtime and the simulator.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensors {
+    /// The obstacle ranger, when the robot file describes one.
+    pub ultrasonic: Option<Ultrasonic>,
+}
+
 /// A validated robot: four legs, body, defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
@@ -373,6 +396,8 @@ pub struct Robot {
     pub body: Body,
     /// The four legs, indexed by [`LegId::index`].
     pub legs: [Leg; 4],
+    /// Sensors (optional `sensors:` section).
+    pub sensors: Sensors,
 }
 
 impl Robot {
