@@ -25,6 +25,7 @@ pub mod kinematics;
 pub mod plot;
 pub mod reach;
 pub mod robot;
+pub mod runtime;
 pub mod servo;
 pub mod sim;
 pub mod table;

@@ -39,8 +39,9 @@ fn shipped() -> Vec<GaitSource> {
 }
 
 fn options(out: &Path, units: Units) -> ExportOptions {
-        transitions: true,
     ExportOptions {
+        // Transition tables have their own tests (tests/runtime.rs).
+        transitions: false,
         out_dir: out.to_path_buf(),
         formats: Format::ALL.to_vec(),
         units,

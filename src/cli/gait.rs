@@ -425,7 +425,11 @@ fn export(
             "transitions ({}/{}A-to-B.*, {} files):",
             a.out.display(),
             crate::export::job::TRANSITIONS_DIR,
-            report.transitions.iter().map(|g| g.files.len()).sum::<usize>()
+            report
+                .transitions
+                .iter()
+                .map(|g| g.files.len())
+                .sum::<usize>()
         );
     }
     for g in &report.transitions {

@@ -12,6 +12,7 @@
 
 pub mod gait;
 pub mod ik;
+pub mod run;
 
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, IsTerminal, Read, Write};

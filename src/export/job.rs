@@ -234,7 +234,11 @@ pub fn export(
         let table = gait::plan(robot, &spec)?;
         let report = gait::check(robot, &table);
         if !report.passed() && !opts.force {
-            return Err(check_failed(&spec.name, &g.path.display().to_string(), &report));
+            return Err(check_failed(
+                &spec.name,
+                &g.path.display().to_string(),
+                &report,
+            ));
         }
         planned.push((g, spec, table, report));
     }

@@ -383,12 +383,7 @@ impl TransitionSearch<'_> {
     /// Extends `segments` (ending at `pose`) by re-placing the legs not yet
     /// in `order`, depth first; true when a complete plan keeps the margin
     /// (then `segments` and `order` hold it).
-    fn depth_first(
-        &self,
-        pose: Pose,
-        segments: &mut Vec<Segment>,
-        order: &mut Vec<LegId>,
-    ) -> bool {
+    fn depth_first(&self, pose: Pose, segments: &mut Vec<Segment>, order: &mut Vec<LegId>) -> bool {
         let remaining: Vec<LegId> = self
             .to
             .swing_order
@@ -437,7 +432,12 @@ impl TransitionSearch<'_> {
 
     /// Sways and swings `leg` to its target (nothing when it is there);
     /// returns the sway's shortfall, if any.
-    fn replace_leg(&self, pose: &mut Pose, leg: LegId, segments: &mut Vec<Segment>) -> Option<String> {
+    fn replace_leg(
+        &self,
+        pose: &mut Pose,
+        leg: LegId,
+        segments: &mut Vec<Segment>,
+    ) -> Option<String> {
         let i = leg.index();
         let landing = self.target[i];
         if (landing - pose.feet[i]).norm() <= TRANSITION_TOLERANCE_MM {
@@ -507,8 +507,7 @@ impl TransitionSearch<'_> {
             for j in 1..=seg.frames {
                 let s = smoothstep(f64::from(j) / f64::from(seg.frames));
                 let body = lerp(&seg.from.body, &seg.to.body, s);
-                let feet_world =
-                    [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
+                let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
                 let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
                 frames.push(make_frame(
                     robot,

@@ -8,6 +8,9 @@
 //! table alone. SVG output is deterministic.
 
 pub mod series;
+mod sim;
+
+pub use sim::sim_plots;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

@@ -215,7 +215,8 @@ impl FrameRecord {
 
     fn from_bytes(b: &[u8]) -> Option<(FrameRecord, u8)> {
         let b: &[u8; FRAME_RECORD_SIZE] = b.get(..FRAME_RECORD_SIZE)?.try_into().ok()?;
-        let i = |k: usize| i32::from_le_bytes([b[4 + 4 * k], b[5 + 4 * k], b[6 + 4 * k], b[7 + 4 * k]]);
+        let i =
+            |k: usize| i32::from_le_bytes([b[4 + 4 * k], b[5 + 4 * k], b[6 + 4 * k], b[7 + 4 * k]]);
         Some((
             FrameRecord {
                 stance_mask: b[0],
@@ -534,7 +535,11 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
             }
         }
     }
-    for frame in 0..if view.has_records() { frames as usize } else { 0 } {
+    for frame in 0..if view.has_records() {
+        frames as usize
+    } else {
+        0
+    } {
         let Some((record, reserved)) = view
             .records
             .get(frame * FRAME_RECORD_SIZE..)
@@ -851,7 +856,10 @@ mod tests {
             b[at] = value;
             reseal(&mut b);
             match decode(&b) {
-                Err(BinaryError::BadRecord { frame: f, field: why }) => {
+                Err(BinaryError::BadRecord {
+                    frame: f,
+                    field: why,
+                }) => {
                     assert_eq!(f, frame);
                     assert!(why.starts_with(field), "{why}");
                 }
@@ -861,7 +869,10 @@ mod tests {
         let mut b = good.clone();
         b[8] = 1;
         reseal(&mut b);
-        assert!(matches!(decode(&b), Err(BinaryError::PayloadMismatch { .. })));
+        assert!(matches!(
+            decode(&b),
+            Err(BinaryError::PayloadMismatch { .. })
+        ));
         let bad = FrameRecord {
             stance_mask: 0b1111,
             phase: 2,

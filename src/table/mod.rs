@@ -60,9 +60,15 @@ impl Phase {
 
     /// The phase with this record code.
     pub fn from_code(code: u8) -> Option<Phase> {
-        [Phase::Sway, Phase::Lift, Phase::Carry, Phase::Place, Phase::Push]
-            .into_iter()
-            .find(|p| p.code() == code)
+        [
+            Phase::Sway,
+            Phase::Lift,
+            Phase::Carry,
+            Phase::Place,
+            Phase::Push,
+        ]
+        .into_iter()
+        .find(|p| p.code() == code)
     }
 
     /// True for lift, carry and place.
@@ -212,9 +218,7 @@ impl GaitTable {
             .map(|f| {
                 let rel = (f.body_world_mm - start) * 1000.0;
                 binary::FrameRecord {
-                    stance_mask: (0..4)
-                        .filter(|&i| f.stance[i])
-                        .fold(0u8, |m, i| m | 1 << i),
+                    stance_mask: (0..4).filter(|&i| f.stance[i]).fold(0u8, |m, i| m | 1 << i),
                     phase: f.phase.code(),
                     swing_leg: f.swing_leg.map_or(0, |l| l.number()),
                     body_um: [rel.x, rel.y, rel.z].map(|v| v.round() as i32),

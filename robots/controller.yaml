@@ -1,0 +1,37 @@
+# spider-kit controller policy: the paper's obstacle avoidance (Figs. 3, 4).
+# Format and semantics: docs/controller.md. Used by `spider-run replay` and
+# `spider-run sim`; decisions are taken only at the end of a gait cycle,
+# when all four feet are down.
+
+obstacle:
+  # The GH-311 reading at which the path counts as blocked (the paper: an
+  # obstacle 30 cm away or closer).
+  threshold_cm: 30
+  # The path counts as clear above this distance (or with no echo). Equal to
+  # the threshold: no hysteresis.
+  clear_cm: 30
+
+# Tried in order while the path stays blocked; each step walks at most
+# `cycles` gait cycles (one cycle = one stride, 129 mm with the shipped
+# gaits). With until_clear the step ends once the path is clear (plus
+# after_clear_cycles); without it, it always walks its cycles.
+# Left first, then right (back past the start and as far again on the other
+# side), then back away.
+avoid:
+  - {gait: left, cycles: 3, until_clear: true}
+  - {gait: right, cycles: 6, until_clear: true}
+  - {gait: backward, cycles: 2, until_clear: false}
+
+# Cycles an avoidance gait keeps walking after the sensor sees the path
+# clear, so that the body and the legs, not just the sensor, pass the
+# obstacle's edge.
+after_clear_cycles: 2
+
+# Forward cycles without an obstacle after which the next obstacle starts
+# again at the first avoidance step. Meeting an obstacle again sooner goes on
+# with the next step; when none is left the robot stops.
+episode_cycles: 3
+
+monitor:
+  # The LabVIEW front panel's thermometer: a temperature record every 0.5 s.
+  temperature_period_ms: 500

@@ -1,0 +1,281 @@
+//! The reference runtime: what the robot's controller does with the
+//! exported tables (Figs. 3 and 4 of the paper).
+//!
+//! - [`tables`] loads the binary tables of `spider-gait export` through the
+//!   validating loader and holds them in memory;
+//! - [`policy`] reads `robots/controller.yaml`: when the path is blocked,
+//!   which gaits are tried and for how long;
+//! - [`controller`] is the walking state machine: forward by default, an
+//!   obstacle at the threshold or closer switches gait at the next cycle end
+//!   (all four feet down) through a transition table, forward again when
+//!   the path is clear;
+//! - [`monitor`] reports temperature and the smoke alarm independently of
+//!   walking;
+//! - [`run`] drives both from any clock and sensor source through the
+//!   [`SensorSource`], [`ServoOutput`] and [`EventSink`] traits;
+//! - [`trace`] and [`io`] are the file-backed implementations used by
+//!   `spider-run replay`; [`crate::sim`] has the simulated ones.
+//!
+//! Time is kept in whole microseconds (`u64`), as in the tables' frame
+//! periods; files show milliseconds with three decimals.
+
+pub mod controller;
+pub mod io;
+pub mod monitor;
+pub mod policy;
+pub mod run;
+pub mod tables;
+pub mod trace;
+
+use serde::Serialize;
+
+pub use controller::Controller;
+pub use policy::{AvoidStep, Policy};
+pub use run::{RunSummary, run};
+pub use tables::{LoadedTable, TableError, TableSet};
+
+/// The four walking algorithms of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Gait {
+    /// Walk forward (the default).
+    Forward,
+    /// Walk backward.
+    Backward,
+    /// Walk to the left (sideways, body +y).
+    Left,
+    /// Walk to the right (sideways, body −y).
+    Right,
+}
+
+impl Gait {
+    /// All four, in binary-id order.
+    pub const ALL: [Gait; 4] = [Gait::Forward, Gait::Backward, Gait::Left, Gait::Right];
+
+    /// `forward`, `backward`, `left` or `right`: the gait and table name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Gait::Forward => "forward",
+            Gait::Backward => "backward",
+            Gait::Left => "left",
+            Gait::Right => "right",
+        }
+    }
+
+    /// The gait with this name.
+    pub fn from_name(name: &str) -> Option<Gait> {
+        Gait::ALL.into_iter().find(|g| g.name() == name)
+    }
+
+    /// The binary table's gait id: 1 forward, 2 backward, 3 left, 4 right.
+    pub fn id(self) -> u16 {
+        self.index() as u16 + 1
+    }
+
+    /// 0..4 in [`Gait::ALL`] order.
+    pub fn index(self) -> usize {
+        match self {
+            Gait::Forward => 0,
+            Gait::Backward => 1,
+            Gait::Left => 2,
+            Gait::Right => 3,
+        }
+    }
+}
+
+/// What the controller plays: a gait, or the transition between two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableId {
+    /// A gait's cycle.
+    Gait(Gait),
+    /// The transition from the first gait to the second.
+    Transition(Gait, Gait),
+}
+
+/// One sample of the sensors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// Ultrasonic distance ahead (cm); `None`: no echo (nothing in range).
+    pub distance_cm: Option<f64>,
+    /// Smoke detected (the GH-312's digital output).
+    pub smoke: bool,
+    /// Temperature (°C, LM35).
+    pub temperature_c: f64,
+}
+
+/// The paper's green direction LEDs: which walking algorithm runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Leds {
+    /// Forward LED.
+    pub forward: bool,
+    /// Backward LED.
+    pub backward: bool,
+    /// Left LED.
+    pub left: bool,
+    /// Right LED.
+    pub right: bool,
+}
+
+impl Leds {
+    /// The LED of `g` lit, the others dark; all dark for `None` (stopped).
+    pub fn showing(g: Option<Gait>) -> Leds {
+        Leds {
+            forward: g == Some(Gait::Forward),
+            backward: g == Some(Gait::Backward),
+            left: g == Some(Gait::Left),
+            right: g == Some(Gait::Right),
+        }
+    }
+}
+
+/// A record of the monitoring log (JSON lines, docs/controller.md).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    /// The controller starts walking.
+    Start {
+        /// ms.
+        time_ms: f64,
+        /// The first gait.
+        gait: &'static str,
+        /// Direction LEDs.
+        leds: Leds,
+    },
+    /// The path is blocked: a switch is due at the next cycle end.
+    Obstacle {
+        /// ms.
+        time_ms: f64,
+        /// The reading (cm).
+        distance_cm: f64,
+        /// The policy's threshold (cm).
+        threshold_cm: f64,
+    },
+    /// A gait change begins (the transition table starts playing).
+    Gait {
+        /// ms.
+        time_ms: f64,
+        /// The gait left.
+        from: &'static str,
+        /// The gait entered.
+        to: &'static str,
+        /// The transition table played in between.
+        via: String,
+        /// Why.
+        reason: String,
+        /// Direction LEDs from now on.
+        leds: Leds,
+    },
+    /// The smoke alarm (the paper's red LED) goes on or off.
+    Smoke {
+        /// ms.
+        time_ms: f64,
+        /// Alarm on.
+        alarm: bool,
+        /// The red LED.
+        red_led: bool,
+    },
+    /// A temperature record.
+    Temperature {
+        /// ms.
+        time_ms: f64,
+        /// °C.
+        temperature_c: f64,
+    },
+    /// The controller stops walking: no gait of the policy can move on.
+    Stop {
+        /// ms.
+        time_ms: f64,
+        /// Why.
+        reason: String,
+        /// Direction LEDs (all dark).
+        leds: Leds,
+    },
+    /// The run ends (end of trace, goal, time limit, …).
+    End {
+        /// ms.
+        time_ms: f64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Microseconds as milliseconds.
+pub fn ms(t_us: u64) -> f64 {
+    t_us as f64 / 1000.0
+}
+
+/// One frame as sent to the servos.
+#[derive(Debug, Clone, Copy)]
+pub struct PwmFrame<'a> {
+    /// The table played.
+    pub table: TableId,
+    /// Its name.
+    pub table_name: &'a str,
+    /// Frame index in that table.
+    pub frame: usize,
+    /// Channel of each joint (L11 … L43).
+    pub channels: &'a [u8; crate::table::binary::JOINTS],
+    /// Pulse width of each joint (µs).
+    pub pulses_us: &'a [u16; crate::table::binary::JOINTS],
+    /// Stance, phase and body motion of the frame.
+    pub record: crate::table::binary::FrameRecord,
+    /// Time until the next frame (µs).
+    pub period_us: u32,
+}
+
+/// Why a run stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A sensor source failed (e.g. a malformed trace line).
+    #[error("{0}")]
+    Sensor(String),
+    /// An output could not be written.
+    #[error("cannot write {what}: {source}")]
+    Write {
+        /// What was being written.
+        what: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Where sensor readings come from (a trace file, a simulator, hardware).
+pub trait SensorSource {
+    /// The reading in effect at time `t_us` (µs). Called with
+    /// non-decreasing times.
+    fn read(&mut self, t_us: u64) -> Result<Reading, RunError>;
+
+    /// The next time after `t_us` at which the reading changes, when the
+    /// source knows it (a trace does; the runner then also samples there,
+    /// so smoke is reported at the instant it changes).
+    fn next_change_after(&self, _t_us: u64) -> Option<u64> {
+        None
+    }
+}
+
+/// Whether a run goes on after a frame.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Flow {
+    /// Keep going.
+    Continue,
+    /// End the run, for this reason.
+    Stop(String),
+}
+
+/// Where frames go (a PWM board, a CSV stream, a simulated body).
+pub trait ServoOutput {
+    /// Sends one frame at time `t_us`.
+    fn send(&mut self, t_us: u64, frame: &PwmFrame<'_>) -> Result<Flow, RunError>;
+}
+
+/// Where the monitoring log goes.
+pub trait EventSink {
+    /// Records one event.
+    fn record(&mut self, event: &Event) -> Result<(), RunError>;
+}
+
+impl EventSink for Vec<Event> {
+    fn record(&mut self, event: &Event) -> Result<(), RunError> {
+        self.push(event.clone());
+        Ok(())
+    }
+}

@@ -1,0 +1,219 @@
+//! A recorded sensor trace (CSV) as a [`SensorSource`].
+//!
+//! Columns, in any order, with a header line:
+//! `time_ms,distance_cm,smoke,temperature_c` (docs/controller.md).
+//!
+//! - `time_ms`: time of the sample (ms, ≥ 0, decimals allowed); never
+//!   decreasing (time going backwards is an error; equal times: the later
+//!   line wins);
+//! - `distance_cm`: ultrasonic distance (cm, ≥ 0); empty, `none` or `inf`
+//!   for no echo;
+//! - `smoke`: `0` or `1` (also `false`/`true`), the GH-312's digital output;
+//! - `temperature_c`: °C.
+//!
+//! A sample holds until the next one. Before the first sample the first
+//! sample holds. The whole file is read and checked before a run starts, so
+//! a bad line never leaves half a run behind.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use super::{Reading, RunError, SensorSource};
+
+/// A bad trace file.
+#[derive(Debug, thiserror::Error)]
+pub enum TraceError {
+    /// The file could not be read.
+    #[error("cannot read sensor trace '{path}': {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A line is malformed.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The columns a trace must have.
+pub const COLUMNS: [&str; 4] = ["time_ms", "distance_cm", "smoke", "temperature_c"];
+
+/// A validated trace in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// Sample times (µs), non-decreasing.
+    pub times_us: Vec<u64>,
+    /// The samples.
+    pub readings: Vec<Reading>,
+    cursor: usize,
+}
+
+impl Trace {
+    /// Reads a trace file.
+    pub fn load(path: &Path) -> Result<Trace, TraceError> {
+        let file = std::fs::File::open(path).map_err(|e| TraceError::Read {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Trace::from_reader(file, path)
+    }
+
+    /// Reads a trace from `input`; `path` names it in errors.
+    pub fn from_reader(input: impl Read, path: &Path) -> Result<Trace, TraceError> {
+        let err = |line: u64, message: String| TraceError::Line {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .from_reader(input);
+        let headers = reader
+            .headers()
+            .map_err(|e| err(1, format!("cannot read the header line: {e}")))?
+            .clone();
+        let mut index = [0usize; 4];
+        for (k, name) in COLUMNS.iter().enumerate() {
+            let found: Vec<usize> = headers
+                .iter()
+                .enumerate()
+                .filter(|(_, h)| h == name)
+                .map(|(i, _)| i)
+                .collect();
+            match found.as_slice() {
+                [i] => index[k] = *i,
+                [] => {
+                    return Err(err(
+                        1,
+                        format!(
+                            "the header has no column '{name}'; a trace needs the columns {}",
+                            COLUMNS.join(",")
+                        ),
+                    ));
+                }
+                _ => return Err(err(1, format!("the header names column '{name}' twice"))),
+            }
+        }
+        if let Some(extra) = headers.iter().find(|h| !COLUMNS.contains(h)) {
+            return Err(err(
+                1,
+                format!(
+                    "unknown column '{extra}'; a trace has the columns {}",
+                    COLUMNS.join(",")
+                ),
+            ));
+        }
+        let mut times_us: Vec<u64> = Vec::new();
+        let mut readings = Vec::new();
+        let mut record = csv::StringRecord::new();
+        loop {
+            let more = reader.read_record(&mut record).map_err(|e| {
+                let line = e.position().map(|p| p.line()).unwrap_or(0);
+                err(line, format!("malformed CSV: {e}"))
+            })?;
+            if !more {
+                break;
+            }
+            let line = record.position().map(|p| p.line()).unwrap_or(0);
+            let field = |k: usize| record.get(index[k]).unwrap_or("");
+            let number = |k: usize| -> Result<f64, TraceError> {
+                let text = field(k);
+                let v: f64 = text
+                    .parse()
+                    .map_err(|_| err(line, format!("{} '{text}' is not a number", COLUMNS[k])))?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(err(
+                        line,
+                        format!("{} must be finite, got '{text}'", COLUMNS[k]),
+                    ))
+                }
+            };
+            let t_ms = number(0)?;
+            if !(0.0..=1e12).contains(&t_ms) {
+                return Err(err(
+                    line,
+                    format!("time_ms must be between 0 and 1e12, got {t_ms}"),
+                ));
+            }
+            let t_us = (t_ms * 1000.0).round() as u64;
+            if let Some(&last) = times_us.last() {
+                if t_us < last {
+                    return Err(err(
+                        line,
+                        format!(
+                            "time goes backwards: {t_ms} ms after {} ms on the line before",
+                            last as f64 / 1000.0
+                        ),
+                    ));
+                }
+            }
+            let distance_cm = match field(1).to_ascii_lowercase().as_str() {
+                "" | "none" | "inf" => None,
+                _ => {
+                    let d = number(1)?;
+                    if d < 0.0 {
+                        return Err(err(line, format!("distance_cm must be >= 0, got {d}")));
+                    }
+                    Some(d)
+                }
+            };
+            let smoke = match field(2).to_ascii_lowercase().as_str() {
+                "0" | "false" => false,
+                "1" | "true" => true,
+                other => {
+                    return Err(err(
+                        line,
+                        format!(
+                            "smoke must be 0 or 1 (the sensor's digital output), got '{other}'"
+                        ),
+                    ));
+                }
+            };
+            let temperature_c = number(3)?;
+            times_us.push(t_us);
+            readings.push(Reading {
+                distance_cm,
+                smoke,
+                temperature_c,
+            });
+        }
+        if readings.is_empty() {
+            return Err(err(1, "the trace has no samples".to_string()));
+        }
+        Ok(Trace {
+            times_us,
+            readings,
+            cursor: 0,
+        })
+    }
+
+    /// Time of the last sample (µs): where a replay ends.
+    pub fn end_us(&self) -> u64 {
+        self.times_us.last().copied().unwrap_or(0)
+    }
+}
+
+impl SensorSource for Trace {
+    fn read(&mut self, t_us: u64) -> Result<Reading, RunError> {
+        while self.cursor + 1 < self.times_us.len() && self.times_us[self.cursor + 1] <= t_us {
+            self.cursor += 1;
+        }
+        Ok(self.readings[self.cursor])
+    }
+
+    fn next_change_after(&self, t_us: u64) -> Option<u64> {
+        let start = self.times_us.partition_point(|&x| x <= t_us);
+        self.times_us.get(start).copied()
+    }
+}
