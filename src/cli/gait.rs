@@ -455,7 +455,7 @@ fn export(
         .collect();
     let _ = writeln!(
         out,
-        "wrote {} files for {} gaits into {}/ (bytes per format: {}), manifest {}/{}",
+        "wrote {} files for {} gaits{} into {}/ (bytes per format: {}), manifest {}/{}",
         report
             .gaits
             .iter()
@@ -463,6 +463,10 @@ fn export(
             .map(|g| g.files.len())
             .sum::<usize>(),
         report.gaits.len(),
+        match report.transitions.len() {
+            0 => String::new(),
+            n => format!(" and {n} transitions"),
+        },
         a.out.display(),
         totals.join(", "),
         a.out.display(),

@@ -135,8 +135,11 @@ fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
         &mut trace,
         &mut pwm,
         &mut log,
-        end,
-        "end of trace",
+        &crate::runtime::RunEnd {
+            at_us: end,
+            reason: "end of trace".to_string(),
+            when_stopped: false,
+        },
     )
     .map_err(run_error)?;
     // Both files appear only when the whole run has been written.
@@ -144,11 +147,16 @@ fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
     log.finish().map_err(run_error)?.commit()?;
     let _ = writeln!(
         out,
-        "replayed {} ms of '{}': {} frames; {}",
+        "replayed {} ms of '{}': {} frames; {}{}",
         tidy(summary.end_us as f64 / 1000.0, 3),
         a.sensors.display(),
         summary.frames,
-        summary.reason
+        summary.reason,
+        if summary.stopped {
+            " (the robot stopped walking before: no gait could move on)"
+        } else {
+            ""
+        }
     );
     let _ = writeln!(out, "  {pwm_name} (time_ms,channel,pulse_us)");
     let _ = writeln!(out, "  {log_name} (monitoring log, JSON lines)");

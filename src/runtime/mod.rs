@@ -31,7 +31,7 @@ use serde::Serialize;
 
 pub use controller::Controller;
 pub use policy::{AvoidStep, Policy};
-pub use run::{RunSummary, run};
+pub use run::{RunEnd, RunSummary, run};
 pub use tables::{LoadedTable, TableError, TableSet};
 
 /// The four walking algorithms of the paper.

@@ -4,8 +4,8 @@
 //! Frames are sent at exactly the times the tables give (each frame one
 //! frame period after the one before); the monitor's timer and the
 //! sensor's change times are separate events in the same queue and never
-//! shift a frame. At an instant with several events, the monitor's records
-//! are logged before the frame's.
+//! shift a frame. At an instant with both, the frame is sent first and the
+//! monitor's records follow.
 
 use super::controller::Controller;
 use super::monitor::Monitor;
@@ -24,17 +24,29 @@ pub struct RunSummary {
     pub stopped: bool,
 }
 
-/// Runs until `end_us` (inclusive), until the output asks to stop, or
-/// until the controller stops. `end_reason` names the end at `end_us`
-/// (e.g. "end of trace").
+/// When a run ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunEnd {
+    /// The last instant (µs, inclusive).
+    pub at_us: u64,
+    /// What ending there is called (e.g. "end of trace").
+    pub reason: String,
+    /// End as soon as the controller stops walking; otherwise the monitor
+    /// goes on until `at_us` (a replay keeps logging temperature and smoke
+    /// after the robot has stopped).
+    pub when_stopped: bool,
+}
+
+/// Runs until `end`, or until the output asks to stop.
 pub fn run(
     controller: &mut Controller<'_>,
     sensors: &mut dyn SensorSource,
     servos: &mut dyn ServoOutput,
     log: &mut dyn EventSink,
-    end_us: u64,
-    end_reason: &str,
+    end: &RunEnd,
 ) -> Result<RunSummary, RunError> {
+    let end_us = end.at_us;
+    let mut stopped = false;
     let mut monitor = Monitor::new(controller.policy().temperature_period_ms);
     let mut next_frame: Option<u64> = Some(0);
     let mut frames = 0u64;
@@ -56,15 +68,14 @@ pub fn run(
         }
         now = t;
         let reading = sensors.read(t)?;
-        // The monitor first: a smoke alarm is logged before a frame of the
-        // same instant, but its handling takes no frame time.
-        monitor.observe(t, &reading, log)?;
         if next_frame == Some(t) {
             match controller.step(t, &reading, log)? {
                 Some(frame) => {
                     frames += 1;
                     next_frame = Some(t + u64::from(frame.period_us));
-                    if let Flow::Stop(reason) = servos.send(t, &frame)? {
+                    let flow = servos.send(t, &frame)?;
+                    monitor.observe(t, &reading, log)?;
+                    if let Flow::Stop(reason) = flow {
                         log.record(&Event::End {
                             time_ms: ms(t),
                             reason: reason.clone(),
@@ -73,19 +84,26 @@ pub fn run(
                     }
                 }
                 None => {
-                    let reason = "the controller stopped: no gait can move".to_string();
-                    log.record(&Event::End {
-                        time_ms: ms(t),
-                        reason: reason.clone(),
-                    })?;
-                    return Ok(summary(t, reason, frames, true));
+                    monitor.observe(t, &reading, log)?;
+                    stopped = true;
+                    next_frame = None;
+                    if end.when_stopped {
+                        let reason = "the controller stopped: no gait can move".to_string();
+                        log.record(&Event::End {
+                            time_ms: ms(t),
+                            reason: reason.clone(),
+                        })?;
+                        return Ok(summary(t, reason, frames, true));
+                    }
                 }
             }
+        } else {
+            monitor.observe(t, &reading, log)?;
         }
     }
     log.record(&Event::End {
         time_ms: ms(end_us),
-        reason: end_reason.to_string(),
+        reason: end.reason.clone(),
     })?;
-    Ok(summary(end_us, end_reason.to_string(), frames, false))
+    Ok(summary(end_us, end.reason.clone(), frames, stopped))
 }

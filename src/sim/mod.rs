@@ -321,8 +321,11 @@ pub fn simulate(
         &mut SimSensors(&state),
         &mut SimBody(&state),
         &mut events,
-        end_us,
-        "time limit",
+        &crate::runtime::RunEnd {
+            at_us: end_us,
+            reason: "time limit".to_string(),
+            when_stopped: true,
+        },
     )?;
     let s = state.into_inner();
     let outcome = match s.outcome {

@@ -58,3 +58,29 @@ pub fn spider_gait() -> Command {
     cmd.current_dir(root());
     cmd
 }
+
+/// `spider-run`, run from the repository root.
+#[allow(dead_code)]
+pub fn spider_run() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_spider-run"));
+    cmd.current_dir(root());
+    cmd
+}
+
+/// The shipped tables (gaits and transitions, binary only), exported once
+/// per test run into a temporary folder by `spider-gait export`.
+#[allow(dead_code)]
+pub fn exported_tables() -> &'static Path {
+    static DIR: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let out = spider_gait()
+            .args(["export", "--format", "bin", "--no-plots", "--out"])
+            .arg(dir.path())
+            .output()
+            .expect("run spider-gait export");
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        dir
+    })
+    .path()
+}

@@ -13,7 +13,10 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
         .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
-    assert!(text.contains("wrote 16 files for 4 gaits into"), "{text}");
+    assert!(
+        text.contains("wrote 64 files for 4 gaits and 12 transitions into"),
+        "{text}"
+    );
     // The plots come along unless --no-plots.
     assert!(text.contains("drew 68 plots into"), "{text}");
     assert!(dir.path().join("plots/forward-leg1.png").is_file());
@@ -30,8 +33,26 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
             );
         }
     }
+    // A transition between every ordered pair, each passing its check.
+    for a in ["forward", "backward", "left", "right"] {
+        for b in ["forward", "backward", "left", "right"] {
+            if a != b {
+                let line = format!("  {a}-to-{b}: ");
+                let at = text.find(&line).unwrap_or_else(|| panic!("{line}: {text}"));
+                assert!(!text[at..].lines().next().unwrap().contains("FAILED"));
+                assert!(
+                    dir.path()
+                        .join(format!("transitions/{a}-to-{b}.bin"))
+                        .is_file()
+                );
+            }
+        }
+    }
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["transitions"].as_array().unwrap().len(), 12);
+    assert_eq!(manifest["transitions"][0]["joins"][0], "backward");
+    assert_eq!(manifest["transitions"][0]["check"]["passed"], true);
     assert_eq!(manifest["tool"], "spider-kit");
     assert_eq!(manifest["robot"], "spider-sbrio");
     assert_eq!(manifest["units"], "pwm_us");

@@ -3,7 +3,7 @@
 //! Where new tests go: `ik.rs` for single `spider-ik` commands (solve, fk,
 //! reach, check-robot), `gait.rs` for `spider-gait` generate/check/reach, `export.rs` for
 //! `spider-gait export` and `inspect`, `batch.rs` for `--input` streams, `robot_file.rs`
-//! for robot-file errors. Shared helpers live in `common.rs`. Every test
+//! for robot-file errors, `run.rs` for `spider-run` replay and sim. Shared helpers live in `common.rs`. Every test
 //! that writes files writes them into its own temporary directory, never
 //! into `out/`.
 
@@ -13,3 +13,4 @@ mod export;
 mod gait;
 mod ik;
 mod robot_file;
+mod run;

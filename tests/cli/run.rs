@@ -1,0 +1,272 @@
+//! `spider-run replay` and `spider-run sim`: files written, exit statuses,
+//! one-line errors and no half-written output.
+
+use crate::common::{exported_tables, root, spider_run, stderr, stdout, write};
+
+#[test]
+fn replay_writes_the_pwm_stream_and_the_monitoring_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_run()
+        .args([
+            "replay",
+            "--sensors",
+            "docs/examples/trace-obstacle.csv",
+            "--tables",
+        ])
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.starts_with("replayed 60000 ms of 'docs/examples/trace-obstacle.csv'"),
+        "{text}"
+    );
+    let pwm = std::fs::read_to_string(dir.path().join("pwm.csv")).unwrap();
+    assert!(
+        pwm.starts_with("time_ms,channel,pulse_us\n0.000,0,"),
+        "{}",
+        &pwm[..80]
+    );
+    let log = std::fs::read_to_string(dir.path().join("monitor.jsonl")).unwrap();
+    let events: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(events[0]["event"], "start");
+    assert_eq!(events[0]["leds"]["forward"], true);
+    let gait = events.iter().find(|e| e["event"] == "gait").unwrap();
+    assert_eq!(gait["from"], "forward");
+    assert_eq!(gait["to"], "left");
+    assert_eq!(gait["via"], "forward-to-left");
+    assert_eq!(gait["leds"]["left"], true);
+    assert!(
+        events
+            .iter()
+            .any(|e| e["event"] == "smoke" && e["alarm"] == true)
+    );
+    assert_eq!(events.last().unwrap()["event"], "end");
+    // Two runs give the same bytes.
+    let again = tempfile::tempdir().unwrap();
+    spider_run()
+        .args([
+            "replay",
+            "--sensors",
+            "docs/examples/trace-obstacle.csv",
+            "--tables",
+        ])
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(again.path())
+        .assert()
+        .success();
+    assert_eq!(
+        pwm,
+        std::fs::read_to_string(again.path().join("pwm.csv")).unwrap()
+    );
+    assert_eq!(
+        log,
+        std::fs::read_to_string(again.path().join("monitor.jsonl")).unwrap()
+    );
+}
+
+#[test]
+fn a_bad_trace_is_one_line_with_its_line_number_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = write(
+        dir.path(),
+        "t.csv",
+        "time_ms,distance_cm,smoke,temperature_c\n0,50,0,20\n100,50,0,20\n50,50,0,20\n",
+    );
+    let out_dir = dir.path().join("run");
+    let out = spider_run()
+        .args(["replay", "--sensors"])
+        .arg(&trace)
+        .arg("--tables")
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("t.csv:4: time goes backwards: 50 ms after 100 ms"),
+        "{err}"
+    );
+    assert!(!out_dir.exists());
+}
+
+#[test]
+fn missing_or_corrupted_tables_stop_the_controller_at_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_run()
+        .args([
+            "replay",
+            "--sensors",
+            "docs/examples/trace-obstacle.csv",
+            "--tables",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("cannot read table"), "{err}");
+    assert!(err.contains("forward.bin"), "{err}");
+    assert!(err.contains("spider-gait export"), "{err}");
+    // A corrupted table: status 1, the file and the reason.
+    std::fs::create_dir(dir.path().join("transitions")).unwrap();
+    for entry in ["forward", "backward", "left", "right"] {
+        std::fs::copy(
+            exported_tables().join(format!("{entry}.bin")),
+            dir.path().join(format!("{entry}.bin")),
+        )
+        .unwrap();
+    }
+    for e in std::fs::read_dir(exported_tables().join("transitions")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(
+            &p,
+            dir.path().join("transitions").join(p.file_name().unwrap()),
+        )
+        .unwrap();
+    }
+    let file = dir.path().join("backward.bin");
+    let mut bytes = std::fs::read(&file).unwrap();
+    bytes[100] ^= 1;
+    std::fs::write(&file, bytes).unwrap();
+    let out = spider_run()
+        .args([
+            "replay",
+            "--sensors",
+            "docs/examples/trace-obstacle.csv",
+            "--tables",
+        ])
+        .arg(dir.path())
+        .arg("--out")
+        .arg(dir.path().join("run"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("backward.bin' is invalid: corrupted"), "{err}");
+    assert!(!dir.path().join("run").exists());
+}
+
+#[test]
+fn sim_in_the_corridor_reaches_the_goal_and_draws_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_run()
+        .args(["sim", "--world", "worlds/corridor.yaml", "--tables"])
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.starts_with("corridor: goal after"), "{text}");
+    assert!(text.contains("gaits used: forward, left"), "{text}");
+    for f in ["path.csv", "events.jsonl", "path.png", "path.svg"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    let path = std::fs::read_to_string(dir.path().join("path.csv")).unwrap();
+    assert!(path.starts_with("time_ms,x_mm,y_mm,table,frame,sensor_cm,clearance_mm\n0.000,"));
+    assert!(path.contains(",forward-to-left,0,"));
+    let svg = std::fs::read_to_string(dir.path().join("path.svg")).unwrap();
+    assert!(svg.contains("corridor") && svg.contains("goal after"));
+}
+
+#[test]
+fn sim_in_the_dead_end_backs_away_and_stops() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_run()
+        .args(["sim", "--world", "worlds/dead-end.yaml", "--tables"])
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    // No goal in this world: stopping is the expected end.
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.starts_with("dead-end: stopped after"), "{text}");
+    assert!(text.contains("backward"), "{text}");
+    let events = std::fs::read_to_string(dir.path().join("events.jsonl")).unwrap();
+    assert!(events.contains("\"to\":\"backward\""));
+    assert!(events.contains("\"event\":\"stop\""));
+}
+
+#[test]
+fn sim_input_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = write(
+        dir.path(),
+        "w.yaml",
+        "name: w\nstart: {x_mm: 0, y_mm: 0}\ntime_limit_s: 10\nobstacles:\n  - {min_mm: [1, 1], max_mm: [0, 2]}\n",
+    );
+    let out = spider_run()
+        .args(["sim", "--world"])
+        .arg(&world)
+        .arg("--tables")
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1);
+    assert!(err.contains("w.yaml:5:"), "{err}");
+    assert!(
+        err.contains("obstacle 1: min_mm must be below max_mm"),
+        "{err}"
+    );
+    // A robot file without the ultrasonic sensor.
+    let robot = std::fs::read_to_string(root().join("robots/spider.yaml")).unwrap();
+    let start = robot.find("sensors:").unwrap();
+    let end = robot.find("# Every leg takes").unwrap();
+    let no_sensor = write(
+        dir.path(),
+        "r.yaml",
+        &format!("{}{}", &robot[..start], &robot[end..]),
+    );
+    let out = spider_run()
+        .args(["sim", "--world", "worlds/corridor.yaml", "--robot"])
+        .arg(&no_sensor)
+        .arg("--tables")
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("no sensors.ultrasonic section"),
+        "{}",
+        stderr(&out)
+    );
+    // Starting inside an obstacle.
+    let world = write(
+        dir.path(),
+        "w2.yaml",
+        "name: w\nstart: {x_mm: 0, y_mm: 0}\ntime_limit_s: 10\nobstacles:\n  - {name: pillar, min_mm: [-10, -10], max_mm: [10, 10]}\n",
+    );
+    let out = spider_run()
+        .args(["sim", "--world"])
+        .arg(&world)
+        .arg("--tables")
+        .arg(exported_tables())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("touches obstacle 'pillar'"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -1,0 +1,818 @@
+//! The reference runtime: loading exported tables, the controller's
+//! safe-switch rule, the monitor, the PWM stream checked frame by frame
+//! against the tables as decoded by the validating loader, and the
+//! simulator in the shipped worlds.
+//!
+//! Every test shares one export of the shipped robot and gaits (with
+//! transitions) into a temporary folder, made once.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use proptest::prelude::*;
+use spider_kit::export::job::GaitSource;
+use spider_kit::export::{ExportOptions, Format, export};
+use spider_kit::runtime::io::CsvServoStream;
+use spider_kit::runtime::trace::{Trace, TraceError};
+use spider_kit::runtime::{
+    Controller, Event, Gait, Policy, RunSummary, TableError, TableSet, policy, run,
+};
+use spider_kit::sim::{self, Outcome};
+use spider_kit::table::binary::{self, JOINTS, Units};
+use spider_kit::{gait, robot};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn shipped_robot() -> robot::Robot {
+    robot::load(&root().join("robots/spider.yaml")).unwrap()
+}
+
+fn export_into(dir: &Path, units: Units) {
+    let gaits: Vec<GaitSource> = ["backward", "forward", "left", "right"]
+        .iter()
+        .map(|n| {
+            let path = root().join("gaits").join(format!("{n}.yaml"));
+            GaitSource {
+                spec: gait::load(&path).unwrap(),
+                path,
+            }
+        })
+        .collect();
+    let opts = ExportOptions {
+        transitions: true,
+        out_dir: dir.to_path_buf(),
+        formats: vec![Format::Binary],
+        units,
+        delimiter: b',',
+        frames_per_swing: None,
+        force: false,
+        budget_bytes: None,
+    };
+    export(
+        &shipped_robot(),
+        &root().join("robots/spider.yaml"),
+        &gaits,
+        &opts,
+        &mut |_| {},
+    )
+    .unwrap();
+}
+
+/// The shipped tables, exported once.
+fn tables_dir() -> &'static Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        export_into(dir.path(), Units::PwmMicroseconds);
+        dir
+    })
+    .path()
+}
+
+fn tables() -> TableSet {
+    TableSet::load(tables_dir(), &Policy::default().gaits()).unwrap()
+}
+
+/// A trace sampled every `step_ms` up to `end_ms`.
+fn trace_csv(end_ms: u64, step_ms: u64, row: impl Fn(u64) -> (String, u8, f64)) -> String {
+    let mut s = String::from("time_ms,distance_cm,smoke,temperature_c\n");
+    for t in (0..=end_ms).step_by(step_ms as usize) {
+        let (d, smoke, temp) = row(t);
+        s.push_str(&format!("{t},{d},{smoke},{temp}\n"));
+    }
+    s
+}
+
+struct Replay {
+    summary: RunSummary,
+    events: Vec<Event>,
+    pwm: String,
+}
+
+fn replay(trace: &str, policy: Policy) -> Replay {
+    let tables = tables();
+    let mut trace = Trace::from_reader(trace.as_bytes(), Path::new("trace.csv")).unwrap();
+    let mut controller = Controller::new(&tables, policy).unwrap();
+    let mut pwm = CsvServoStream::new(Vec::new(), "pwm").unwrap();
+    let mut events: Vec<Event> = Vec::new();
+    let end = trace.end_us();
+    let summary = run(
+        &mut controller,
+        &mut trace,
+        &mut pwm,
+        &mut events,
+        &spider_kit::runtime::RunEnd {
+            at_us: end,
+            reason: "end of trace".to_string(),
+            when_stopped: false,
+        },
+    )
+    .unwrap();
+    Replay {
+        summary,
+        events,
+        pwm: String::from_utf8(pwm.finish().unwrap()).unwrap(),
+    }
+}
+
+/// A table as the validating loader decodes it, independently of
+/// `spider_kit::runtime`.
+struct Decoded {
+    period_us: u64,
+    channels: [u8; JOINTS],
+    frames: Vec<[i32; JOINTS]>,
+    all_feet_down: Vec<bool>,
+}
+
+fn decoded(name: &str) -> Decoded {
+    let file = if name.contains("-to-") {
+        tables_dir().join("transitions").join(format!("{name}.bin"))
+    } else {
+        tables_dir().join(format!("{name}.bin"))
+    };
+    let bytes = std::fs::read(file).unwrap();
+    let view = binary::decode(&bytes).unwrap();
+    let n = view.header.frame_count as usize;
+    Decoded {
+        period_us: u64::from(view.header.frame_period_us),
+        channels: view.header.channels,
+        frames: (0..n).map(|k| view.frame(k).unwrap()).collect(),
+        all_feet_down: (0..n)
+            .map(|k| view.record(k).unwrap().all_feet_down())
+            .collect(),
+    }
+}
+
+/// Every shipped table, decoded once.
+fn all_decoded() -> &'static BTreeMap<String, Decoded> {
+    static ALL: OnceLock<BTreeMap<String, Decoded>> = OnceLock::new();
+    ALL.get_or_init(|| {
+        let mut m = BTreeMap::new();
+        for a in Gait::ALL {
+            m.insert(a.name().to_string(), decoded(a.name()));
+            for b in Gait::ALL {
+                if a != b {
+                    let n = format!("{}-to-{}", a.name(), b.name());
+                    m.insert(n.clone(), decoded(&n));
+                }
+            }
+        }
+        m
+    })
+}
+
+fn time_us(text: &str) -> u64 {
+    let (whole, frac) = text.split_once('.').unwrap();
+    assert_eq!(frac.len(), 3, "{text}");
+    whole.parse::<u64>().unwrap() * 1000 + frac.parse::<u64>().unwrap()
+}
+
+/// One frame of the stream as reconstructed: time, table name, frame.
+type Played = (u64, String, usize);
+
+/// Walks the PWM stream with the gait events and checks every line against
+/// the decoded tables: one line per channel per frame, each pulse equal to
+/// the table's value for that frame and channel, frames one period apart,
+/// gait changes only after the last frame of a cycle with all feet down,
+/// transitions played in full. Returns the frames played.
+fn verify_stream(pwm: &str, events: &[Event]) -> Vec<Played> {
+    let tables = all_decoded();
+    let changes: BTreeMap<u64, String> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Gait { time_ms, via, .. } => {
+                Some(((time_ms * 1000.0).round() as u64, via.clone()))
+            }
+            _ => None,
+        })
+        .collect();
+    let mut lines = pwm.lines();
+    assert_eq!(lines.next(), Some("time_ms,channel,pulse_us"));
+    let mut groups: Vec<(u64, Vec<(u8, i32)>)> = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 3, "{line}");
+        let t = time_us(f[0]);
+        let entry = (f[1].parse::<u8>().unwrap(), f[2].parse::<i32>().unwrap());
+        match groups.last_mut() {
+            Some((gt, v)) if *gt == t => v.push(entry),
+            _ => groups.push((t, vec![entry])),
+        }
+    }
+    let mut played: Vec<Played> = Vec::new();
+    let mut used_changes = 0;
+    for (t, values) in &groups {
+        let (name, frame) = match played.last() {
+            None => ("forward".to_string(), 0),
+            Some((pt, pname, pframe)) => {
+                let prev = &tables[pname];
+                assert_eq!(*t, pt + prev.period_us, "frame period at {t} us");
+                let at_end = pframe + 1 == prev.frames.len();
+                if let Some(via) = changes.get(t) {
+                    assert!(at_end, "gait change at {t} us in the middle of '{pname}'");
+                    assert!(!pname.contains("-to-"), "change during a transition");
+                    assert!(
+                        prev.all_feet_down[*pframe],
+                        "switch after a frame with a foot up"
+                    );
+                    assert!(
+                        via.starts_with(&format!("{pname}-to-")),
+                        "{via} after {pname}"
+                    );
+                    used_changes += 1;
+                    (via.clone(), 0)
+                } else if at_end {
+                    match pname.split_once("-to-") {
+                        Some((_, to)) => (to.to_string(), 0),
+                        None => (pname.clone(), 0),
+                    }
+                } else {
+                    (pname.clone(), pframe + 1)
+                }
+            }
+        };
+        let table = &tables[&name];
+        assert_eq!(values.len(), JOINTS, "one line per channel at {t} us");
+        let expected: BTreeMap<u8, i32> = (0..JOINTS)
+            .map(|j| (table.channels[j], table.frames[frame][j]))
+            .collect();
+        let got: BTreeMap<u8, i32> = values.iter().copied().collect();
+        assert_eq!(got, expected, "pulses of '{name}' frame {frame} at {t} us");
+        let channels: Vec<u8> = values.iter().map(|v| v.0).collect();
+        let mut sorted = channels.clone();
+        sorted.sort();
+        assert_eq!(channels, sorted, "channels in ascending order");
+        played.push((*t, name, frame));
+    }
+    assert_eq!(used_changes, changes.len(), "every gait change seen");
+    played
+}
+
+/// Duration of one forward cycle (µs), from the decoded table.
+fn forward_cycle_us() -> u64 {
+    let t = &all_decoded()["forward"];
+    t.period_us * t.frames.len() as u64
+}
+
+fn gait_changes(events: &[Event]) -> Vec<(f64, &'static str, &'static str)> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Gait {
+                time_ms, from, to, ..
+            } => Some((*time_ms, *from, *to)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn an_obstacle_at_the_threshold_switches_gait_at_a_cycle_end_within_one_cycle() {
+    let trace = trace_csv(40_000, 100, |t| {
+        let d = if t < 12_000 { "100" } else { "30" };
+        (d.to_string(), 0, 24.0)
+    });
+    let r = replay(&trace, Policy::default());
+    let obstacle = r
+        .events
+        .iter()
+        .find_map(|e| match e {
+            Event::Obstacle {
+                time_ms,
+                distance_cm,
+                ..
+            } => Some((*time_ms, *distance_cm)),
+            _ => None,
+        })
+        .expect("an obstacle event");
+    assert!(
+        obstacle.0 >= 12_000.0 && obstacle.0 < 12_100.0,
+        "{obstacle:?}"
+    );
+    assert_eq!(obstacle.1, 30.0);
+    let changes = gait_changes(&r.events);
+    assert_eq!(changes[0].1, "forward");
+    assert_eq!(changes[0].2, "left");
+    let switch_us = (changes[0].0 * 1000.0).round() as u64;
+    assert!(switch_us >= 12_000_000);
+    assert!(
+        switch_us - 12_000_000 <= forward_cycle_us(),
+        "switch {} us after the event",
+        switch_us - 12_000_000
+    );
+    let played = verify_stream(&r.pwm, &r.events);
+    // The frame before the switch is forward's last, with all feet down;
+    // the one at the switch is the transition's first.
+    let at = played.iter().position(|p| p.0 == switch_us).unwrap();
+    let forward = &all_decoded()["forward"];
+    assert_eq!(played[at - 1].1, "forward");
+    assert_eq!(played[at - 1].2, forward.frames.len() - 1);
+    assert!(forward.all_feet_down[played[at - 1].2]);
+    assert_eq!(played[at].1, "forward-to-left");
+    assert_eq!(played[at].2, 0);
+    // The transition is played in full, then the left gait.
+    let t = &all_decoded()["forward-to-left"];
+    assert_eq!(played[at + t.frames.len()].1, "left");
+    assert_eq!(r.summary.reason, "end of trace");
+}
+
+#[test]
+fn an_obstacle_at_31_cm_does_not_switch() {
+    let trace = trace_csv(40_000, 100, |t| {
+        let d = if t < 12_000 { "100" } else { "31" };
+        (d.to_string(), 0, 24.0)
+    });
+    let r = replay(&trace, Policy::default());
+    assert!(gait_changes(&r.events).is_empty(), "{:?}", r.events);
+    assert!(!r.events.iter().any(|e| matches!(e, Event::Obstacle { .. })));
+    let played = verify_stream(&r.pwm, &r.events);
+    assert!(played.iter().all(|p| p.1 == "forward"));
+    // 40 s of frames, one every frame period.
+    assert_eq!(
+        played.len() as u64,
+        40_000_000 / all_decoded()["forward"].period_us + 1
+    );
+}
+
+#[test]
+fn smoke_raises_and_clears_the_alarm_at_the_instants_of_the_trace() {
+    let trace = trace_csv(10_000, 250, |t| {
+        let smoke = u8::from((5_000..7_500).contains(&t));
+        ("".to_string(), smoke, 24.0)
+    });
+    let r = replay(&trace, Policy::default());
+    let smoke: Vec<(f64, bool, bool)> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Smoke {
+                time_ms,
+                alarm,
+                red_led,
+            } => Some((*time_ms, *alarm, *red_led)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(smoke, vec![(5_000.0, true, true), (7_500.0, false, false)]);
+    verify_stream(&r.pwm, &r.events);
+}
+
+#[test]
+fn temperature_is_recorded_every_500_ms_of_trace_time_without_moving_a_frame() {
+    // Samples every 300 ms: the records fall between samples and between
+    // frames, and carry the sample in effect.
+    let trace = trace_csv(10_000, 300, |t| {
+        ("200".to_string(), 0, 20.0 + t as f64 / 1000.0)
+    });
+    let r = replay(&trace, Policy::default());
+    let temps: Vec<(f64, f64)> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Temperature {
+                time_ms,
+                temperature_c,
+            } => Some((*time_ms, *temperature_c)),
+            _ => None,
+        })
+        .collect();
+    let times: Vec<f64> = temps.iter().map(|t| t.0).collect();
+    let expected: Vec<f64> = (0..=9_900).step_by(500).map(f64::from).collect();
+    assert_eq!(times, expected);
+    for (t, c) in temps {
+        let sample = (t / 300.0).floor() * 300.0;
+        assert!((c - (20.0 + sample / 1000.0)).abs() < 1e-9, "{t}: {c}");
+    }
+    // verify_stream checks that frames stay exactly one period apart.
+    verify_stream(&r.pwm, &r.events);
+}
+
+#[test]
+fn the_dead_end_policy_steps_left_right_back_and_stops() {
+    // A trace that stays blocked: left, right, backward (fixed cycles,
+    // then forward because the reading is then clear), blocked again: stop.
+    let cycle = forward_cycle_us() / 1000;
+    let trace = trace_csv(400_000, 100, |t| {
+        // Blocked except while backing away (the backward step's two cycles
+        // after left 3 + right 6 cycles and the transitions).
+        let d = if t < 5_000 { "200" } else { "20" };
+        (d.to_string(), 0, 24.0)
+    });
+    let r = replay(&trace, Policy::default());
+    let changes = gait_changes(&r.events);
+    let path: Vec<(&str, &str)> = changes.iter().map(|c| (c.1, c.2)).collect();
+    assert_eq!(
+        path,
+        vec![
+            ("forward", "left"),
+            ("left", "right"),
+            ("right", "backward")
+        ]
+    );
+    // Blocked after backing off: no step left, the controller stops.
+    assert!(r.summary.stopped, "{:?}", r.summary);
+    let stop = r
+        .events
+        .iter()
+        .find_map(|e| match e {
+            Event::Stop { reason, .. } => Some(reason.clone()),
+            _ => None,
+        })
+        .unwrap();
+    assert!(stop.starts_with("no gait can move"), "{stop}");
+    let played = verify_stream(&r.pwm, &r.events);
+    // Walking stopped; monitoring did not.
+    let last_frame_ms = played.last().unwrap().0 as f64 / 1000.0;
+    let last_temperature = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Temperature { time_ms, .. } => Some(*time_ms),
+            _ => None,
+        })
+        .next_back()
+        .unwrap();
+    assert!(last_frame_ms < 400_000.0 - 10.0 * cycle as f64);
+    assert_eq!(last_temperature, 400_000.0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Whatever the trace, every pulse equals the tables' value, frames are
+    /// one period apart and every switch happens at a cycle end with all
+    /// feet down, within one cycle of a blocked reading.
+    #[test]
+    fn any_trace_plays_the_tables_exactly(
+        segments in proptest::collection::vec((1u64..30, 0u32..3, any::<bool>()), 1..8)
+    ) {
+        let mut rows = vec![];
+        let mut t = 0;
+        for (secs, kind, smoke) in &segments {
+            for _ in 0..(secs * 4) {
+                let d = match kind { 0 => "100", 1 => "25", _ => "" };
+                rows.push((t, d, u8::from(*smoke)));
+                t += 250;
+            }
+        }
+        let mut csv = String::from("time_ms,distance_cm,smoke,temperature_c\n");
+        for (t, d, s) in &rows {
+            csv.push_str(&format!("{t},{d},{s},21.5\n"));
+        }
+        let r = replay(&csv, Policy::default());
+        let played = verify_stream(&r.pwm, &r.events);
+        let cycle = forward_cycle_us();
+        let end = rows.last().map_or(0, |r| r.0 * 1000);
+        let leaves_forward: Vec<u64> = r
+            .events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Gait { time_ms, from: "forward", .. }
+                | Event::Stop { time_ms, .. } => Some((time_ms * 1000.0).round() as u64),
+                _ => None,
+            })
+            .collect();
+        // A blocked reading while the forward gait plays is followed by a
+        // switch (or a stop) within one cycle.
+        for (rt, d, _) in &rows {
+            let t_b = rt * 1000;
+            if *d != "25" || t_b + cycle > end {
+                continue;
+            }
+            let Some(now) = played.iter().rev().find(|p| p.0 <= t_b) else { continue };
+            if now.1 != "forward" {
+                continue;
+            }
+            prop_assert!(
+                leaves_forward.iter().any(|&t| t >= t_b && t <= t_b + cycle),
+                "blocked at {} us while walking forward, no switch within a cycle", t_b
+            );
+        }
+        // And no switch away from forward without a blocked reading in the
+        // cycle (and transition) before it.
+        for &t_s in &leaves_forward {
+            let reason = rows.iter().any(|(rt, d, _)| {
+                *d == "25" && rt * 1000 <= t_s && rt * 1000 + 2 * cycle >= t_s
+            });
+            prop_assert!(reason, "left forward at {} us without a blocked reading", t_s);
+        }
+    }
+}
+
+#[test]
+fn the_stream_check_catches_a_wrong_pulse_and_a_shifted_frame() {
+    let trace = trace_csv(30_000, 100, |t| {
+        let d = if t < 5_000 { "100" } else { "30" };
+        (d.to_string(), 0, 24.0)
+    });
+    let r = replay(&trace, Policy::default());
+    verify_stream(&r.pwm, &r.events);
+    let lines: Vec<&str> = r.pwm.lines().collect();
+    // One pulse off by one microsecond, deep in the run.
+    let k = lines.len() - 100;
+    let f: Vec<&str> = lines[k].split(',').collect();
+    let bumped = format!("{},{},{}", f[0], f[1], f[2].parse::<i32>().unwrap() + 1);
+    let mut wrong = lines.clone();
+    wrong[k] = &bumped;
+    let wrong = wrong.join("\n") + "\n";
+    let caught = std::panic::catch_unwind(|| verify_stream(&wrong, &r.events));
+    assert!(caught.is_err(), "a wrong pulse went unnoticed");
+    // The gait change moved one frame later.
+    let mut late = r.events.clone();
+    for e in &mut late {
+        if let Event::Gait { time_ms, .. } = e {
+            *time_ms += 69.444;
+        }
+    }
+    let caught = std::panic::catch_unwind(|| verify_stream(&r.pwm, &late));
+    assert!(caught.is_err(), "a shifted switch went unnoticed");
+}
+
+#[test]
+fn the_shipped_policy_file_is_the_default_policy() {
+    let p = policy::load(&root().join("robots/controller.yaml")).unwrap();
+    assert_eq!(p, Policy::default());
+    assert_eq!(p.threshold_cm, 30.0);
+    assert_eq!(
+        p.gaits(),
+        vec![Gait::Forward, Gait::Left, Gait::Right, Gait::Backward]
+    );
+}
+
+#[test]
+fn bad_policy_files_name_the_line() {
+    let good = std::fs::read_to_string(root().join("robots/controller.yaml")).unwrap();
+    let cases = [
+        (
+            good.replace("threshold_cm: 30", "threshold_cm: -3"),
+            "obstacle.threshold_cm must be a positive number",
+        ),
+        (
+            good.replace("clear_cm: 30", "clear_cm: 20"),
+            "obstacle.clear_cm must be a number at least threshold_cm",
+        ),
+        (
+            good.replace("{gait: left,", "{gait: forward,"),
+            "avoid gait must be left, right or backward",
+        ),
+        (
+            good.replace("{gait: left,", "{gait: sideways,"),
+            "got 'sideways'",
+        ),
+        (
+            good.replace("episode_cycles: 3", "episode_cycles: 3\nspeed: 2"),
+            "unknown field",
+        ),
+        (
+            good.replace("cycles: 3,", "cycles: 0,"),
+            "avoid cycles must be at least 1",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = policy::load_str(&text, Path::new("p.yaml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("p.yaml:"), "{e}");
+        assert!(e.contains(expected), "{e}");
+        let line: u64 = e.split(':').nth(1).unwrap().parse().unwrap();
+        assert!(line > 1, "{e}");
+    }
+}
+
+#[test]
+fn bad_traces_are_errors_with_their_line() {
+    let head = "time_ms,distance_cm,smoke,temperature_c\n";
+    let cases = [
+        (
+            format!("{head}0,100,0,20\n500,100,0,20\n400,100,0,20\n"),
+            "trace.csv:4: time goes backwards: 400 ms after 500 ms",
+        ),
+        (
+            format!("{head}0,NaN,0,20\n"),
+            "trace.csv:2: distance_cm must be finite",
+        ),
+        (
+            format!("{head}0,abc,0,20\n"),
+            "trace.csv:2: distance_cm 'abc' is not a number",
+        ),
+        (
+            format!("{head}0,-4,0,20\n"),
+            "trace.csv:2: distance_cm must be >= 0",
+        ),
+        (
+            format!("{head}0,10,2,20\n"),
+            "trace.csv:2: smoke must be 0 or 1",
+        ),
+        (format!("{head}0,10,0\n"), "trace.csv:2: malformed CSV"),
+        (head.to_string(), "trace.csv:1: the trace has no samples"),
+        (
+            "time_ms,distance_cm,smoke\n0,1,0\n".to_string(),
+            "trace.csv:1: the header has no column 'temperature_c'",
+        ),
+        (
+            "time_ms,distance_cm,smoke,temperature_c,speed\n0,1,0,2,3\n".to_string(),
+            "trace.csv:1: unknown column 'speed'",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = Trace::from_reader(text.as_bytes(), Path::new("trace.csv")).unwrap_err();
+        assert!(matches!(e, TraceError::Line { .. }));
+        assert!(e.to_string().starts_with(expected), "{e}");
+    }
+    // Empty distance, none and inf mean no echo; equal times are allowed.
+    let ok = format!("{head}0,,0,20\n0,none,1,20\n10,inf,0,20\n");
+    let t = Trace::from_reader(ok.as_bytes(), Path::new("trace.csv")).unwrap();
+    assert_eq!(t.readings.len(), 3);
+    assert!(t.readings.iter().all(|r| r.distance_cm.is_none()));
+}
+
+/// A copy of the shipped tables to break.
+fn copy_of_tables() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("transitions")).unwrap();
+    for entry in walk(tables_dir()) {
+        let rel = entry.strip_prefix(tables_dir()).unwrap();
+        std::fs::copy(&entry, dir.path().join(rel)).unwrap();
+    }
+    dir
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else if p.extension().is_some_and(|x| x == "bin") {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn a_table_that_fails_validation_stops_the_controller_at_start() {
+    let gaits = Policy::default().gaits();
+    // Corrupted.
+    let dir = copy_of_tables();
+    let file = dir.path().join("left.bin");
+    let mut bytes = std::fs::read(&file).unwrap();
+    bytes[200] ^= 0x40;
+    std::fs::write(&file, &bytes).unwrap();
+    let e = TableSet::load(dir.path(), &gaits).unwrap_err();
+    assert!(matches!(e, TableError::Invalid { .. }));
+    let msg = e.to_string();
+    assert!(
+        msg.contains("left.bin' is invalid: corrupted: CRC-32"),
+        "{msg}"
+    );
+    // Truncated.
+    std::fs::write(&file, &bytes[..bytes.len() - 7]).unwrap();
+    let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
+    assert!(msg.contains("truncated"), "{msg}");
+    // A missing transition.
+    let dir = copy_of_tables();
+    std::fs::remove_file(dir.path().join("transitions/right-to-backward.bin")).unwrap();
+    let e = TableSet::load(dir.path(), &gaits).unwrap_err();
+    assert!(matches!(e, TableError::Read { .. }));
+    assert!(e.to_string().contains("right-to-backward.bin"), "{e}");
+    // A version 1 table (no stance flags), and angle units.
+    let dir = copy_of_tables();
+    let file = dir.path().join("forward.bin");
+    let bytes = std::fs::read(&file).unwrap();
+    let view = binary::decode(&bytes).unwrap();
+    let values: Vec<[i32; JOINTS]> = (0..view.header.frame_count as usize)
+        .map(|k| view.frame(k).unwrap())
+        .collect();
+    let records: Vec<_> = (0..values.len()).map(|k| view.record(k).unwrap()).collect();
+    let header = |units| binary::EncodeHeader {
+        gait_id: 1,
+        name: "forward",
+        units,
+        frame_period_us: view.header.frame_period_us,
+        stride_um: view.header.stride_um,
+        channels: view.header.channels,
+    };
+    let v1 = binary::encode(&header(Units::PwmMicroseconds), &values, None).unwrap();
+    std::fs::write(&file, v1).unwrap();
+    let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
+    assert!(
+        msg.contains("format version 1 has no stance flags"),
+        "{msg}"
+    );
+    let zeros = vec![[0; JOINTS]; values.len()];
+    let deg = binary::encode(&header(Units::CentiDegrees), &zeros, Some(&records)).unwrap();
+    std::fs::write(&file, deg).unwrap();
+    let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
+    assert!(msg.contains("export with --units pwm"), "{msg}");
+    // A table under the wrong name.
+    let dir = copy_of_tables();
+    std::fs::copy(dir.path().join("left.bin"), dir.path().join("right.bin")).unwrap();
+    let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
+    assert!(
+        msg.contains("right.bin' cannot be played: its header says gait id 3 ('left')"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn every_loaded_table_ends_with_all_feet_down_and_transitions_join_their_gaits() {
+    let set = tables();
+    for t in set.all() {
+        assert!(t.records.last().unwrap().all_feet_down(), "{}", t.name);
+    }
+    for a in Gait::ALL {
+        for b in Gait::ALL {
+            if a == b {
+                continue;
+            }
+            let t = set.transition(a, b).unwrap();
+            assert_eq!(t.name, format!("{}-to-{}", a.name(), b.name()));
+            // It leaves from where a's cycle ends and arrives where b's
+            // begins: the first transition frame is one small step from a's
+            // last frame, and b's first frame one small step from its last.
+            let step = |p: &[u16; JOINTS], q: &[u16; JOINTS]| {
+                p.iter()
+                    .zip(q)
+                    .map(|(x, y)| (i32::from(*x) - i32::from(*y)).abs())
+                    .max()
+                    .unwrap()
+            };
+            let ga = set.gait(a).unwrap();
+            let gb = set.gait(b).unwrap();
+            let limit = 40; // µs: 4 degrees at 10 µs per degree
+            assert!(step(ga.pulses_us.last().unwrap(), &t.pulses_us[0]) <= limit);
+            assert!(step(t.pulses_us.last().unwrap(), &gb.pulses_us[0]) <= limit);
+            // The transition's last pose is b's start pose: b's last frame.
+            assert!(step(t.pulses_us.last().unwrap(), gb.pulses_us.last().unwrap()) <= 1);
+        }
+    }
+}
+
+fn world(name: &str) -> sim::World {
+    sim::world::load(&root().join("worlds").join(format!("{name}.yaml"))).unwrap()
+}
+
+#[test]
+fn in_the_corridor_the_robot_reaches_the_goal_without_touching_an_obstacle() {
+    let set = tables();
+    let w = world("corridor");
+    let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
+    assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
+    assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
+    let (clearance, _) = r.min_clearance_mm.clone().unwrap();
+    assert!(clearance > 20.0, "{clearance}");
+    // It had to go around the box.
+    assert!(r.gaits_used.contains(&Gait::Left));
+    let goal = w.goal.unwrap();
+    assert!(goal.contains(&r.path.last().unwrap().body_mm));
+}
+
+#[test]
+fn in_the_dead_end_the_robot_backs_away_and_keeps_its_distance() {
+    let set = tables();
+    let w = world("dead-end");
+    let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
+    assert!(r.gaits_used.contains(&Gait::Backward), "{:?}", r.gaits_used);
+    assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
+    let stride_cm = f64::from(set.gait(Gait::Forward).unwrap().stride_um) / 10_000.0;
+    let closest = r.min_sensor_distance_cm.unwrap();
+    assert!(
+        closest >= Policy::default().threshold_cm - stride_cm,
+        "closest {closest} cm, stride {stride_cm} cm"
+    );
+    assert_eq!(r.outcome, Outcome::Stopped);
+}
+
+#[test]
+fn bad_world_files_name_the_line() {
+    let good = std::fs::read_to_string(root().join("worlds/corridor.yaml")).unwrap();
+    let cases = [
+        (
+            good.replace("time_limit_s: 900", "time_limit_s: -1"),
+            "time_limit_s must be above 0",
+        ),
+        (
+            good.replace("min_mm: [1300, -450]", "min_mm: [1700, -450]"),
+            "box: min_mm must be below max_mm",
+        ),
+        (
+            good.replace("name: corridor", "name: corridor\nwind: 3"),
+            "unknown field",
+        ),
+        (
+            good.replace("x_mm: 0,", "x_mm: .nan,"),
+            "start.x_mm must be a finite number",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = sim::world::load_str(&text, Path::new("w.yaml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("w.yaml:"), "{e}");
+        assert!(e.contains(expected), "{e}");
+    }
+}
