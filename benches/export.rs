@@ -1,5 +1,6 @@
 //! The full default export: robots/spider.yaml and every gait in gaits/,
-//! planned, checked, encoded and written in every format with a manifest
+//! planned, checked, encoded and written in every format with a manifest,
+//! with the 12 transition tables between them
 //! (issue target: under 200 ms on one core).
 //!
 //! Run: `cargo bench --bench export`.
@@ -39,7 +40,7 @@ fn default_export(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("export");
     group.sample_size(20);
-    group.bench_function("default export (4 gaits x 4 formats + manifest)", |b| {
+    group.bench_function("default export (4 gaits + 12 transitions x 4 formats + manifest)", |b| {
         b.iter(|| export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export"))
     });
     group.bench_function("plan + check only (4 gaits)", |b| {

@@ -637,8 +637,9 @@ fn sway_offset(
             solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
         };
         // The way there (the sway frames; the last sample is the swayed
-        // pose itself), then the landing and the carry path.
-        (1..=SWAY_PATH_SAMPLES).all(|k| {
+        // pose itself), then the landing and the carry path. The swayed
+        // pose is tried first: it is the likeliest to fail.
+        (1..=SWAY_PATH_SAMPLES).rev().all(|k| {
             let s = k as f64 / SWAY_PATH_SAMPLES as f64;
             let on_the_way = pose.body + Vector3::new(v.x, v.y, 0.0) * s;
             LegId::ALL.iter().all(|&leg| {

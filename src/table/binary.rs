@@ -179,8 +179,9 @@ impl FrameRecord {
     /// Every foot is on the ground.
     pub const ALL_FEET_DOWN: u8 = 0b1111;
 
-    /// True when all four feet stand: a frame after which a controller may
-    /// switch tables.
+    /// True when all four feet stand. Necessary for a switch but not
+    /// enough: a gait's transitions start from its *last* frame (the only
+    /// place where spider-kit's controller changes tables).
     pub fn all_feet_down(&self) -> bool {
         self.stance_mask == Self::ALL_FEET_DOWN
     }
