@@ -40,9 +40,10 @@ fn default_export(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("export");
     group.sample_size(20);
-    group.bench_function("default export (4 gaits + 12 transitions x 4 formats + manifest)", |b| {
-        b.iter(|| export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export"))
-    });
+    group.bench_function(
+        "default export (4 gaits + 12 transitions x 4 formats + manifest)",
+        |b| b.iter(|| export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export")),
+    );
     group.bench_function("plan + check only (4 gaits)", |b| {
         b.iter(|| {
             for g in &gaits {
