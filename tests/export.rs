@@ -129,6 +129,46 @@ fn binary_csv_and_json_carry_the_same_integers_for_every_shipped_gait() {
 }
 
 #[test]
+fn binary_frame_records_match_the_gait_table() {
+    let robot = robot();
+    for g in shipped() {
+        let table = gait::plan(&robot, &g.spec).unwrap();
+        let enc = spider_kit::export::encode(&robot, &table, Units::PwmMicroseconds).unwrap();
+        let bytes = spider_kit::export::exporter(Format::Binary, b',')
+            .serialize(&enc)
+            .unwrap();
+        let view = decode(&bytes).unwrap();
+        assert_eq!(view.header.version, 2);
+        let start = table.start_body_world_mm();
+        for f in &table.frames {
+            let r = view.record(f.index).unwrap();
+            for leg in 0..4 {
+                assert_eq!(
+                    r.stance_mask >> leg & 1 == 1,
+                    f.stance[leg],
+                    "{} {}",
+                    g.spec.name,
+                    f.index
+                );
+            }
+            assert_eq!(r.phase, f.phase.code());
+            assert_eq!(r.swing_leg, f.swing_leg.map_or(0, |l| l.number()));
+            let rel = f.body_world_mm - start;
+            for (k, v) in [rel.x, rel.y, rel.z].iter().enumerate() {
+                assert!((f64::from(r.body_um[k]) / 1000.0 - v).abs() <= 0.0005 + 1e-9);
+            }
+        }
+        // The last frame is the start pose one stride on: the body record
+        // says so in micrometres.
+        let last = view.record(table.frames.len() - 1).unwrap();
+        let d = table.direction_body * table.stride_mm * 1000.0;
+        assert!((f64::from(last.body_um[0]) - d.x).abs() <= 0.5);
+        assert!((f64::from(last.body_um[1]) - d.y).abs() <= 0.5);
+        assert!(last.all_feet_down());
+    }
+}
+
+#[test]
 fn json_export_is_the_generated_table_plus_pwm() {
     let dir = tempfile::tempdir().unwrap();
     run(dir.path(), Units::PwmMicroseconds, &shipped()[1..2]).unwrap();

@@ -44,7 +44,7 @@ fn export_into(dir: &Path, units: Units) {
     let opts = ExportOptions {
         transitions: true,
         out_dir: dir.to_path_buf(),
-        formats: vec![Format::Binary],
+        formats: vec![Format::Binary, Format::CHeader],
         units,
         delimiter: b',',
         frames_per_swing: None,
@@ -815,4 +815,83 @@ fn bad_world_files_name_the_line() {
         assert!(e.starts_with("w.yaml:"), "{e}");
         assert!(e.contains(expected), "{e}");
     }
+}
+
+/// The C loop of docs/controller.md, exactly as printed there, compiled
+/// against the exported headers and run with a scripted sensor: it must
+/// play forward, then forward-to-left in full right after a complete
+/// forward cycle, then left, then left-to-forward.
+#[test]
+fn the_c_loop_in_the_controller_docs_compiles_and_plays_the_transitions() {
+    let doc = std::fs::read_to_string(root().join("docs/controller.md")).unwrap();
+    let start = doc
+        .find("```c\n#include \"forward.h\"")
+        .expect("the C loop in docs/controller.md");
+    let body = &doc[start + 5..];
+    let snippet = &body[..body.find("```").unwrap()];
+    let dir = tempfile::tempdir().unwrap();
+    let program = format!(
+        "#include <stdbool.h>\n#include <stdint.h>\n#include <stdio.h>\n\
+         static unsigned tick;\n\
+         static double ultrasonic_cm(void) {{ return tick >= 200 && tick < 700 ? 25.0 : 100.0; }}\n\
+         static void pwm_write_us(uint8_t ch, uint16_t us) {{ if (ch == 0) printf(\"%u\\n\", (unsigned)us); }}\n\
+         {snippet}\n\
+         int main(void) {{ for (tick = 0; tick < 1500; ++tick) every_frame_period(); return 0; }}\n"
+    );
+    let src = dir.path().join("loop.c");
+    std::fs::write(&src, program).unwrap();
+    let exe = dir.path().join("loop");
+    let cc = std::process::Command::new("cc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I"])
+        .arg(tables_dir())
+        .arg("-o")
+        .arg(&exe)
+        .arg(&src)
+        .output()
+        .expect("a C compiler `cc` is needed for this test (see README)");
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+    let run = std::process::Command::new(&exe).output().unwrap();
+    assert!(run.status.success());
+    let got: Vec<i32> = String::from_utf8_lossy(&run.stdout)
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(got.len(), 1500);
+    // Channel 0 is joint L11 (column 0) with the shipped robot.
+    let col =
+        |name: &str| -> Vec<i32> { all_decoded()[name].frames.iter().map(|f| f[0]).collect() };
+    let (fwd, f2l, left, l2f) = (
+        col("forward"),
+        col("forward-to-left"),
+        col("left"),
+        col("left-to-forward"),
+    );
+    // The obstacle appears at tick 200 (in forward's second cycle): forward
+    // finishes that cycle, then the transition plays in full, then left.
+    let n = fwd.len();
+    let mut expected: Vec<i32> = Vec::new();
+    expected.extend(fwd.iter().cycle().take(2 * n));
+    expected.extend(&f2l);
+    // Blocked until tick 700: left walks until a cycle without an obstacle.
+    let mut tick = expected.len();
+    loop {
+        let blocked = (tick..tick + left.len()).any(|t| (200..700).contains(&t));
+        expected.extend(&left);
+        tick += left.len();
+        if !blocked {
+            break;
+        }
+    }
+    expected.extend(&l2f);
+    expected.extend(
+        fwd.iter()
+            .cycle()
+            .take(1500usize.saturating_sub(expected.len())),
+    );
+    expected.truncate(1500);
+    assert_eq!(got, expected);
 }
