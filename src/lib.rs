@@ -18,6 +18,7 @@
 //! right; joint j of leg i is `L{i}{j}`.
 
 pub mod batch;
+pub mod calibrate;
 pub mod cli;
 pub mod export;
 pub mod gait;

@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 /// A value with the line and column it was read from.
@@ -124,4 +125,9 @@ pub fn parse<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, FileErro
         column: e.column,
         message: e.message,
     })
+}
+
+/// Writes `value` as a YAML document (block style).
+pub fn to_string<T: Serialize>(value: &T) -> Result<String, String> {
+    serde_saphyr::to_string(value).map_err(|e| e.to_string())
 }

@@ -1,0 +1,692 @@
+//! Kinematic calibration from measured foot positions (`spider-ik
+//! calibrate`, docs/calibration.md). The only module that uses faer.
+//!
+//! Per leg, the model is the robot's forward kinematics with
+//!
+//! - joint zero offsets δ (servo horn misalignment): the joint stands at
+//!   `q_cmd + δ` when `q_cmd` is commanded through the current calibration;
+//! - optionally the link lengths a1, a2, a3 (DH `a_mm`);
+//! - optionally the mount position x, y, z (the mount yaw is not estimated:
+//!   it turns the leg about the same vertical axis as the coxa offset, so
+//!   the two cannot be told apart).
+//!
+//! The parameters minimise the stacked residuals `FK(params, q_cmd) − p_meas`
+//! (body frame, mm) by Levenberg–Marquardt. Each step is the least-squares
+//! solution of the column-scaled, damped system `[J D⁻¹; √λ I] y = [−r; 0]`
+//! by faer's QR. At the solution, faer's SVD of `J D⁻¹` gives the rank, the
+//! condition number and the covariance `σ² D⁻¹ V S⁻² Vᵀ D⁻¹` with
+//! `σ² = RSS / (m − n)`, whose diagonal gives the standard errors.
+//!
+//! nalgebra's dense matrices are column-major, so faer views them without a
+//! copy through `MatRef::from_column_major_slice` (faer-ext does not support
+//! nalgebra 0.35).
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use faer::MatRef;
+use faer::linalg::solvers::SolveLstsq;
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use serde::Serialize;
+
+use crate::kinematics::joint_frames_leg;
+use crate::robot::{Leg, LegId, Robot};
+use crate::units::{deg_to_rad, rad_to_deg};
+
+/// Which parameters are estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamSet {
+    /// The three joint zero offsets.
+    Offsets,
+    /// Offsets and the link lengths a1, a2, a3.
+    OffsetsLinks,
+    /// Offsets, link lengths and the mount position x, y, z.
+    All,
+}
+
+impl ParamSet {
+    /// Parameters per leg.
+    pub fn count(self) -> usize {
+        match self {
+            ParamSet::Offsets => 3,
+            ParamSet::OffsetsLinks => 6,
+            ParamSet::All => 9,
+        }
+    }
+
+    /// `offsets`, `offsets+links` or `all`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ParamSet::Offsets => "offsets",
+            ParamSet::OffsetsLinks => "offsets+links",
+            ParamSet::All => "all",
+        }
+    }
+}
+
+/// One measured foot position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Line in the measurement file (1-based; 0 when made in code).
+    pub line: u64,
+    /// The leg.
+    pub leg: LegId,
+    /// The commanded joint angles q1, q2, q3 (°).
+    pub q_cmd_deg: [f64; 3],
+    /// The foot as measured, body frame (mm).
+    pub foot_body_mm: Point3<f64>,
+}
+
+/// A bad measurement file.
+#[derive(Debug, thiserror::Error)]
+pub enum MeasurementError {
+    /// The file could not be read.
+    #[error("cannot read measurements '{path}': {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A line is malformed.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The columns of a measurement file.
+pub const COLUMNS: [&str; 7] = ["leg", "q1", "q2", "q3", "x", "y", "z"];
+
+/// Reads a measurement file: a header naming the columns
+/// `leg,q1,q2,q3,x,y,z` (any order), then one measurement per line.
+pub fn read_measurements(path: &Path) -> Result<Vec<Measurement>, MeasurementError> {
+    let file = std::fs::File::open(path).map_err(|e| MeasurementError::Read {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    parse_measurements(file, path)
+}
+
+/// Parses measurements from `input`; `path` names it in errors.
+pub fn parse_measurements(
+    input: impl Read,
+    path: &Path,
+) -> Result<Vec<Measurement>, MeasurementError> {
+    let err = |line: u64, message: String| MeasurementError::Line {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(input);
+    let headers = reader
+        .headers()
+        .map_err(|e| err(1, format!("cannot read the header line: {e}")))?
+        .clone();
+    let mut index = [0usize; 7];
+    for (k, name) in COLUMNS.iter().enumerate() {
+        let found: Vec<usize> = headers
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h == name)
+            .map(|(i, _)| i)
+            .collect();
+        match found.as_slice() {
+            [i] => index[k] = *i,
+            [] => {
+                return Err(err(
+                    1,
+                    format!(
+                        "the header has no column '{name}'; measurements need the columns {}",
+                        COLUMNS.join(",")
+                    ),
+                ));
+            }
+            _ => return Err(err(1, format!("the header names column '{name}' twice"))),
+        }
+    }
+    if let Some(extra) = headers.iter().find(|h| !COLUMNS.contains(h)) {
+        return Err(err(
+            1,
+            format!(
+                "unknown column '{extra}'; measurements have the columns {}",
+                COLUMNS.join(",")
+            ),
+        ));
+    }
+    let mut out = Vec::new();
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = reader.read_record(&mut record).map_err(|e| {
+            let line = e.position().map(|p| p.line()).unwrap_or(0);
+            err(line, format!("malformed CSV: {e}"))
+        })?;
+        if !more {
+            break;
+        }
+        let line = record.position().map(|p| p.line()).unwrap_or(0);
+        let field = |k: usize| record.get(index[k]).unwrap_or("");
+        let leg: LegId = field(0).parse().map_err(|e| err(line, format!("{e}")))?;
+        let mut v = [0.0; 6];
+        for (k, slot) in v.iter_mut().enumerate() {
+            let text = field(k + 1);
+            let x: f64 = text
+                .parse()
+                .map_err(|_| err(line, format!("{} '{text}' is not a number", COLUMNS[k + 1])))?;
+            if !x.is_finite() {
+                return Err(err(
+                    line,
+                    format!("{} must be finite, got '{text}'", COLUMNS[k + 1]),
+                ));
+            }
+            *slot = x;
+        }
+        out.push(Measurement {
+            line,
+            leg,
+            q_cmd_deg: [v[0], v[1], v[2]],
+            foot_body_mm: Point3::new(v[3], v[4], v[5]),
+        });
+    }
+    if out.is_empty() {
+        return Err(err(1, "the file has no measurements".to_string()));
+    }
+    Ok(out)
+}
+
+/// One estimated parameter, in display units (° or mm).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamEstimate {
+    /// `L11 offset`, `a2`, `mount x`, …
+    pub name: String,
+    /// `deg` or `mm`.
+    pub unit: &'static str,
+    /// Value in the robot file.
+    pub nominal: f64,
+    /// Estimated value.
+    pub estimate: f64,
+    /// Standard error, when it can be estimated (identifiable and more
+    /// equations than parameters).
+    pub std_error: Option<f64>,
+}
+
+/// A residual statistic: RMS and the worst measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Residuals {
+    /// Root mean square of the foot position errors (mm).
+    pub rms_mm: f64,
+    /// Largest foot position error (mm).
+    pub worst_mm: f64,
+    /// Its line in the measurement file.
+    pub worst_line: u64,
+}
+
+/// The calibration of one leg.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LegReport {
+    /// The leg (1..4).
+    pub leg: u8,
+    /// Its short name.
+    pub name: &'static str,
+    /// Measurements used.
+    pub measurements: usize,
+    /// Distinct commanded poses among them.
+    pub distinct_poses: usize,
+    /// With the robot file's values.
+    pub before: Residuals,
+    /// With the estimates.
+    pub after: Residuals,
+    /// The parameters.
+    pub params: Vec<ParamEstimate>,
+    /// Singular values of the column-scaled Jacobian at the solution.
+    pub singular_values: Vec<f64>,
+    /// Largest over smallest singular value (infinite when rank-deficient).
+    pub condition_number: f64,
+    /// True when the data determine every parameter.
+    pub identifiable: bool,
+    /// Why not, or other doubts.
+    pub warnings: Vec<String>,
+    /// Levenberg–Marquardt iterations.
+    pub iterations: usize,
+    #[serde(skip)]
+    estimate: Vec<f64>,
+}
+
+/// The calibration of every leg that has measurements.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibrationReport {
+    /// `offsets`, `offsets+links` or `all`.
+    pub params: &'static str,
+    /// Per leg, Leg1 first.
+    pub legs: Vec<LegReport>,
+    #[serde(skip)]
+    set: Option<ParamSet>,
+}
+
+impl CalibrationReport {
+    /// True when every leg's parameters are identifiable.
+    pub fn identifiable(&self) -> bool {
+        self.legs.iter().all(|l| l.identifiable)
+    }
+}
+
+/// Condition number above which the parameters count as not identifiable.
+pub const MAX_CONDITION: f64 = 1e6;
+/// Singular values below this fraction of the largest count as zero.
+const RANK_TOLERANCE: f64 = 1e-10;
+
+/// The leg with parameter vector `p` (internal units: rad, mm) applied to
+/// its DH lengths and mount; the offsets stay separate.
+fn leg_with(leg: &Leg, set: ParamSet, p: &[f64]) -> Leg {
+    let mut dh = leg.dh;
+    let mut mount = leg.mount;
+    if set != ParamSet::Offsets {
+        for j in 0..3 {
+            dh[j].a_mm = p[3 + j];
+        }
+    }
+    if set == ParamSet::All {
+        mount.x_mm = p[6];
+        mount.y_mm = p[7];
+        mount.z_mm = p[8];
+    }
+    Leg::new(
+        leg.id,
+        leg.name.clone(),
+        mount,
+        dh,
+        leg.limits,
+        leg.max_speed_deg_s,
+        leg.neutral_reach_mm,
+        leg.servo,
+    )
+}
+
+/// Foot position (body frame) for commanded `q_cmd_rad` and the Jacobian
+/// columns with respect to the parameters.
+fn model(
+    leg: &Leg,
+    set: ParamSet,
+    p: &[f64],
+    q_cmd_rad: [f64; 3],
+) -> (Point3<f64>, Vec<Vector3<f64>>) {
+    let l = leg_with(leg, set, p);
+    let q = [
+        q_cmd_rad[0] + p[0],
+        q_cmd_rad[1] + p[1],
+        q_cmd_rad[2] + p[2],
+    ];
+    let frames = joint_frames_leg(&l, &q);
+    let origin = |k: usize| -> Vector3<f64> {
+        if k == 0 {
+            Vector3::zeros()
+        } else {
+            frames[k - 1].fixed_view::<3, 1>(0, 3).into_owned()
+        }
+    };
+    let z_axis = |k: usize| -> Vector3<f64> {
+        if k == 0 {
+            Vector3::z()
+        } else {
+            frames[k - 1].fixed_view::<3, 1>(0, 2).into_owned()
+        }
+    };
+    let foot_leg = frames[2].fixed_view::<3, 1>(0, 3).into_owned();
+    let rot = l.body_from_leg().rotation;
+    let mut cols = Vec::with_capacity(set.count());
+    // Joint offsets: revolute joint k turns about z(k−1) through o(k−1).
+    for k in 0..3 {
+        cols.push(rot * z_axis(k).cross(&(foot_leg - origin(k))));
+    }
+    if set != ParamSet::Offsets {
+        // Link lengths: a_k moves the foot along x(k).
+        for f in &frames {
+            cols.push(rot * f.fixed_view::<3, 1>(0, 0).into_owned());
+        }
+    }
+    if set == ParamSet::All {
+        cols.push(Vector3::x());
+        cols.push(Vector3::y());
+        cols.push(Vector3::z());
+    }
+    (l.body_from_leg_point(&Point3::from(foot_leg)), cols)
+}
+
+fn residuals(
+    leg: &Leg,
+    set: ParamSet,
+    p: &[f64],
+    data: &[&Measurement],
+) -> (DVector<f64>, DMatrix<f64>) {
+    let n = set.count();
+    let mut r = DVector::zeros(3 * data.len());
+    let mut j = DMatrix::zeros(3 * data.len(), n);
+    for (k, m) in data.iter().enumerate() {
+        let q = m.q_cmd_deg.map(deg_to_rad);
+        let (foot, cols) = model(leg, set, p, q);
+        let e = foot - m.foot_body_mm;
+        for i in 0..3 {
+            r[3 * k + i] = e[i];
+            for (c, col) in cols.iter().enumerate() {
+                j[(3 * k + i, c)] = col[i];
+            }
+        }
+    }
+    (r, j)
+}
+
+fn stats(r: &DVector<f64>, data: &[&Measurement]) -> Residuals {
+    let mut worst = (0.0, 0);
+    let mut sum = 0.0;
+    for (k, m) in data.iter().enumerate() {
+        let e = (r[3 * k].powi(2) + r[3 * k + 1].powi(2) + r[3 * k + 2].powi(2)).sqrt();
+        sum += e * e;
+        if e > worst.0 {
+            worst = (e, m.line);
+        }
+    }
+    Residuals {
+        rms_mm: (sum / data.len().max(1) as f64).sqrt(),
+        worst_mm: worst.0,
+        worst_line: worst.1,
+    }
+}
+
+/// A faer view of a nalgebra matrix (both column-major), without a copy.
+fn view(m: &DMatrix<f64>) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols())
+}
+
+/// One damped, scaled least-squares step: `argmin |J D⁻¹ y + r|² + λ|y|²`,
+/// returned as `Δ = D⁻¹ y`.
+fn lm_step(j: &DMatrix<f64>, r: &DVector<f64>, scale: &[f64], lambda: f64) -> DVector<f64> {
+    let (m, n) = j.shape();
+    let mut a = DMatrix::zeros(m + n, n);
+    let mut b = DMatrix::zeros(m + n, 1);
+    for c in 0..n {
+        for i in 0..m {
+            a[(i, c)] = j[(i, c)] / scale[c];
+        }
+        a[(m + c, c)] = lambda.sqrt();
+    }
+    for i in 0..m {
+        b[(i, 0)] = -r[i];
+    }
+    let y = view(&a).qr().solve_lstsq(view(&b));
+    DVector::from_fn(n, |c, _| y[(c, 0)] / scale[c])
+}
+
+/// Calibrates every leg that has measurements.
+pub fn calibrate(robot: &Robot, data: &[Measurement], set: ParamSet) -> CalibrationReport {
+    let legs = LegId::ALL
+        .iter()
+        .filter_map(|&id| {
+            let mine: Vec<&Measurement> = data.iter().filter(|m| m.leg == id).collect();
+            (!mine.is_empty()).then(|| calibrate_leg(robot.leg(id), &mine, set))
+        })
+        .collect();
+    CalibrationReport {
+        params: set.name(),
+        legs,
+        set: Some(set),
+    }
+}
+
+fn nominal(leg: &Leg, set: ParamSet) -> Vec<f64> {
+    let mut p = vec![0.0, 0.0, 0.0];
+    if set != ParamSet::Offsets {
+        p.extend(leg.dh.iter().map(|d| d.a_mm));
+    }
+    if set == ParamSet::All {
+        p.extend([leg.mount.x_mm, leg.mount.y_mm, leg.mount.z_mm]);
+    }
+    p
+}
+
+fn names(leg: LegId, set: ParamSet) -> Vec<(String, &'static str)> {
+    let mut v: Vec<(String, &'static str)> = (1..=3)
+        .map(|j| (format!("{} offset", leg.joint_name(j)), "deg"))
+        .collect();
+    if set != ParamSet::Offsets {
+        v.extend((1..=3).map(|j| (format!("a{j} (L{j})"), "mm")));
+    }
+    if set == ParamSet::All {
+        v.extend(["mount x", "mount y", "mount z"].map(|s| (s.to_string(), "mm")));
+    }
+    v
+}
+
+fn calibrate_leg(leg: &Leg, data: &[&Measurement], set: ParamSet) -> LegReport {
+    let n = set.count();
+    let m = 3 * data.len();
+    let p0 = nominal(leg, set);
+    let (r0, _) = residuals(leg, set, &p0, data);
+    let before = stats(&r0, data);
+
+    // Levenberg–Marquardt.
+    let mut p = DVector::from_vec(p0.clone());
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    for _ in 0..200 {
+        iterations += 1;
+        let (r, j) = residuals(leg, set, p.as_slice(), data);
+        let cost = r.norm_squared();
+        if cost < 1e-26 {
+            break;
+        }
+        let scale: Vec<f64> = (0..n).map(|c| j.column(c).norm().max(1e-12)).collect();
+        let mut improved = false;
+        while lambda < 1e12 {
+            let step = lm_step(&j, &r, &scale, lambda);
+            let trial = &p + &step;
+            let (rt, _) = residuals(leg, set, trial.as_slice(), data);
+            if rt.norm_squared() < cost {
+                let scaled: f64 = (0..n)
+                    .map(|c| (step[c] * scale[c]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                p = trial;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = scaled > 1e-13 * (1.0 + cost.sqrt());
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+
+    let (r, j) = residuals(leg, set, p.as_slice(), data);
+    let after = stats(&r, data);
+    let scale: Vec<f64> = (0..n).map(|c| j.column(c).norm().max(1e-12)).collect();
+    let js = DMatrix::from_fn(m, n, |i, c| j[(i, c)] / scale[c]);
+    let mut warnings = Vec::new();
+    let (singular_values, v) = match view(&js).thin_svd() {
+        Ok(svd) => {
+            let s: Vec<f64> = (0..svd.S().dim()).map(|k| svd.S()[k]).collect();
+            let vm = svd.V();
+            let v = DMatrix::from_fn(vm.nrows(), vm.ncols(), |i, k| vm[(i, k)]);
+            (s, Some(v))
+        }
+        Err(e) => {
+            warnings.push(format!("the SVD of the Jacobian failed ({e:?})"));
+            (Vec::new(), None)
+        }
+    };
+    let s_max = singular_values.first().copied().unwrap_or(0.0);
+    let rank = singular_values
+        .iter()
+        .filter(|&&s| s > s_max * RANK_TOLERANCE)
+        .count();
+    let condition_number = match singular_values.last() {
+        Some(&s_min) if singular_values.len() == n && s_min > s_max * RANK_TOLERANCE => {
+            s_max / s_min
+        }
+        _ => f64::INFINITY,
+    };
+    let param_names = names(leg.id, set);
+    let mut identifiable = v.is_some();
+    if rank < n || condition_number > MAX_CONDITION {
+        identifiable = false;
+        // The parameters that the weakest direction mixes.
+        let mixed: Vec<String> = v
+            .as_ref()
+            .map(|v| {
+                let k = v.ncols().saturating_sub(1);
+                (0..n)
+                    .filter(|&i| v.ncols() > 0 && v[(i, k)].abs() >= 0.2)
+                    .map(|i| param_names[i].0.clone())
+                    .collect()
+            })
+            .unwrap_or_default();
+        warnings.push(format!(
+            "not identifiable from these measurements: {} equations for {n} parameters, rank {rank}, condition number {}; the data cannot separate {}",
+            m,
+            if condition_number.is_finite() {
+                format!("{condition_number:.3e}")
+            } else {
+                "infinite".to_string()
+            },
+            if mixed.is_empty() {
+                "the parameters".to_string()
+            } else {
+                mixed.join(", ")
+            }
+        ));
+    }
+    let mut poses: Vec<[u64; 3]> = data
+        .iter()
+        .map(|d| d.q_cmd_deg.map(|q| ((q * 1e9).round() as i64) as u64))
+        .collect();
+    poses.sort();
+    poses.dedup();
+    let distinct_poses = poses.len();
+    let needed = n.div_ceil(3) + 1;
+    if distinct_poses < needed {
+        identifiable = false;
+        warnings.push(format!(
+            "not identifiable: {distinct_poses} distinct pose{} for {n} parameters; measure at least {needed} different poses, spread over the joint ranges",
+            if distinct_poses == 1 { "" } else { "s" }
+        ));
+    }
+    let dof = m.saturating_sub(n);
+    let sigma2 = (dof > 0).then(|| r.norm_squared() / dof as f64);
+    let std_errors: Vec<Option<f64>> = match (&v, sigma2, identifiable) {
+        (Some(v), Some(s2), true) => (0..n)
+            .map(|i| {
+                let var: f64 = (0..n)
+                    .map(|k| (v[(i, k)] / singular_values[k]).powi(2))
+                    .sum::<f64>()
+                    * s2;
+                Some(var.sqrt() / scale[i])
+            })
+            .collect(),
+        _ => vec![None; n],
+    };
+    let params = param_names
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, unit))| {
+            let to_display = |x: f64| if unit == "deg" { rad_to_deg(x) } else { x };
+            ParamEstimate {
+                name,
+                unit,
+                nominal: to_display(p0[i]),
+                estimate: to_display(p[i]),
+                std_error: std_errors[i].map(to_display),
+            }
+        })
+        .collect();
+    LegReport {
+        leg: leg.id.number(),
+        name: leg.id.short_name(),
+        measurements: data.len(),
+        distinct_poses,
+        before,
+        after,
+        params,
+        singular_values,
+        condition_number,
+        identifiable,
+        warnings,
+        iterations,
+        estimate: p.as_slice().to_vec(),
+    }
+}
+
+/// What [`corrected_robot`] changed, one line per change.
+pub type Changes = Vec<String>;
+
+/// The robot with the estimates of every identifiable leg applied: joint
+/// offsets into the servo centres (`centre_us − direction · us_per_deg ·
+/// δ°`, so that a commanded angle puts the joint there), link lengths into
+/// the DH `a_mm`, the mount position into the mount. Legs that are not
+/// identifiable keep their values.
+pub fn corrected_robot(robot: &Robot, report: &CalibrationReport) -> (Robot, Changes) {
+    let mut out = robot.clone();
+    let mut changes = Vec::new();
+    let Some(set) = report.set else {
+        return (out, changes);
+    };
+    for lr in report.legs.iter().filter(|l| l.identifiable) {
+        let Some(id) = LegId::from_number(lr.leg) else {
+            continue;
+        };
+        let leg = robot.leg(id);
+        let mut servo = leg.servo;
+        for (j, s) in servo.iter_mut().enumerate() {
+            let delta_deg = rad_to_deg(lr.estimate[j]);
+            let centre = s.centre_us - f64::from(s.direction) * s.us_per_deg * delta_deg;
+            changes.push(format!(
+                "{}: offset {delta_deg:+.4} deg, servo centre_us {} -> {centre:.4}",
+                id.joint_name(j + 1),
+                s.centre_us
+            ));
+            s.centre_us = centre;
+        }
+        let changed = leg_with(leg, set, &lr.estimate);
+        if set != ParamSet::Offsets {
+            for j in 0..3 {
+                changes.push(format!(
+                    "leg {} a{} {} -> {:.4} mm",
+                    id.number(),
+                    j + 1,
+                    leg.dh[j].a_mm,
+                    changed.dh[j].a_mm
+                ));
+            }
+        }
+        if set == ParamSet::All {
+            changes.push(format!(
+                "leg {} mount ({}, {}, {}) -> ({:.4}, {:.4}, {:.4}) mm",
+                id.number(),
+                leg.mount.x_mm,
+                leg.mount.y_mm,
+                leg.mount.z_mm,
+                changed.mount.x_mm,
+                changed.mount.y_mm,
+                changed.mount.z_mm
+            ));
+        }
+        out.legs[id.index()] = Leg::new(
+            id,
+            leg.name.clone(),
+            changed.mount,
+            changed.dh,
+            leg.limits,
+            leg.max_speed_deg_s,
+            leg.neutral_reach_mm,
+            servo,
+        );
+    }
+    (out, changes)
+}
