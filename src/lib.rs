@@ -31,6 +31,7 @@ pub mod servo;
 pub mod sim;
 pub mod table;
 pub mod units;
+pub mod urdf;
 pub mod yaml;
 
 pub use kinematics::{IkError, IkSolution, JointAngles};

@@ -53,6 +53,23 @@ enum Command {
     /// A leg's reachable region in its vertical plane, with the joint limits; --plot draws it.
     #[command(after_help = "Example:\n  spider-ik workspace --leg 1 --plot out/leg1-reach.png")]
     Workspace(WorkspaceArgs),
+    /// Estimate joint zero offsets (and links, mount) from measured foot positions.
+    #[command(
+        after_help = "Examples:\n  spider-ik calibrate --measurements docs/examples/calibration.csv\n  spider-ik calibrate --measurements jig.csv --params offsets+links --write robots/mine.yaml"
+    )]
+    Calibrate(super::calibrate::CalibrateArgs),
+    /// Write the robot as URDF (ROS, PyBullet, MuJoCo): links, revolute joints, limits, visuals, inertias.
+    #[command(
+        after_help = "Examples:\n  spider-ik urdf --output out/spider.urdf\n  spider-ik --robot robots/mine.yaml urdf > mine.urdf"
+    )]
+    Urdf(UrdfArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct UrdfArgs {
+    /// Output file (default stdout); written only when complete.
+    #[arg(long, value_name = "FILE")]
+    output: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -208,6 +225,31 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
         Command::Workspace(a) => workspace(&robot, a, &mut text)?,
+        Command::Urdf(a) => {
+            let mut out = Output::open(a.output.as_deref())?;
+            let urdf = crate::urdf::to_urdf(&robot);
+            if let Err(e) = out.write_all(urdf.as_bytes()) {
+                if is_broken_pipe(&e) {
+                    return Ok(Exit::Success);
+                }
+                return Err(super::write_error("the URDF", e));
+            }
+            out.commit()?;
+            if let Some(p) = &a.output {
+                let _ = writeln!(
+                    text,
+                    "wrote {} ({} links, {} joints)",
+                    p.display(),
+                    1 + 4 * 4,
+                    4 * 4
+                );
+            }
+        }
+        Command::Calibrate(a) => {
+            let exit = super::calibrate::run(&robot, &cli.robot.robot, a, &mut text)?;
+            super::print_stdout(&text)?;
+            return Ok(exit);
+        }
     }
     super::print_stdout(&text)?;
     Ok(Exit::Success)

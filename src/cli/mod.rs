@@ -10,6 +10,7 @@
 //! | 1 | a target is unreachable, some batch rows failed, FK angles are outside the limits, a gait fails its check, a table is invalid |
 //! | 2 | bad usage or bad input file (robot file, CSV header, I/O) |
 
+pub mod calibrate;
 pub mod gait;
 pub mod ik;
 pub mod run;
