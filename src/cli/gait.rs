@@ -20,6 +20,8 @@ pub const GAITS_DIR: &str = "gaits";
 pub struct Cli {
     #[command(flatten)]
     robot: RobotArgs,
+    #[command(flatten)]
+    verbosity: super::VerbosityArgs,
     #[command(subcommand)]
     command: Command,
 }
@@ -52,6 +54,16 @@ enum Command {
     /// Print a binary table's header and validate it (non-zero exit if invalid).
     #[command(after_help = "Example:\n  spider-gait inspect out/forward.bin")]
     Inspect(InspectArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    #[command(
+        after_help = "Example:\n  spider-gait completions fish > ~/.config/fish/completions/spider-gait.fish"
+    )]
+    Completions(super::shell::CompletionsArgs),
+    /// Print the man page, or write one per subcommand into a folder.
+    #[command(
+        after_help = "Examples:\n  spider-gait man | man -l -\n  spider-gait man --out ~/.local/share/man/man1"
+    )]
+    Man(super::shell::ManArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -235,9 +247,12 @@ enum TableFormat {
 
 /// Runs `spider-gait` with parsed arguments.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
+    cli.verbosity.apply();
     let mut out = String::new();
     // `inspect` reads a table only; everything else needs the robot.
     let robot = match &cli.command {
+        Command::Completions(a) => return super::shell::completions::<Cli>(a),
+        Command::Man(a) => return super::shell::man::<Cli>(a),
         Command::Inspect(a) => {
             let exit = inspect(&a.file, &mut out)?;
             super::print_stdout(&out)?;
@@ -303,9 +318,19 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             }
             exit
         }
-        Command::Export(a) => export(&robot, &cli.robot.robot, a, &mut out)?,
-        Command::Plot(a) => plot(&robot, a, &mut out)?,
+        Command::Export(a) => {
+            // A command that writes files: stdout only sums them up.
+            let exit = export(&robot, &cli.robot.robot, a, &mut out)?;
+            super::print_summary(&out)?;
+            return Ok(exit);
+        }
+        Command::Plot(a) => {
+            let exit = plot(&robot, a, &mut out)?;
+            super::print_summary(&out)?;
+            return Ok(exit);
+        }
         Command::Inspect(a) => inspect(&a.file, &mut out)?,
+        Command::Completions(_) | Command::Man(_) => Exit::Success,
         Command::Reach(a) => {
             let (_, spec) = load_gait(&a.gait)?;
             let table = plan(&robot, &spec, &PlanArgs { no_sway: true })?;
@@ -372,6 +397,7 @@ fn export(
     };
     let spinner = super::spinner();
     let result = crate::export::export(robot, robot_file, &gaits, &opts, &mut |msg| {
+        super::info(msg);
         spinner.set_message(msg.to_string())
     });
     spinner.finish_and_clear();
@@ -510,6 +536,7 @@ fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError>
     for name in &names {
         let (_, spec) = load_gait(name)?;
         let table = plan(robot, &spec, &PlanArgs { no_sway: false })?;
+        super::info(&format!("drawing {}", spec.name));
         spinner.set_message(format!("drawing {}", spec.name));
         let files = crate::plot::gait_plots(robot, &table, &a.out, &opts)
             .map_err(|e| CliError::usage(e.to_string()))?;

@@ -24,6 +24,8 @@ use crate::units::{AngleUnit, rad_to_deg};
 pub struct Cli {
     #[command(flatten)]
     robot: RobotArgs,
+    #[command(flatten)]
+    verbosity: super::VerbosityArgs,
     #[command(subcommand)]
     command: Command,
 }
@@ -49,6 +51,9 @@ enum Command {
     )]
     Reach(ReachArgs),
     /// Validate a robot file and print a summary (or the resolved robot as JSON).
+    #[command(
+        after_help = "Examples:\n  spider-ik check-robot\n  spider-ik --robot robots/mine.yaml check-robot --format json > resolved.json"
+    )]
     CheckRobot(CheckRobotArgs),
     /// A leg's reachable region in its vertical plane, with the joint limits; --plot draws it.
     #[command(after_help = "Example:\n  spider-ik workspace --leg 1 --plot out/leg1-reach.png")]
@@ -63,6 +68,16 @@ enum Command {
         after_help = "Examples:\n  spider-ik urdf --output out/spider.urdf\n  spider-ik --robot robots/mine.yaml urdf > mine.urdf"
     )]
     Urdf(UrdfArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    #[command(
+        after_help = "Examples:\n  spider-ik completions bash > ~/.local/share/bash-completion/completions/spider-ik\n  spider-ik completions zsh > ~/.zfunc/_spider-ik"
+    )]
+    Completions(super::shell::CompletionsArgs),
+    /// Print the man page, or write one per subcommand into a folder.
+    #[command(
+        after_help = "Examples:\n  spider-ik man | man -l -\n  spider-ik man --out ~/.local/share/man/man1"
+    )]
+    Man(super::shell::ManArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -211,6 +226,12 @@ impl From<DirectionArg> for Direction {
 
 /// Runs `spider-ik` with parsed arguments.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
+    cli.verbosity.apply();
+    match &cli.command {
+        Command::Completions(a) => return super::shell::completions::<Cli>(a),
+        Command::Man(a) => return super::shell::man::<Cli>(a),
+        _ => {}
+    }
     let robot = cli.robot.load()?;
     let mut text = String::new();
     match &cli.command {
@@ -224,6 +245,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         }
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
+        Command::Completions(_) | Command::Man(_) => {}
         Command::Workspace(a) => workspace(&robot, a, &mut text)?,
         Command::Urdf(a) => {
             let mut out = Output::open(a.output.as_deref())?;
@@ -236,13 +258,13 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             }
             out.commit()?;
             if let Some(p) = &a.output {
-                let _ = writeln!(
-                    text,
-                    "wrote {} ({} links, {} joints)",
+                return super::print_summary(&format!(
+                    "wrote {} ({} links, {} joints)\n",
                     p.display(),
                     1 + 4 * 4,
                     4 * 4
-                );
+                ))
+                .map(|_| Exit::Success);
             }
         }
         Command::Calibrate(a) => {
@@ -469,11 +491,7 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError>
     if outside.is_empty() {
         Ok(Exit::Success)
     } else {
-        let _ = writeln!(
-            std::io::stderr(),
-            "spider-ik: warning: {leg_id}: {}",
-            outside.join("; ")
-        );
+        super::warn(&format!("{leg_id}: {}", outside.join("; ")));
         Ok(Exit::Failure)
     }
 }

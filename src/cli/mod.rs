@@ -14,6 +14,7 @@ pub mod calibrate;
 pub mod gait;
 pub mod ik;
 pub mod run;
+pub mod shell;
 
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, IsTerminal, Read, Write};
@@ -92,9 +93,19 @@ pub fn finish(program: &str, outcome: Result<Exit, CliError>) -> ExitCode {
 }
 
 /// Parses the command line. `--help` and `--version` print as usual; any
-/// usage error is printed as one line and exits with status 2.
-pub fn parse<T: clap::Parser>(program: &str) -> T {
-    match T::try_parse() {
+/// usage error is printed as one line and exits with status 2. `NO_COLOR`
+/// (set and not empty) turns colour off in help and errors, whatever the
+/// terminal.
+pub fn parse<T: clap::Parser>(program: &'static str) -> T {
+    let _ = PROGRAM.set(program);
+    let mut command = T::command();
+    if no_color() {
+        command = command.color(clap::ColorChoice::Never);
+    }
+    let parsed = command
+        .try_get_matches()
+        .and_then(|mut m| T::from_arg_matches_mut(&mut m));
+    match parsed {
         Ok(args) => args,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -121,6 +132,104 @@ pub fn parse<T: clap::Parser>(program: &str) -> T {
     }
 }
 
+/// True when `NO_COLOR` is set to a non-empty value (no-color.org).
+pub fn no_color() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
+
+static PROGRAM: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
+
+/// How much a command says on stderr (and, for commands that write files,
+/// whether it sums them up on stdout).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    /// `--quiet`: results and errors only.
+    Quiet,
+    /// The default: results, summaries, warnings, progress on a terminal.
+    Normal,
+    /// `--verbose`: also every file read and written and each step's time.
+    Verbose,
+}
+
+static LEVEL: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(1);
+
+/// `--quiet` and `--verbose`, the same in every binary (global: they may
+/// come before or after the subcommand).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct VerbosityArgs {
+    /// Print results and errors only: no progress, no warnings, no summary of the files written.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Also print on stderr what is read and written and how long each step takes.
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+}
+
+impl VerbosityArgs {
+    /// Sets the process-wide level.
+    pub fn apply(&self) {
+        set_level(match (self.quiet, self.verbose) {
+            (true, _) => Level::Quiet,
+            (_, true) => Level::Verbose,
+            _ => Level::Normal,
+        });
+    }
+}
+
+/// Sets the level for this process.
+pub fn set_level(level: Level) {
+    LEVEL.store(level as u8, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The current level.
+pub fn level() -> Level {
+    match LEVEL.load(std::sync::atomic::Ordering::Relaxed) {
+        0 => Level::Quiet,
+        1 => Level::Normal,
+        _ => Level::Verbose,
+    }
+}
+
+/// A warning on stderr (`PROGRAM: warning: …`), unless `--quiet`.
+pub fn warn(message: &str) {
+    if level() > Level::Quiet {
+        let program = PROGRAM.get().copied().unwrap_or("spider-kit");
+        let _ = writeln!(
+            io::stderr(),
+            "{program}: warning: {}",
+            message.replace(['\n', '\r'], " ")
+        );
+    }
+}
+
+/// A detail on stderr (`PROGRAM: …`), only with `--verbose`.
+pub fn info(message: &str) {
+    if level() == Level::Verbose {
+        let program = PROGRAM.get().copied().unwrap_or("spider-kit");
+        let _ = writeln!(io::stderr(), "{program}: {message}");
+    }
+}
+
+/// Runs `step`, and with `--verbose` says what it was and how long it took.
+pub fn timed<T>(what: &str, step: impl FnOnce() -> T) -> T {
+    let start = std::time::Instant::now();
+    let out = step();
+    info(&format!(
+        "{what}: {:.1} ms",
+        start.elapsed().as_secs_f64() * 1000.0
+    ));
+    out
+}
+
+/// Prints the summary of a command that writes files (stdout), unless
+/// `--quiet`.
+pub fn print_summary(text: &str) -> Result<(), CliError> {
+    if level() == Level::Quiet {
+        return Ok(());
+    }
+    print_stdout(text)
+}
+
 /// `--robot FILE`, shared by every subcommand.
 #[derive(Debug, Clone, Args)]
 pub struct RobotArgs {
@@ -132,7 +241,11 @@ pub struct RobotArgs {
 impl RobotArgs {
     /// Loads and validates the robot file.
     pub fn load(&self) -> Result<Robot, CliError> {
-        Ok(robot::load(&self.robot)?)
+        let robot = timed(
+            &format!("read robot file '{}'", self.robot.display()),
+            || robot::load(&self.robot),
+        )?;
+        Ok(robot)
     }
 }
 
@@ -318,7 +431,7 @@ pub fn is_broken_pipe(e: &io::Error) -> bool {
 /// A spinner with a message for multi-step work, drawn only when stderr is
 /// a terminal.
 pub fn spinner() -> indicatif::ProgressBar {
-    if io::stderr().is_terminal() {
+    if io::stderr().is_terminal() && level() > Level::Quiet {
         let s =
             indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
         s.enable_steady_tick(std::time::Duration::from_millis(100));
@@ -333,7 +446,9 @@ pub fn spinner() -> indicatif::ProgressBar {
 pub fn progress_bar(len: Option<u64>) -> indicatif::ProgressBar {
     const LARGE_INPUT_BYTES: u64 = 4 << 20;
     match len {
-        Some(n) if n >= LARGE_INPUT_BYTES && io::stderr().is_terminal() => {
+        Some(n)
+            if n >= LARGE_INPUT_BYTES && io::stderr().is_terminal() && level() > Level::Quiet =>
+        {
             let bar = indicatif::ProgressBar::with_draw_target(
                 Some(n),
                 indicatif::ProgressDrawTarget::stderr(),

@@ -20,6 +20,8 @@ pub const DEFAULT_POLICY: &str = "robots/controller.yaml";
 #[derive(Debug, Parser)]
 #[command(name = "spider-run", version, about, long_about = None)]
 pub struct Cli {
+    #[command(flatten)]
+    verbosity: super::VerbosityArgs,
     #[command(subcommand)]
     command: Command,
 }
@@ -36,6 +38,16 @@ enum Command {
         after_help = "Examples:\n  spider-gait export && spider-run sim --world worlds/corridor.yaml\n  spider-run sim --world worlds/dead-end.yaml --out out/sim/dead-end"
     )]
     Sim(SimArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    #[command(
+        after_help = "Example:\n  spider-run completions bash > ~/.local/share/bash-completion/completions/spider-run"
+    )]
+    Completions(super::shell::CompletionsArgs),
+    /// Print the man page, or write one per subcommand into a folder.
+    #[command(
+        after_help = "Examples:\n  spider-run man | man -l -\n  spider-run man --out ~/.local/share/man/man1"
+    )]
+    Man(super::shell::ManArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -79,12 +91,16 @@ struct SimArgs {
 
 /// Runs the parsed command line; the text goes to stdout.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
+    cli.verbosity.apply();
     let mut out = String::new();
     let exit = match &cli.command {
         Command::Replay(a) => replay(a, &mut out)?,
         Command::Sim(a) => simulate(a, &mut out)?,
+        Command::Completions(a) => return super::shell::completions::<Cli>(a),
+        Command::Man(a) => return super::shell::man::<Cli>(a),
     };
-    super::print_stdout(&out)?;
+    // Both commands write files; stdout sums them up.
+    super::print_summary(&out)?;
     Ok(exit)
 }
 
@@ -93,10 +109,22 @@ fn load_policy(path: &Path) -> Result<Policy, CliError> {
 }
 
 fn load_tables(dir: &Path, policy: &Policy) -> Result<TableSet, CliError> {
-    TableSet::load(dir, &policy.gaits()).map_err(|e| match e {
+    let set = super::timed(&format!("loaded the tables of '{}'", dir.display()), || {
+        TableSet::load(dir, &policy.gaits())
+    })
+    .map_err(|e| match e {
         TableError::Read { .. } => CliError::usage(e.to_string()),
         _ => CliError::failure(e.to_string()),
-    })
+    })?;
+    for t in set.all() {
+        super::info(&format!(
+            "  {} ({} frames, CRC-32 {:#010x})",
+            t.path.display(),
+            t.frame_count(),
+            t.crc32
+        ));
+    }
+    Ok(set)
 }
 
 fn run_error(e: RunError) -> CliError {
@@ -130,17 +158,19 @@ fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
         CsvServoStream::new(Output::open(Some(&pwm_path))?, &pwm_name).map_err(run_error)?;
     let mut log = JsonLinesLog::new(Output::open(Some(&log_path))?, &log_name);
     let end = trace.end_us();
-    let summary = crate::runtime::run(
-        &mut controller,
-        &mut trace,
-        &mut pwm,
-        &mut log,
-        &crate::runtime::RunEnd {
-            at_us: end,
-            reason: "end of trace".to_string(),
-            when_stopped: false,
-        },
-    )
+    let summary = super::timed("replayed the trace", || {
+        crate::runtime::run(
+            &mut controller,
+            &mut trace,
+            &mut pwm,
+            &mut log,
+            &crate::runtime::RunEnd {
+                at_us: end,
+                reason: "end of trace".to_string(),
+                when_stopped: false,
+            },
+        )
+    })
     .map_err(run_error)?;
     // Both files appear only when the whole run has been written.
     pwm.finish().map_err(run_error)?.commit()?;
@@ -170,7 +200,9 @@ fn simulate(a: &SimArgs, out: &mut String) -> Result<Exit, CliError> {
     let tables = load_tables(&a.tables.tables, &policy)?;
     let spinner = super::spinner();
     spinner.set_message(format!("simulating {}", world.name));
-    let report = sim::simulate(&robot, &world, &tables, policy);
+    let report = super::timed(&format!("simulated '{}'", world.name), || {
+        sim::simulate(&robot, &world, &tables, policy)
+    });
     spinner.finish_and_clear();
     let report = report.map_err(|e| match e {
         SimError::Run(e) => run_error(e),
