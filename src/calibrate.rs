@@ -131,37 +131,8 @@ pub fn parse_measurements(
         .headers()
         .map_err(|e| err(1, format!("cannot read the header line: {e}")))?
         .clone();
-    let mut index = [0usize; 7];
-    for (k, name) in COLUMNS.iter().enumerate() {
-        let found: Vec<usize> = headers
-            .iter()
-            .enumerate()
-            .filter(|(_, h)| h == name)
-            .map(|(i, _)| i)
-            .collect();
-        match found.as_slice() {
-            [i] => index[k] = *i,
-            [] => {
-                return Err(err(
-                    1,
-                    format!(
-                        "the header has no column '{name}'; measurements need the columns {}",
-                        COLUMNS.join(",")
-                    ),
-                ));
-            }
-            _ => return Err(err(1, format!("the header names column '{name}' twice"))),
-        }
-    }
-    if let Some(extra) = headers.iter().find(|h| !COLUMNS.contains(h)) {
-        return Err(err(
-            1,
-            format!(
-                "unknown column '{extra}'; measurements have the columns {}",
-                COLUMNS.join(",")
-            ),
-        ));
-    }
+    let index =
+        crate::columns::locate(&headers, &COLUMNS, "a measurement file").map_err(|m| err(1, m))?;
     let mut out = Vec::new();
     let mut record = csv::StringRecord::new();
     loop {

@@ -20,8 +20,10 @@
 pub mod batch;
 pub mod calibrate;
 pub mod cli;
+pub mod columns;
 pub mod export;
 pub mod gait;
+pub mod geometry;
 pub mod kinematics;
 pub mod plot;
 pub mod reach;

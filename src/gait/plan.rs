@@ -241,26 +241,7 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
     // 4. Frames.
     let total: u32 = plan.iter().map(|s| s.frames).sum();
     let period = spec.cycle_time_ms / f64::from(total);
-    let mut frames = Vec::with_capacity(total as usize);
-    for seg in &plan {
-        for j in 1..=seg.frames {
-            let s = smoothstep(f64::from(j) / f64::from(seg.frames));
-            let body = lerp(&seg.from.body, &seg.to.body, s);
-            let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
-            let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
-            frames.push(make_frame(
-                robot,
-                knee,
-                frames.len(),
-                frames.len() as f64 * period,
-                seg.phase,
-                seg.leg,
-                stance,
-                body,
-                feet_world,
-            ));
-        }
-    }
+    let frames = interpolate(robot, knee, &plan, period);
 
     Ok(GaitTable {
         robot_name: robot.name.clone(),
@@ -502,26 +483,7 @@ impl TransitionSearch<'_> {
     fn table(&self, name: String, segments: &[Segment], notes: Vec<String>) -> GaitTable {
         let (robot, to, knee) = (self.robot, self.to, self.to.knee);
         let period = to.frame_period_ms;
-        let mut frames = Vec::new();
-        for seg in segments {
-            for j in 1..=seg.frames {
-                let s = smoothstep(f64::from(j) / f64::from(seg.frames));
-                let body = lerp(&seg.from.body, &seg.to.body, s);
-                let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
-                let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
-                frames.push(make_frame(
-                    robot,
-                    knee,
-                    frames.len(),
-                    frames.len() as f64 * period,
-                    seg.phase,
-                    seg.leg,
-                    stance,
-                    body,
-                    feet_world,
-                ));
-            }
-        }
+        let frames = interpolate(robot, knee, segments, period);
         GaitTable {
             robot_name: robot.name.clone(),
             gait_name: name,
@@ -545,6 +507,33 @@ impl TransitionSearch<'_> {
             notes,
         }
     }
+}
+
+/// The frames of a plan: each segment's poses eased by smoothstep, one frame
+/// every `period_ms`, with the IK of every foot.
+fn interpolate(robot: &Robot, knee: Knee, segments: &[Segment], period_ms: f64) -> Vec<Frame> {
+    let total: u32 = segments.iter().map(|s| s.frames).sum();
+    let mut frames = Vec::with_capacity(total as usize);
+    for seg in segments {
+        for j in 1..=seg.frames {
+            let s = smoothstep(f64::from(j) / f64::from(seg.frames));
+            let body = lerp(&seg.from.body, &seg.to.body, s);
+            let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
+            let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
+            frames.push(make_frame(
+                robot,
+                knee,
+                frames.len(),
+                frames.len() as f64 * period_ms,
+                seg.phase,
+                seg.leg,
+                stance,
+                body,
+                feet_world,
+            ));
+        }
+    }
+    frames
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -11,34 +11,7 @@ use nalgebra::Point2;
 /// With fewer than three distinct feet the "polygon" is the point or segment
 /// they span.
 pub fn support_polygon(feet: &[Point2<f64>]) -> Vec<Point2<f64>> {
-    // Andrew's monotone chain; input is at most four points.
-    let mut pts: Vec<Point2<f64>> = feet.to_vec();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    pts.dedup_by(|a, b| (a.x - b.x).abs() < 1e-12 && (a.y - b.y).abs() < 1e-12);
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>| {
-        (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
-    };
-    let mut hull: Vec<Point2<f64>> = Vec::with_capacity(pts.len() * 2);
-    for p in &pts {
-        while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
-            hull.pop();
-        }
-        hull.push(*p);
-    }
-    let lower_len = hull.len() + 1;
-    for p in pts.iter().rev().skip(1) {
-        while hull.len() >= lower_len
-            && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
-        {
-            hull.pop();
-        }
-        hull.push(*p);
-    }
-    hull.pop();
-    hull
+    crate::geometry::convex_hull(feet)
 }
 
 /// Distance from `p` to the segment `a`–`b`.

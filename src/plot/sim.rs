@@ -71,7 +71,7 @@ impl Chart for SimChart<'_> {
             r.run.end_us as f64 / 1e6
         );
         let mut chart = cartesian(area, &title, x, y, ("world x (mm)", "world y (mm)"))?;
-        let rect = |rc: &crate::sim::geometry::Rect| [(rc.min.x, rc.min.y), (rc.max.x, rc.max.y)];
+        let rect = |rc: &crate::geometry::Rect| [(rc.min.x, rc.min.y), (rc.max.x, rc.max.y)];
         if let Some(g) = &w.goal {
             chart
                 .draw_series(std::iter::once(Rectangle::new(

@@ -30,13 +30,18 @@ impl<W: Write> CsvServoStream<W> {
     }
 
     /// The writer, flushed.
-    pub fn finish(mut self) -> Result<W, RunError> {
-        self.out.flush().map_err(|source| RunError::Write {
-            what: self.what.clone(),
-            source,
-        })?;
-        Ok(self.out)
+    pub fn finish(self) -> Result<W, RunError> {
+        flushed(self.out, &self.what)
     }
+}
+
+/// `out`, flushed (`what` names it in the error).
+fn flushed<W: Write>(mut out: W, what: &str) -> Result<W, RunError> {
+    out.flush().map_err(|source| RunError::Write {
+        what: what.to_string(),
+        source,
+    })?;
+    Ok(out)
 }
 
 impl<W: Write> ServoOutput for CsvServoStream<W> {
@@ -80,12 +85,8 @@ impl<W: Write> JsonLinesLog<W> {
     }
 
     /// The writer, flushed.
-    pub fn finish(mut self) -> Result<W, RunError> {
-        self.out.flush().map_err(|source| RunError::Write {
-            what: self.what.clone(),
-            source,
-        })?;
-        Ok(self.out)
+    pub fn finish(self) -> Result<W, RunError> {
+        flushed(self.out, &self.what)
     }
 }
 

@@ -14,7 +14,6 @@
 //! The controller, the monitor and the runner are those of
 //! [`crate::runtime`]; only the sensors and the servo output are simulated.
 
-pub mod geometry;
 pub mod world;
 
 use std::cell::RefCell;
@@ -22,6 +21,7 @@ use std::collections::BTreeSet;
 
 use nalgebra::{Point2, Rotation2, Vector2};
 
+use crate::geometry::{Rect, cone_rect_distance, convex_hull, polygon_rect_distance};
 use crate::kinematics::joint_frames_leg;
 use crate::robot::{LegId, Robot, Ultrasonic};
 use crate::runtime::{
@@ -29,7 +29,6 @@ use crate::runtime::{
     ServoOutput, TableId, TableSet,
 };
 use crate::servo::angle_from_pulse_rad;
-use geometry::{Rect, cone_rect_distance, convex_hull, polygon_rect_distance};
 pub use world::{Area, World};
 
 /// How a simulation ended.

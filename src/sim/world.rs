@@ -7,7 +7,7 @@ use std::path::Path;
 use nalgebra::Point2;
 use serde::Deserialize;
 
-use super::geometry::Rect;
+use crate::geometry::Rect;
 use crate::units::deg_to_rad;
 use crate::yaml::{self, FileError, Spanned, position};
 

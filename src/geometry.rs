@@ -1,8 +1,9 @@
-//! Exact planar geometry of the simulated world: axis-aligned obstacle
-//! rectangles, convex hulls of the body footprint, point / polygon distances
-//! to rectangles, and the rays and cones of the ultrasonic ranger.
+//! Exact planar geometry: convex hulls (support polygons, the simulator's
+//! footprint), axis-aligned rectangles (obstacles), point and polygon
+//! distances to rectangles, and the rays and cones of the ultrasonic
+//! ranger.
 //!
-//! Everything is in the world frame, in millimetres. All functions are total:
+//! Everything is in one horizontal frame, in millimetres. All functions are total:
 //! they never panic, whatever finite input they get (NaN-free input is
 //! assumed throughout; NaN coordinates give unspecified but non-panicking
 //! results).
