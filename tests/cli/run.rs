@@ -1,23 +1,40 @@
 //! `spider-run replay` and `spider-run sim`: files written, exit statuses,
 //! one-line errors and no half-written output.
 
+use std::path::Path;
+use std::process::Output;
+
 use crate::common::{exported_tables, root, spider_run, stderr, stdout, write};
+
+/// `spider-run SUBCOMMAND FLAG INPUT --tables TABLES --out OUT`.
+fn run_with(sub: &str, flag: &str, input: &Path, tables: &Path, out: &Path) -> Output {
+    spider_run()
+        .args([sub, flag])
+        .arg(input)
+        .arg("--tables")
+        .arg(tables)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+/// `spider-run replay` of `trace` into `out`.
+fn replay(trace: &Path, tables: &Path, out: &Path) -> Output {
+    run_with("replay", "--sensors", trace, tables, out)
+}
+
+/// `spider-run sim` in `world` into `out`.
+fn sim(world: &Path, out: &Path) -> Output {
+    run_with("sim", "--world", world, exported_tables(), out)
+}
+
+const TRACE: &str = "docs/examples/trace-obstacle.csv";
 
 #[test]
 fn replay_writes_the_pwm_stream_and_the_monitoring_log() {
     let dir = tempfile::tempdir().unwrap();
-    let out = spider_run()
-        .args([
-            "replay",
-            "--sensors",
-            "docs/examples/trace-obstacle.csv",
-            "--tables",
-        ])
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let out = replay(Path::new(TRACE), exported_tables(), dir.path());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(
@@ -50,18 +67,8 @@ fn replay_writes_the_pwm_stream_and_the_monitoring_log() {
     assert_eq!(events.last().unwrap()["event"], "end");
     // Two runs give the same bytes.
     let again = tempfile::tempdir().unwrap();
-    spider_run()
-        .args([
-            "replay",
-            "--sensors",
-            "docs/examples/trace-obstacle.csv",
-            "--tables",
-        ])
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(again.path())
-        .assert()
-        .success();
+    let twice = replay(Path::new(TRACE), exported_tables(), again.path());
+    assert_eq!(twice.status.code(), Some(0));
     assert_eq!(
         pwm,
         std::fs::read_to_string(again.path().join("pwm.csv")).unwrap()
@@ -81,15 +88,7 @@ fn a_bad_trace_is_one_line_with_its_line_number_and_writes_nothing() {
         "time_ms,distance_cm,smoke,temperature_c\n0,50,0,20\n100,50,0,20\n50,50,0,20\n",
     );
     let out_dir = dir.path().join("run");
-    let out = spider_run()
-        .args(["replay", "--sensors"])
-        .arg(&trace)
-        .arg("--tables")
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(&out_dir)
-        .output()
-        .unwrap();
+    let out = replay(&trace, exported_tables(), &out_dir);
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
     assert_eq!(err.lines().count(), 1, "{err}");
@@ -103,16 +102,7 @@ fn a_bad_trace_is_one_line_with_its_line_number_and_writes_nothing() {
 #[test]
 fn missing_or_corrupted_tables_stop_the_controller_at_start() {
     let dir = tempfile::tempdir().unwrap();
-    let out = spider_run()
-        .args([
-            "replay",
-            "--sensors",
-            "docs/examples/trace-obstacle.csv",
-            "--tables",
-        ])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let out = replay(Path::new(TRACE), dir.path(), &dir.path().join("r"));
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
     assert!(err.contains("cannot read table"), "{err}");
@@ -139,18 +129,7 @@ fn missing_or_corrupted_tables_stop_the_controller_at_start() {
     let mut bytes = std::fs::read(&file).unwrap();
     bytes[100] ^= 1;
     std::fs::write(&file, bytes).unwrap();
-    let out = spider_run()
-        .args([
-            "replay",
-            "--sensors",
-            "docs/examples/trace-obstacle.csv",
-            "--tables",
-        ])
-        .arg(dir.path())
-        .arg("--out")
-        .arg(dir.path().join("run"))
-        .output()
-        .unwrap();
+    let out = replay(Path::new(TRACE), dir.path(), &dir.path().join("run"));
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(err.contains("backward.bin' is invalid: corrupted"), "{err}");
@@ -160,13 +139,7 @@ fn missing_or_corrupted_tables_stop_the_controller_at_start() {
 #[test]
 fn sim_in_the_corridor_reaches_the_goal_and_draws_the_path() {
     let dir = tempfile::tempdir().unwrap();
-    let out = spider_run()
-        .args(["sim", "--world", "worlds/corridor.yaml", "--tables"])
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let out = sim(Path::new("worlds/corridor.yaml"), dir.path());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(text.starts_with("corridor: goal after"), "{text}");
@@ -184,13 +157,7 @@ fn sim_in_the_corridor_reaches_the_goal_and_draws_the_path() {
 #[test]
 fn sim_in_the_dead_end_backs_away_and_stops() {
     let dir = tempfile::tempdir().unwrap();
-    let out = spider_run()
-        .args(["sim", "--world", "worlds/dead-end.yaml", "--tables"])
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let out = sim(Path::new("worlds/dead-end.yaml"), dir.path());
     // No goal in this world: stopping is the expected end.
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
@@ -209,15 +176,7 @@ fn sim_input_errors_are_one_line() {
         "w.yaml",
         "name: w\nstart: {x_mm: 0, y_mm: 0}\ntime_limit_s: 10\nobstacles:\n  - {min_mm: [1, 1], max_mm: [0, 2]}\n",
     );
-    let out = spider_run()
-        .args(["sim", "--world"])
-        .arg(&world)
-        .arg("--tables")
-        .arg(exported_tables())
-        .arg("--out")
-        .arg(dir.path().join("o"))
-        .output()
-        .unwrap();
+    let out = sim(&world, &dir.path().join("o"));
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
     assert_eq!(err.lines().count(), 1);
