@@ -320,6 +320,18 @@ fn an_obstacle_at_the_threshold_switches_gait_at_a_cycle_end_within_one_cycle() 
 }
 
 #[test]
+fn an_obstacle_at_the_start_is_logged_after_the_start() {
+    let trace = trace_csv(12_000, 100, |_| ("20".to_string(), 0, 24.0));
+    let r = replay(&trace, Policy::default());
+    assert!(matches!(r.events[0], Event::Start { time_ms, .. } if time_ms == 0.0));
+    assert!(matches!(r.events[1], Event::Obstacle { time_ms, .. } if time_ms == 0.0));
+    // The first cycle is finished before the switch.
+    let changes = gait_changes(&r.events);
+    assert_eq!(changes[0].0 * 1000.0, forward_cycle_us() as f64);
+    verify_stream(&r.pwm, &r.events);
+}
+
+#[test]
 fn an_obstacle_at_31_cm_does_not_switch() {
     let trace = trace_csv(40_000, 100, |t| {
         let d = if t < 12_000 { "100" } else { "31" };

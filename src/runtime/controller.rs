@@ -143,6 +143,13 @@ impl<'t> Controller<'t> {
         if self.mode == Mode::Stopped {
             return Ok(None);
         }
+        if self.frame.is_none() {
+            log.record(&Event::Start {
+                time_ms: ms(t_us),
+                gait: Gait::Forward.name(),
+                leds: Leds::showing(Some(Gait::Forward)),
+            })?;
+        }
         let p = &self.policy;
         self.clear_now = reading.distance_cm.is_none_or(|d| d > p.clear_cm);
         if let Some(d) = reading.distance_cm.filter(|&d| d <= p.threshold_cm) {
@@ -158,14 +165,7 @@ impl<'t> Controller<'t> {
             }
         }
         let next = match self.frame {
-            None => {
-                log.record(&Event::Start {
-                    time_ms: ms(t_us),
-                    gait: Gait::Forward.name(),
-                    leds: Leds::showing(Some(Gait::Forward)),
-                })?;
-                0
-            }
+            None => 0,
             Some(k) if k + 1 < self.table(self.playing).frame_count() => k + 1,
             Some(_) => {
                 // The frame just played ended its table with all four feet
