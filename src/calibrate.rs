@@ -123,42 +123,16 @@ pub fn parse_measurements(
         line,
         message,
     };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .trim(csv::Trim::All)
-        .from_reader(input);
-    let headers = reader
-        .headers()
-        .map_err(|e| err(1, format!("cannot read the header line: {e}")))?
-        .clone();
-    let index =
-        crate::columns::locate(&headers, &COLUMNS, "a measurement file").map_err(|m| err(1, m))?;
+    let to_err = |(line, message): crate::columns::LineError| err(line, message);
+    let mut csv =
+        crate::columns::NamedCsv::new(input, &COLUMNS, "a measurement file").map_err(to_err)?;
     let mut out = Vec::new();
-    let mut record = csv::StringRecord::new();
-    loop {
-        let more = reader.read_record(&mut record).map_err(|e| {
-            let line = e.position().map(|p| p.line()).unwrap_or(0);
-            err(line, format!("malformed CSV: {e}"))
-        })?;
-        if !more {
-            break;
-        }
-        let line = record.position().map(|p| p.line()).unwrap_or(0);
-        let field = |k: usize| record.get(index[k]).unwrap_or("");
-        let leg: LegId = field(0).parse().map_err(|e| err(line, format!("{e}")))?;
+    while let Some(row) = csv.next_row().map_err(to_err)? {
+        let line = row.line;
+        let leg: LegId = row.text(0).parse().map_err(|e| err(line, format!("{e}")))?;
         let mut v = [0.0; 6];
         for (k, slot) in v.iter_mut().enumerate() {
-            let text = field(k + 1);
-            let x: f64 = text
-                .parse()
-                .map_err(|_| err(line, format!("{} '{text}' is not a number", COLUMNS[k + 1])))?;
-            if !x.is_finite() {
-                return Err(err(
-                    line,
-                    format!("{} must be finite, got '{text}'", COLUMNS[k + 1]),
-                ));
-            }
-            *slot = x;
+            *slot = row.number(k + 1).map_err(to_err)?;
         }
         out.push(Measurement {
             line,

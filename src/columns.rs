@@ -1,5 +1,6 @@
-//! The named columns of a CSV header, for the files whose columns may come
-//! in any order (sensor traces, calibration measurements).
+//! CSV files with named columns that may come in any order (sensor traces,
+//! calibration measurements): the header check, the rows with their line
+//! numbers, and finite numbers with one-line errors.
 
 /// The index of each of `wanted` in `headers`: every column once, no other
 /// column. `what` names the file's kind in the message (`a trace`).
@@ -33,4 +34,87 @@ pub fn locate(
         ));
     }
     Ok(index)
+}
+
+/// What is wrong at a line of a CSV file (line 1 is the header).
+pub type LineError = (u64, String);
+
+/// A CSV file whose header names `names` in any order (trimmed fields).
+pub struct NamedCsv<R: std::io::Read> {
+    reader: csv::Reader<R>,
+    index: Vec<usize>,
+    names: &'static [&'static str],
+    record: csv::StringRecord,
+}
+
+impl<R: std::io::Read> NamedCsv<R> {
+    /// Reads and checks the header; `what` names the file's kind in the
+    /// message (`a trace`).
+    pub fn new(input: R, names: &'static [&'static str], what: &str) -> Result<Self, LineError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .from_reader(input);
+        let headers = reader
+            .headers()
+            .map_err(|e| (1, format!("cannot read the header line: {e}")))?
+            .clone();
+        let index = locate(&headers, names, what).map_err(|m| (1, m))?;
+        Ok(NamedCsv {
+            reader,
+            index,
+            names,
+            record: csv::StringRecord::new(),
+        })
+    }
+
+    /// The next row, or `None` at the end of the file.
+    pub fn next_row(&mut self) -> Result<Option<Row<'_>>, LineError> {
+        let more = self.reader.read_record(&mut self.record).map_err(|e| {
+            let line = e.position().map(|p| p.line()).unwrap_or(0);
+            (line, format!("malformed CSV: {e}"))
+        })?;
+        if !more {
+            return Ok(None);
+        }
+        Ok(Some(Row {
+            line: self.record.position().map(|p| p.line()).unwrap_or(0),
+            record: &self.record,
+            index: &self.index,
+            names: self.names,
+        }))
+    }
+}
+
+/// One row of a [`NamedCsv`].
+pub struct Row<'a> {
+    /// Its 1-based line.
+    pub line: u64,
+    record: &'a csv::StringRecord,
+    index: &'a [usize],
+    names: &'static [&'static str],
+}
+
+impl Row<'_> {
+    /// The text of column `k` (in the order of the names).
+    pub fn text(&self, k: usize) -> &str {
+        self.index
+            .get(k)
+            .and_then(|&i| self.record.get(i))
+            .unwrap_or("")
+    }
+
+    /// Column `k` as a finite number.
+    pub fn number(&self, k: usize) -> Result<f64, LineError> {
+        let text = self.text(k);
+        let name = self.names.get(k).copied().unwrap_or("?");
+        let v: f64 = text
+            .parse()
+            .map_err(|_| (self.line, format!("{name} '{text}' is not a number")))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err((self.line, format!("{name} must be finite, got '{text}'")))
+        }
+    }
 }

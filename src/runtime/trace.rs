@@ -73,42 +73,14 @@ impl Trace {
             line,
             message,
         };
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .trim(csv::Trim::All)
-            .from_reader(input);
-        let headers = reader
-            .headers()
-            .map_err(|e| err(1, format!("cannot read the header line: {e}")))?
-            .clone();
-        let index = crate::columns::locate(&headers, &COLUMNS, "a trace").map_err(|m| err(1, m))?;
+        let to_err = |(line, message): crate::columns::LineError| err(line, message);
+        let mut csv = crate::columns::NamedCsv::new(input, &COLUMNS, "a trace").map_err(to_err)?;
         let mut times_us: Vec<u64> = Vec::new();
         let mut readings = Vec::new();
-        let mut record = csv::StringRecord::new();
-        loop {
-            let more = reader.read_record(&mut record).map_err(|e| {
-                let line = e.position().map(|p| p.line()).unwrap_or(0);
-                err(line, format!("malformed CSV: {e}"))
-            })?;
-            if !more {
-                break;
-            }
-            let line = record.position().map(|p| p.line()).unwrap_or(0);
-            let field = |k: usize| record.get(index[k]).unwrap_or("");
-            let number = |k: usize| -> Result<f64, TraceError> {
-                let text = field(k);
-                let v: f64 = text
-                    .parse()
-                    .map_err(|_| err(line, format!("{} '{text}' is not a number", COLUMNS[k])))?;
-                if v.is_finite() {
-                    Ok(v)
-                } else {
-                    Err(err(
-                        line,
-                        format!("{} must be finite, got '{text}'", COLUMNS[k]),
-                    ))
-                }
-            };
+        while let Some(row) = csv.next_row().map_err(to_err)? {
+            let line = row.line;
+            let field = |k: usize| row.text(k);
+            let number = |k: usize| row.number(k).map_err(to_err);
             let t_ms = number(0)?;
             if !(0.0..=1e12).contains(&t_ms) {
                 return Err(err(
