@@ -5,7 +5,7 @@
 //! generated in memory once. Three benchmarks, criterion reporting rows per
 //! second through `Throughput::Elements`:
 //!
-//! - `batch/solve_stream_sink`: [`spider_kit::batch::solve_stream`] with
+//! - `batch/solve_stream_sink`: [`spider_kit::kinematics::batch::solve_stream`] with
 //!   default options from the in-memory CSV into `std::io::sink()`;
 //! - `batch/solve_stream_vec`: the same into a pre-allocated `Vec<u8>`;
 //! - `batch/binary_end_to_end`: the release binary,
@@ -20,7 +20,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
-use spider_kit::batch::{BatchOptions, solve_stream};
+use spider_kit::kinematics::batch::{BatchOptions, solve_stream};
 use spider_kit::kinematics::foot_leg;
 use spider_kit::robot::{LegId, Robot, load};
 

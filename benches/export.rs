@@ -5,34 +5,22 @@
 //!
 //! Run: `cargo bench --bench export`.
 
-use std::path::Path;
+mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use spider_kit::export::job::GaitSource;
 use spider_kit::export::{ExportOptions, Format, export};
-use spider_kit::table::binary::Units;
-use spider_kit::{gait, robot};
+use spider_kit::gait;
+use spider_kit::spider_table::ValueUnit;
 
 fn default_export(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let robot_file = root.join("robots/spider.yaml");
-    let robot = robot::load(&robot_file).expect("shipped robot");
-    let gaits: Vec<GaitSource> = ["backward", "forward", "left", "right"]
-        .iter()
-        .map(|n| {
-            let path = root.join("gaits").join(format!("{n}.yaml"));
-            GaitSource {
-                spec: gait::load(&path).expect("shipped gait"),
-                path,
-            }
-        })
-        .collect();
+    let (robot, robot_file) = common::shipped_robot();
+    let gaits = common::shipped_gaits();
     let out = tempfile::tempdir().expect("temp dir");
     let opts = ExportOptions {
         transitions: true,
         out_dir: out.path().to_path_buf(),
         formats: Format::ALL.to_vec(),
-        units: Units::PwmMicroseconds,
+        units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
         frames_per_swing: None,
         force: false,

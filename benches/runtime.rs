@@ -5,37 +5,25 @@
 //! Run: `cargo bench --bench runtime`. The tables come from a fresh export
 //! of the shipped robot and gaits into a temporary folder.
 
-use std::path::Path;
+mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use spider_kit::export::job::GaitSource;
 use spider_kit::export::{ExportOptions, Format, export};
 use spider_kit::runtime::io::CsvServoStream;
+use spider_kit::runtime::sim;
 use spider_kit::runtime::trace::Trace;
 use spider_kit::runtime::{Controller, Event, Policy, Reading, RunEnd, TableSet, run};
-use spider_kit::table::binary::Units;
-use spider_kit::{gait, robot, sim};
+use spider_kit::spider_table::ValueUnit;
 
 fn runtime(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let robot_file = root.join("robots/spider.yaml");
-    let robot = robot::load(&robot_file).expect("shipped robot");
-    let gaits: Vec<GaitSource> = ["backward", "forward", "left", "right"]
-        .iter()
-        .map(|n| {
-            let path = root.join("gaits").join(format!("{n}.yaml"));
-            GaitSource {
-                spec: gait::load(&path).expect("shipped gait"),
-                path,
-            }
-        })
-        .collect();
+    let (robot, robot_file) = common::shipped_robot();
+    let gaits = common::shipped_gaits();
     let dir = tempfile::tempdir().expect("temp dir");
     let opts = ExportOptions {
         transitions: true,
         out_dir: dir.path().to_path_buf(),
         formats: vec![Format::Binary],
-        units: Units::PwmMicroseconds,
+        units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
         frames_per_swing: None,
         force: false,
@@ -69,7 +57,8 @@ fn runtime(c: &mut Criterion) {
         let d = if (k / 600) % 3 == 1 { "25" } else { "150" };
         csv.push_str(&format!("{},{d},0,22.5\n", k * 100));
     }
-    let trace = Trace::from_reader(csv.as_bytes(), Path::new("bench.csv")).expect("trace");
+    let trace =
+        Trace::from_reader(csv.as_bytes(), std::path::Path::new("bench.csv")).expect("trace");
     group.sample_size(10);
     group.bench_function("replay one hour in memory (PWM CSV + log)", |b| {
         b.iter(|| {
@@ -85,7 +74,7 @@ fn runtime(c: &mut Criterion) {
             run(&mut controller, &mut trace, &mut pwm, &mut log, &end).expect("run")
         })
     });
-    let corridor = sim::world::load(&root.join("worlds/corridor.yaml")).expect("world");
+    let corridor = sim::world::load(&common::root().join("worlds/corridor.yaml")).expect("world");
     group.bench_function("simulate worlds/corridor.yaml", |b| {
         b.iter(|| sim::simulate(&robot, &corridor, &tables, policy.clone()).expect("sim"))
     });

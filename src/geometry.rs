@@ -107,17 +107,16 @@ pub fn point_rect_distance(p: &Point2<f64>, r: &Rect) -> f64 {
     dx.hypot(dy)
 }
 
-/// Distance from `p` to the segment [a, b] (a == b allowed).
+/// Distance from `p` to the segment [a, b] (a == b allowed): to the
+/// nearest point `a + t·(b − a)`, t in [0, 1].
 pub fn point_segment_distance(p: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>) -> f64 {
     let ab = b - a;
-    let ap = p - a;
     let len2 = ab.norm_squared();
-    if len2 > 0.0 {
-        let t = (ap.dot(&ab) / len2).clamp(0.0, 1.0);
-        (ap - ab * t).norm()
-    } else {
-        ap.norm()
+    if len2 == 0.0 {
+        return (p - a).norm();
     }
+    let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
 }
 
 /// Whether the projections of `polygon` and of the rectangle corners onto

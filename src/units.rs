@@ -39,6 +39,14 @@ pub fn wrap_pi(angle: Radians) -> Radians {
     }
 }
 
+/// `v` rounded to `decimals` places, with a rounded-away negative zero made
+/// positive, so text output never shows `-0.000000`.
+pub fn tidy(v: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    let r = (v * scale).round() / scale;
+    if r == 0.0 { 0.0 } else { r }
+}
+
 /// The angle unit chosen for output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum AngleUnit {

@@ -9,8 +9,8 @@ use spider_kit::calibrate::{
     self, CalibrationReport, Measurement, MeasurementError, ParamSet, corrected_robot,
 };
 use spider_kit::kinematics::foot_body;
+use spider_kit::robot::servo::{angle_from_pulse_rad, pulse_exact_us};
 use spider_kit::robot::{self, Leg, LegId, Robot};
-use spider_kit::servo::{angle_from_pulse_rad, pulse_exact_us};
 use spider_kit::units::{deg_to_rad, rad_to_deg};
 
 fn root() -> PathBuf {
@@ -290,7 +290,7 @@ fn the_corrected_robot_file_puts_the_real_feet_where_they_are_commanded() {
 }
 
 fn calibrate_yaml(robot: &Robot) -> String {
-    spider_kit::yaml::to_string(&robot.document()).unwrap()
+    spider_kit::io::yaml::to_string(&robot.document()).unwrap()
 }
 
 #[test]

@@ -1,6 +1,8 @@
-//! Exported lookup tables: round trips between formats, the binary loader
-//! against damaged input, the C header through a real C compiler,
-//! determinism, atomicity, budgets and servo ranges.
+//! Exported lookup tables: round trips between formats, the C header
+//! through a real C compiler, determinism, atomicity, budgets and servo
+//! ranges. The binary loader against damaged input is tested in
+//! crates/spider-table (on a table this file checks the exporter still
+//! writes byte for byte).
 //!
 //! New export invariants go here; `spider-gait export`/`inspect` CLI
 //! behaviour goes in tests/cli/export.rs.
@@ -8,14 +10,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use proptest::prelude::*;
-use spider_kit::export::job::{ExportReport, GaitSource, JobError};
-use spider_kit::export::{ExportOptions, Format, export};
+use spider_kit::export::{ExportOptions, Exported, Format, GaitSource, JobError, export};
 use spider_kit::gait;
-use spider_kit::robot::{self, Robot};
-use spider_kit::servo::angle_from_pulse_rad;
+use spider_kit::robot::servo::angle_from_pulse_rad;
+use spider_kit::robot::{self, Robot, RobotSource};
+use spider_kit::spider_table::{ValueUnit as Units, decode};
 use spider_kit::table::TableDocument;
-use spider_kit::table::binary::{BinaryError, Units, decode};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -23,6 +23,12 @@ fn root() -> &'static Path {
 
 fn robot() -> Robot {
     robot::load(&root().join("robots/spider.yaml")).unwrap()
+}
+
+fn robot_source() -> RobotSource {
+    robot::load_file(&root().join("robots/spider.yaml"))
+        .unwrap()
+        .1
 }
 
 fn shipped() -> Vec<GaitSource> {
@@ -52,10 +58,10 @@ fn options(out: &Path, units: Units) -> ExportOptions {
     }
 }
 
-fn run(out: &Path, units: Units, gaits: &[GaitSource]) -> Result<ExportReport, JobError> {
+fn run(out: &Path, units: Units, gaits: &[GaitSource]) -> Result<Exported, JobError> {
     export(
         &robot(),
-        &root().join("robots/spider.yaml"),
+        &robot_source(),
         gaits,
         &options(out, units),
         &mut |_| {},
@@ -90,7 +96,7 @@ fn binary_csv_and_json_carry_the_same_integers_for_every_shipped_gait() {
         Units::TenThousandthRadians,
     ] {
         let dir = tempfile::tempdir().unwrap();
-        let report = run(dir.path(), units, &shipped()).unwrap();
+        let report = run(dir.path(), units, &shipped()).unwrap().manifest;
         assert_eq!(report.gaits.len(), 4);
         for g in &report.gaits {
             let bytes = std::fs::read(dir.path().join(format!("{}.bin", g.name))).unwrap();
@@ -188,7 +194,9 @@ fn json_export_is_the_generated_table_plus_pwm() {
 fn quantisation_report_matches_an_independent_decode() {
     let dir = tempfile::tempdir().unwrap();
     let robot = robot();
-    let report = run(dir.path(), Units::PwmMicroseconds, &shipped()).unwrap();
+    let report = run(dir.path(), Units::PwmMicroseconds, &shipped())
+        .unwrap()
+        .manifest;
     for g in &report.gaits {
         let bytes = std::fs::read(dir.path().join(format!("{}.bin", g.name))).unwrap();
         let view = decode(&bytes).unwrap();
@@ -288,15 +296,8 @@ fn force_exports_a_failing_gait_and_records_why() {
     }];
     let mut opts = options(dir.path(), Units::PwmMicroseconds);
     opts.force = true;
-    let report = export(
-        &robot(),
-        &root().join("robots/spider.yaml"),
-        &gaits,
-        &opts,
-        &mut |_| {},
-    )
-    .unwrap();
-    assert!(!report.gaits[0].check.passed);
+    let report = export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
+    assert!(!report.manifest.gaits[0].check.passed);
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("manifest.json")).unwrap()).unwrap();
     let failures = manifest["gaits"][0]["check"]["failures"]
@@ -316,14 +317,7 @@ fn the_budget_fails_the_export_before_anything_is_written() {
     let out = dir.path().join("out");
     let mut opts = options(&out, Units::PwmMicroseconds);
     opts.budget_bytes = Some(3000);
-    let err = export(
-        &robot(),
-        &root().join("robots/spider.yaml"),
-        &shipped(),
-        &opts,
-        &mut |_| {},
-    )
-    .unwrap_err();
+    let err = export(&robot(), &robot_source(), &shipped(), &opts, &mut |_| {}).unwrap_err();
     assert!(
         err.to_string().contains(
             "gait 'backward': the c payload is 3456 bytes, over the budget of 3000 bytes"
@@ -344,7 +338,10 @@ fn a_pulse_outside_the_servo_range_is_an_error_not_a_clamp() {
     let dir = tempfile::tempdir().unwrap();
     let err = export(
         &robot,
-        Path::new("narrow.yaml"),
+        &RobotSource {
+            path: PathBuf::from("narrow.yaml"),
+            sha256: String::new(),
+        },
         &shipped()[1..2],
         &options(dir.path(), Units::PwmMicroseconds),
         &mut |_| {},
@@ -374,98 +371,18 @@ fn small_table() -> Vec<u8> {
     let mut opts = options(dir.path(), Units::CentiDegrees);
     opts.formats = vec![Format::Binary];
     opts.force = true;
-    export(
-        &robot(),
-        &root().join("robots/spider.yaml"),
-        &gaits,
-        &opts,
-        &mut |_| {},
-    )
-    .unwrap();
+    export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
     std::fs::read(dir.path().join("forward.bin")).unwrap()
 }
 
+/// crates/spider-table tests its loader against every corruption of this
+/// table (`tests/fixtures/forward-small.bin` there): it must stay what the
+/// exporter writes.
 #[test]
-fn the_loader_rejects_every_single_byte_corruption_and_every_truncation() {
-    let table = small_table();
-    assert!(decode(&table).is_ok());
-    assert!(
-        table.len() < 1200,
-        "keep the exhaustive test small: {} bytes",
-        table.len()
-    );
-    let mut damaged = table.clone();
-    for at in 0..table.len() {
-        for delta in 1..=255u8 {
-            damaged[at] = table[at].wrapping_add(delta);
-            assert!(decode(&damaged).is_err(), "byte {at} + {delta} accepted");
-        }
-        damaged[at] = table[at];
-    }
-    for len in 0..table.len() {
-        assert!(
-            decode(&table[..len]).is_err(),
-            "truncated to {len} accepted"
-        );
-    }
-    let mut longer = table.clone();
-    longer.push(0);
-    assert!(matches!(
-        decode(&longer),
-        Err(BinaryError::LengthMismatch { .. })
-    ));
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(3000))]
-
-    #[test]
-    fn the_loader_never_panics_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
-        let _ = decode(&bytes);
-    }
-
-    #[test]
-    fn the_loader_never_panics_on_mutated_tables(
-        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
-        cut in any::<prop::sample::Index>(),
-        truncate in any::<bool>(),
-    ) {
-        let mut bytes = small_table_cached().to_vec();
-        for (at, v) in &edits {
-            let i = at.index(bytes.len());
-            bytes[i] = *v;
-        }
-        if truncate {
-            bytes.truncate(cut.index(bytes.len()));
-        }
-        let changed = bytes != small_table_cached();
-        let result = decode(&bytes);
-        if changed && edits.len() == 1 {
-            prop_assert!(result.is_err());
-        }
-    }
-
-    #[test]
-    fn the_loader_never_panics_on_valid_headers_with_bad_bodies(
-        frames in 1u32..5, units in 0u8..5, body in prop::collection::vec(any::<u8>(), 0..200),
-    ) {
-        // A header that passes the cheap checks, then arbitrary bytes, with
-        // a correct CRC so the field validation runs.
-        let mut b = small_table_cached()[..96].to_vec();
-        b[20..24].copy_from_slice(&frames.to_le_bytes());
-        b[24] = units;
-        b.extend_from_slice(&body);
-        let len = (b.len() + 4) as u32;
-        b[12..16].copy_from_slice(&len.to_le_bytes());
-        let crc = spider_kit::table::binary::crc32(&b);
-        b.extend_from_slice(&crc.to_le_bytes());
-        let _ = decode(&b);
-    }
-}
-
-fn small_table_cached() -> &'static [u8] {
-    static TABLE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
-    TABLE.get_or_init(small_table)
+fn the_spider_table_fixture_is_what_the_exporter_writes() {
+    let fixture = root().join("crates/spider-table/tests/fixtures/forward-small.bin");
+    assert_eq!(small_table(), std::fs::read(fixture).unwrap());
+    assert!(decode(&small_table()).is_ok());
 }
 
 /// Compiles each exported C header with `cc -std=c99 -Wall -Wextra -Werror`
@@ -474,7 +391,7 @@ fn small_table_cached() -> &'static [u8] {
 fn c_headers_compile_cleanly_and_print_back_the_csv() {
     for units in [Units::PwmMicroseconds, Units::CentiDegrees] {
         let dir = tempfile::tempdir().unwrap();
-        let report = run(dir.path(), units, &shipped()).unwrap();
+        let report = run(dir.path(), units, &shipped()).unwrap().manifest;
         for g in &report.gaits {
             let id = spider_kit::export::c_header::c_name(&g.name);
             let upper = id.to_uppercase();
@@ -550,14 +467,7 @@ fn exporter_outputs_are_stable() {
     let mut opts = options(dir.path(), Units::PwmMicroseconds);
     opts.formats = vec![Format::Csv, Format::CHeader];
     opts.force = true;
-    export(
-        &robot(),
-        &root().join("robots/spider.yaml"),
-        &gaits,
-        &opts,
-        &mut |_| {},
-    )
-    .unwrap();
+    export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("tiny.csv")).unwrap();
     insta::assert_snapshot!("tiny_csv", csv);
     let header = std::fs::read_to_string(dir.path().join("tiny.h")).unwrap();

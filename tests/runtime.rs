@@ -11,16 +11,15 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use proptest::prelude::*;
-use spider_kit::export::job::GaitSource;
-use spider_kit::export::{ExportOptions, Format, export};
+use spider_kit::export::{ExportOptions, Format, GaitSource, export};
+use spider_kit::robot;
 use spider_kit::runtime::io::CsvServoStream;
+use spider_kit::runtime::sim::{self, Outcome};
 use spider_kit::runtime::trace::{Trace, TraceError};
 use spider_kit::runtime::{
     Controller, Event, Gait, Policy, RunSummary, TableError, TableSet, policy, run,
 };
-use spider_kit::sim::{self, Outcome};
-use spider_kit::table::binary::{self, JOINTS, Units};
-use spider_kit::{gait, robot};
+use spider_kit::spider_table::{self as binary, JOINTS, ValueUnit as Units};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -33,13 +32,7 @@ fn shipped_robot() -> robot::Robot {
 fn export_into(dir: &Path, units: Units) {
     let gaits: Vec<GaitSource> = ["backward", "forward", "left", "right"]
         .iter()
-        .map(|n| {
-            let path = root().join("gaits").join(format!("{n}.yaml"));
-            GaitSource {
-                spec: gait::load(&path).unwrap(),
-                path,
-            }
-        })
+        .map(|n| GaitSource::load(&root().join("gaits").join(format!("{n}.yaml"))).unwrap())
         .collect();
     let opts = ExportOptions {
         transitions: true,
@@ -53,7 +46,9 @@ fn export_into(dir: &Path, units: Units) {
     };
     export(
         &shipped_robot(),
-        &root().join("robots/spider.yaml"),
+        &robot::load_file(&root().join("robots/spider.yaml"))
+            .unwrap()
+            .1,
         &gaits,
         &opts,
         &mut |_| {},
@@ -708,7 +703,12 @@ fn a_table_that_fails_validation_stops_the_controller_at_start() {
         stride_um: view.header.stride_um,
         channels: view.header.channels,
     };
-    let v1 = binary::encode(&header(Units::PwmMicroseconds), &values, None).unwrap();
+    let encode = |units, values: &[[i32; JOINTS]], records: Option<&[binary::FrameRecord]>| {
+        let mut out = vec![0; binary::encoded_len(values.len(), records.is_some())];
+        binary::encode_into(&header(units), values, records, &mut out).unwrap();
+        out
+    };
+    let v1 = encode(Units::PwmMicroseconds, &values, None);
     std::fs::write(&file, v1).unwrap();
     let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
     assert!(
@@ -716,7 +716,7 @@ fn a_table_that_fails_validation_stops_the_controller_at_start() {
         "{msg}"
     );
     let zeros = vec![[0; JOINTS]; values.len()];
-    let deg = binary::encode(&header(Units::CentiDegrees), &zeros, Some(&records)).unwrap();
+    let deg = encode(Units::CentiDegrees, &zeros, Some(&records));
     std::fs::write(&file, deg).unwrap();
     let msg = TableSet::load(dir.path(), &gaits).unwrap_err().to_string();
     assert!(msg.contains("export with --units pwm"), "{msg}");

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use spider_kit::kinematics::foot_body;
+use spider_kit::robot::urdf::{link_names, to_urdf};
 use spider_kit::robot::{self, LegId, Robot};
-use spider_kit::urdf::{link_names, to_urdf};
 
 fn robot_at(rel: &str) -> Robot {
     robot::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap()

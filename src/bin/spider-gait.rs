@@ -1,10 +1,9 @@
-//! `spider-gait`: generate, check and inspect crawl gaits. See `spider-gait --help`.
+//! `spider-gait`: generate, check, export, plot and inspect crawl gaits. See `spider-gait --help`.
 
 use std::process::ExitCode;
 
-use spider_kit::cli::{self, gait};
+use spider_kit::cli;
 
 fn main() -> ExitCode {
-    let args: gait::Cli = cli::parse("spider-gait");
-    cli::finish("spider-gait", gait::run(&args))
+    cli::main("spider-gait", cli::gait::run)
 }

@@ -2,9 +2,8 @@
 
 use std::process::ExitCode;
 
-use spider_kit::cli::{self, ik};
+use spider_kit::cli;
 
 fn main() -> ExitCode {
-    let args: ik::Cli = cli::parse("spider-ik");
-    cli::finish("spider-ik", ik::run(&args))
+    cli::main("spider-ik", cli::ik::run)
 }

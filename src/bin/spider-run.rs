@@ -2,9 +2,8 @@
 
 use std::process::ExitCode;
 
-use spider_kit::cli::{self, run};
+use spider_kit::cli;
 
 fn main() -> ExitCode {
-    let args: run::Cli = cli::parse("spider-run");
-    cli::finish("spider-run", run::run(&args))
+    cli::main("spider-run", cli::run::run)
 }

@@ -5,9 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 
-use super::{CliError, Exit, tidy};
+use super::{CliError, Exit};
 use crate::calibrate::{self, ParamSet};
 use crate::robot::Robot;
+use crate::units::tidy;
 
 /// `--params`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -54,8 +55,7 @@ pub fn run(
     a: &CalibrateArgs,
     out: &mut String,
 ) -> Result<Exit, CliError> {
-    let data = calibrate::read_measurements(&a.measurements)
-        .map_err(|e| CliError::usage(e.to_string()))?;
+    let data = calibrate::read_measurements(&a.measurements)?;
     let set = match a.params {
         ParamsArg::Offsets => ParamSet::Offsets,
         ParamsArg::OffsetsLinks => ParamSet::OffsetsLinks,
@@ -107,7 +107,7 @@ pub fn run(
                 l.leg, l.name
             );
         }
-        let yaml = crate::yaml::to_string(&fixed.document())
+        let yaml = crate::io::yaml::to_string(&fixed.document())
             .map_err(|e| CliError::failure(format!("cannot write the corrected robot: {e}")))?;
         text.push_str(&yaml);
         // The file must load back as a robot (e.g. the servo ranges must
@@ -117,8 +117,8 @@ pub fn run(
                 "the corrected robot is not valid, nothing written: {e}"
             ))
         })?;
-        crate::export::write::write_atomic(path, text.as_bytes())
-            .map_err(|e| CliError::usage(format!("cannot write '{}': {e}", path.display())))?;
+        crate::io::write_atomic(path, text.as_bytes())
+            .map_err(|e| CliError::output(format!("cannot write '{}': {e}", path.display())))?;
         if a.format == ReportFormat::Text {
             let _ = writeln!(
                 out,

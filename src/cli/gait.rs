@@ -5,11 +5,15 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use super::{CliError, Exit, RobotArgs, tidy};
+use spider_table::ValueUnit;
+
+use super::shell::ShellCommand;
+use super::{CliError, Exit, RobotArgs, console, parse_size, print_stdout, print_summary};
+use crate::export::{ExportOptions, Format, GaitSource};
 use crate::gait::{self, CheckReport, GaitSpec};
-use crate::robot::{LegId, Robot};
+use crate::robot::{LegId, Robot, RobotSource};
 use crate::table::GaitTable;
-use crate::units::rad_to_deg;
+use crate::units::{rad_to_deg, tidy};
 
 /// The folder of shipped gaits, relative to the working directory.
 pub const GAITS_DIR: &str = "gaits";
@@ -54,16 +58,8 @@ enum Command {
     /// Print a binary table's header and validate it (non-zero exit if invalid).
     #[command(after_help = "Example:\n  spider-gait inspect out/forward.bin")]
     Inspect(InspectArgs),
-    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
-    #[command(
-        after_help = "Example:\n  spider-gait completions fish > ~/.config/fish/completions/spider-gait.fish"
-    )]
-    Completions(super::shell::CompletionsArgs),
-    /// Print the man page, or write one per subcommand into a folder.
-    #[command(
-        after_help = "Examples:\n  spider-gait man | man -l -\n  spider-gait man --out ~/.local/share/man/man1"
-    )]
-    Man(super::shell::ManArgs),
+    #[command(flatten)]
+    Shell(ShellCommand),
 }
 
 #[derive(Debug, clap::Args)]
@@ -154,19 +150,6 @@ impl PlotStyleArgs {
     }
 }
 
-/// `WIDTHxHEIGHT`, each 200..=8000 pixels.
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad =
-        || format!("size '{s}' must be WIDTHxHEIGHT in pixels, each 200 to 8000, e.g. 1000x700");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
 #[derive(Debug, clap::Args)]
 struct InspectArgs {
     /// A binary table written by `spider-gait export`.
@@ -248,115 +231,116 @@ enum TableFormat {
 /// Runs `spider-gait` with parsed arguments.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     cli.verbosity.apply();
-    let mut out = String::new();
     // `inspect` reads a table only; everything else needs the robot.
     let robot = match &cli.command {
-        Command::Completions(a) => return super::shell::completions::<Cli>(a),
-        Command::Man(a) => return super::shell::man::<Cli>(a),
-        Command::Inspect(a) => {
-            let exit = inspect(&a.file, &mut out)?;
-            super::print_stdout(&out)?;
+        Command::Shell(c) => return super::shell::run::<Cli>(c),
+        Command::Inspect(a) => return inspect(&a.file),
+        Command::Export(a) => {
+            // A command that writes files: stdout only sums them up.
+            let (robot, source) = cli.robot.load_with_source()?;
+            let mut out = String::new();
+            let exit = export(&robot, &source, a, &mut out)?;
+            print_summary(&out)?;
             return Ok(exit);
         }
         _ => cli.robot.load()?,
     };
+    let mut out = String::new();
     let exit = match &cli.command {
         Command::Generate(a) => {
-            let (_, spec) = load_gait(&a.gait)?;
-            let table = plan(&robot, &spec, &a.plan)?;
-            match a.format {
-                TableFormat::Table => write_table_text(&table, &mut out),
-                TableFormat::Csv => write_table_csv(&table, &mut out),
-                TableFormat::Json => {
-                    let json = serde_json::to_string_pretty(&table.document())
-                        .map_err(|e| CliError::usage(format!("cannot encode JSON: {e}")))?;
-                    out.push_str(&json);
-                    out.push('\n');
-                }
-            }
+            generate(&robot, a, &mut out)?;
             Exit::Success
         }
-        Command::Check(a) => {
-            let names = if a.gaits.is_empty() {
-                shipped_gaits()?
-            } else {
-                a.gaits.clone()
-            };
-            // Every gait is reported; a bad one does not hide the others.
-            let mut exit = Exit::Success;
-            for name in &names {
-                let (path, spec) = match load_gait(name) {
-                    Ok(loaded) => loaded,
-                    Err(e) => {
-                        report_error(&e.message);
-                        let _ =
-                            writeln!(out, "{name}: cannot load (see the error above)\n  FAILED");
-                        exit = Exit::Usage;
-                        continue;
-                    }
-                };
-                match plan(&robot, &spec, &a.plan) {
-                    Ok(table) => {
-                        let report = gait::check(&robot, &table);
-                        if !report.passed() && exit == Exit::Success {
-                            exit = Exit::Failure;
-                        }
-                        write_check(&path, &table, &report, &mut out);
-                    }
-                    Err(e) => {
-                        report_error(&e.message);
-                        let _ = writeln!(
-                            out,
-                            "{}: cannot plan (see the error above)\n  FAILED",
-                            path.display()
-                        );
-                        if exit == Exit::Success {
-                            exit = Exit::Failure;
-                        }
-                    }
-                }
-            }
-            exit
-        }
-        Command::Export(a) => {
-            // A command that writes files: stdout only sums them up.
-            let exit = export(&robot, &cli.robot.robot, a, &mut out)?;
-            super::print_summary(&out)?;
-            return Ok(exit);
-        }
+        Command::Check(a) => check(&robot, a, &mut out)?,
         Command::Plot(a) => {
             let exit = plot(&robot, a, &mut out)?;
-            super::print_summary(&out)?;
+            print_summary(&out)?;
             return Ok(exit);
         }
-        Command::Inspect(a) => inspect(&a.file, &mut out)?,
-        Command::Completions(_) | Command::Man(_) => Exit::Success,
         Command::Reach(a) => {
             let (_, spec) = load_gait(&a.gait)?;
             let table = plan(&robot, &spec, &PlanArgs { no_sway: true })?;
             write_reach(&robot, &table, &mut out);
             Exit::Success
         }
+        Command::Shell(_) | Command::Inspect(_) | Command::Export(_) => Exit::Success,
     };
-    super::print_stdout(&out)?;
+    print_stdout(&out)?;
     Ok(exit)
 }
 
-fn export(
-    robot: &Robot,
-    robot_file: &Path,
-    a: &ExportArgs,
-    out: &mut String,
-) -> Result<Exit, CliError> {
-    use crate::export::job::{GaitSource, JobError};
-    use crate::export::{ExportOptions, Format};
-    use crate::table::binary::Units;
-    let mut files: Vec<String> = Vec::new();
-    let args = if a.gaits.is_empty() {
-        vec![GAITS_DIR.to_string()]
+/// `generate`: the table as text, CSV (the exported CSV in hundredths of a
+/// degree, byte for byte) or JSON.
+fn generate(robot: &Robot, a: &GenerateArgs, out: &mut String) -> Result<(), CliError> {
+    let (_, spec) = load_gait(&a.gait)?;
+    let table = plan(robot, &spec, &a.plan)?;
+    match a.format {
+        TableFormat::Table => write_table_text(&table, out),
+        TableFormat::Csv => {
+            let enc = crate::export::encode(robot, &table, ValueUnit::CentiDegrees)?;
+            let bytes = crate::export::exporter(Format::Csv, b',').serialize(&enc)?;
+            out.push_str(&String::from_utf8_lossy(&bytes));
+        }
+        TableFormat::Json => {
+            let json = serde_json::to_string_pretty(&table.document())
+                .map_err(|e| CliError::failure(format!("cannot encode JSON: {e}")))?;
+            out.push_str(&json);
+            out.push('\n');
+        }
+    }
+    Ok(())
+}
+
+/// `check`: every gait is reported; a bad one does not hide the others.
+fn check(robot: &Robot, a: &CheckArgs, out: &mut String) -> Result<Exit, CliError> {
+    let names = if a.gaits.is_empty() {
+        shipped_gaits()?
     } else {
         a.gaits.clone()
     };
+    let mut exit = Exit::Success;
+    for name in &names {
+        let (path, spec) = match load_gait(name) {
+            Ok(loaded) => loaded,
+            Err(e) => {
+                console::error(&e.message);
+                let _ = writeln!(out, "{name}: cannot load (see the error above)\n  FAILED");
+                exit = Exit::Usage;
+                continue;
+            }
+        };
+        match plan(robot, &spec, &a.plan) {
+            Ok(table) => {
+                let report = gait::check(robot, &table);
+                if !report.passed() && exit == Exit::Success {
+                    exit = Exit::Failure;
+                }
+                write_check(&path, &table, &report, out);
+            }
+            Err(e) => {
+                console::error(&e.message);
+                let _ = writeln!(
+                    out,
+                    "{}: cannot plan (see the error above)\n  FAILED",
+                    path.display()
+                );
+                if exit == Exit::Success {
+                    exit = Exit::Failure;
+                }
+            }
+        }
+    }
+    Ok(exit)
+}
+
+/// The gaits named by `--gaits` (folders, files or names; default gaits/).
+fn gait_sources(args: &[String]) -> Result<Vec<GaitSource>, CliError> {
+    let args = if args.is_empty() {
+        vec![GAITS_DIR.to_string()]
+    } else {
+        args.to_vec()
+    };
+    let mut files: Vec<String> = Vec::new();
     for arg in &args {
         if Path::new(arg).is_dir() {
             files.extend(gait_files_in(Path::new(arg))?);
@@ -364,52 +348,89 @@ fn export(
             files.push(arg.clone());
         }
     }
-    let mut gaits = Vec::new();
-    for f in &files {
-        let (path, spec) = load_gait(f)?;
-        gaits.push(GaitSource { path, spec });
+    files
+        .iter()
+        .map(|f| load_gait(f).map(|(path, spec)| GaitSource { path, spec }))
+        .collect()
+}
+
+impl ExportArgs {
+    fn options(&self) -> ExportOptions {
+        ExportOptions {
+            transitions: !self.no_transitions,
+            out_dir: self.out.clone(),
+            formats: self
+                .format
+                .iter()
+                .map(|f| match f {
+                    ExportFormat::Csv => Format::Csv,
+                    ExportFormat::Json => Format::Json,
+                    ExportFormat::C => Format::CHeader,
+                    ExportFormat::Bin => Format::Binary,
+                })
+                .collect(),
+            units: match self.units {
+                ExportUnits::Pwm => ValueUnit::PwmMicroseconds,
+                ExportUnits::Deg => ValueUnit::CentiDegrees,
+                ExportUnits::Rad => ValueUnit::TenThousandthRadians,
+            },
+            delimiter: match self.delimiter {
+                Delimiter::Comma => b',',
+                Delimiter::Tab => b'\t',
+            },
+            frames_per_swing: self.frames_per_swing,
+            force: self.force,
+            budget_bytes: self.budget,
+        }
     }
-    let opts = ExportOptions {
-        transitions: !a.no_transitions,
-        out_dir: a.out.clone(),
-        formats: a
-            .format
-            .iter()
-            .map(|f| match f {
-                ExportFormat::Csv => Format::Csv,
-                ExportFormat::Json => Format::Json,
-                ExportFormat::C => Format::CHeader,
-                ExportFormat::Bin => Format::Binary,
-            })
-            .collect(),
-        units: match a.units {
-            ExportUnits::Pwm => Units::PwmMicroseconds,
-            ExportUnits::Deg => Units::CentiDegrees,
-            ExportUnits::Rad => Units::TenThousandthRadians,
-        },
-        delimiter: match a.delimiter {
-            Delimiter::Comma => b',',
-            Delimiter::Tab => b'\t',
-        },
-        frames_per_swing: a.frames_per_swing,
-        force: a.force,
-        budget_bytes: a.budget,
-    };
-    let spinner = super::spinner();
-    let result = crate::export::export(robot, robot_file, &gaits, &opts, &mut |msg| {
-        super::info(msg);
+}
+
+fn export(
+    robot: &Robot,
+    robot_file: &RobotSource,
+    a: &ExportArgs,
+    out: &mut String,
+) -> Result<Exit, CliError> {
+    let gaits = gait_sources(&a.gaits)?;
+    let spinner = console::spinner();
+    let result = crate::export::export(robot, robot_file, &gaits, &a.options(), &mut |msg| {
+        console::info(msg);
         spinner.set_message(msg.to_string())
     });
     spinner.finish_and_clear();
-    let report = result.map_err(|e| match e {
-        JobError::CheckFailed { .. }
-        | JobError::Plan(_)
-        | JobError::Budget { .. }
-        | JobError::Export(_) => CliError::failure(e.to_string()),
-        _ => CliError::usage(e.to_string()),
-    })?;
+    let exported = result?;
+    let failed = write_export_summary(&exported.manifest, &a.out, out);
+    if !a.no_plots {
+        let dir = a.out.join("plots");
+        let opts = crate::plot::PlotOptions {
+            size: a.plot_size,
+            ..crate::plot::PlotOptions::default()
+        };
+        let mut count = 0;
+        for table in &exported.gaits {
+            count += crate::plot::gait_plots(robot, table, &dir, &opts)?.len();
+        }
+        let _ = writeln!(
+            out,
+            "drew {count} plots into {}/ (--no-plots to skip)",
+            dir.display()
+        );
+    }
+    Ok(if failed { Exit::Failure } else { Exit::Success })
+}
+
+/// The summary of an export: per gait and transition, then the totals.
+/// Returns true when a table failed its check (exported with --force).
+fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut String) -> bool {
+    let forced = |passed: bool| {
+        if passed {
+            ""
+        } else {
+            ", FAILED its check (exported with --force)"
+        }
+    };
     let mut failed = false;
-    for g in &report.gaits {
+    for g in &m.gaits {
         let bin = g
             .files
             .iter()
@@ -422,11 +443,7 @@ fn export(
             g.frames,
             g.stride_mm,
             tidy(g.min_stability_margin_mm, 1),
-            if g.check.passed {
-                ""
-            } else {
-                ", FAILED its check (exported with --force)"
-            },
+            forced(g.check.passed),
             g.quantisation.units,
             g.quantisation.max_joint_error_deg,
             g.quantisation.max_foot_error_mm,
@@ -438,27 +455,23 @@ fn export(
             let _ = writeln!(
                 out,
                 "  {}/{} ({} bytes, payload {} bytes)",
-                a.out.display(),
+                dir.display(),
                 f.path,
                 f.bytes,
                 f.payload_bytes
             );
         }
     }
-    if !report.transitions.is_empty() {
+    if !m.transitions.is_empty() {
         let _ = writeln!(
             out,
             "transitions ({}/{}A-to-B.*, {} files):",
-            a.out.display(),
+            dir.display(),
             crate::export::job::TRANSITIONS_DIR,
-            report
-                .transitions
-                .iter()
-                .map(|g| g.files.len())
-                .sum::<usize>()
+            m.transitions.iter().map(|g| g.files.len()).sum::<usize>()
         );
     }
-    for g in &report.transitions {
+    for g in &m.transitions {
         let _ = writeln!(
             out,
             "  {}: {} frames ({:.1} s), margin {:.1} mm{}",
@@ -466,15 +479,11 @@ fn export(
             g.frames,
             g.cycle_time_ms / 1000.0,
             tidy(g.min_stability_margin_mm, 1),
-            if g.check.passed {
-                ""
-            } else {
-                ", FAILED its check (exported with --force)"
-            }
+            forced(g.check.passed)
         );
         failed |= !g.check.passed;
     }
-    let totals: Vec<String> = report
+    let totals: Vec<String> = m
         .total_bytes
         .iter()
         .map(|(k, v)| format!("{k} {v}"))
@@ -482,46 +491,22 @@ fn export(
     let _ = writeln!(
         out,
         "wrote {} files for {} gaits{} into {}/ (bytes per format: {}), manifest {}/{}",
-        report
-            .gaits
+        m.gaits
             .iter()
-            .chain(&report.transitions)
+            .chain(&m.transitions)
             .map(|g| g.files.len())
             .sum::<usize>(),
-        report.gaits.len(),
-        match report.transitions.len() {
+        m.gaits.len(),
+        match m.transitions.len() {
             0 => String::new(),
             n => format!(" and {n} transitions"),
         },
-        a.out.display(),
+        dir.display(),
         totals.join(", "),
-        a.out.display(),
+        dir.display(),
         crate::export::job::MANIFEST
     );
-    if !a.no_plots {
-        let dir = a.out.join("plots");
-        let opts = crate::plot::PlotOptions {
-            size: a.plot_size,
-            ..crate::plot::PlotOptions::default()
-        };
-        let mut count = 0;
-        for g in &gaits {
-            let mut spec = g.spec.clone();
-            if let Some(n) = a.frames_per_swing {
-                spec.frames.swing = n;
-            }
-            let table = gait::plan(robot, &spec).map_err(|e| CliError::failure(e.to_string()))?;
-            count += crate::plot::gait_plots(robot, &table, &dir, &opts)
-                .map_err(|e| CliError::usage(e.to_string()))?
-                .len();
-        }
-        let _ = writeln!(
-            out,
-            "drew {count} plots into {}/ (--no-plots to skip)",
-            dir.display()
-        );
-    }
-    Ok(if failed { Exit::Failure } else { Exit::Success })
+    failed
 }
 
 fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError> {
@@ -531,15 +516,14 @@ fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError>
         a.gaits.clone()
     };
     let opts = a.style.options();
-    let spinner = super::spinner();
+    let spinner = console::spinner();
     let mut count = 0;
     for name in &names {
         let (_, spec) = load_gait(name)?;
         let table = plan(robot, &spec, &PlanArgs { no_sway: false })?;
-        super::info(&format!("drawing {}", spec.name));
+        console::info(&format!("drawing {}", spec.name));
         spinner.set_message(format!("drawing {}", spec.name));
-        let files = crate::plot::gait_plots(robot, &table, &a.out, &opts)
-            .map_err(|e| CliError::usage(e.to_string()))?;
+        let files = crate::plot::gait_plots(robot, &table, &a.out, &opts)?;
         count += files.len();
         let _ = writeln!(out, "{}: {} files", spec.name, files.len());
     }
@@ -548,11 +532,12 @@ fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError>
     Ok(Exit::Success)
 }
 
-fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {
-    use crate::table::binary::decode;
+fn inspect(path: &Path) -> Result<Exit, CliError> {
+    let mut text = String::new();
+    let out = &mut text;
     let bytes = std::fs::read(path)
         .map_err(|e| CliError::usage(format!("cannot read '{}': {e}", path.display())))?;
-    let view = decode(&bytes)
+    let view = spider_table::decode(&bytes)
         .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
     let h = &view.header;
     let _ = writeln!(
@@ -566,7 +551,7 @@ fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {
         out,
         "  frames      {} x {} joints",
         h.frame_count,
-        crate::table::binary::JOINTS
+        spider_table::JOINTS
     );
     let _ = writeln!(
         out,
@@ -633,6 +618,7 @@ fn inspect(path: &Path, out: &mut String) -> Result<Exit, CliError> {
                 .join(" ")
         );
     }
+    print_stdout(&text)?;
     Ok(Exit::Success)
 }
 
@@ -655,13 +641,6 @@ fn gait_files_in(dir: &Path) -> Result<Vec<String>, CliError> {
         )));
     }
     Ok(names)
-}
-
-/// One error line on stderr for a gait that `check` then skips.
-fn report_error(message: &str) {
-    use std::io::Write;
-    let line = message.replace(['\n', '\r'], " ");
-    let _ = writeln!(std::io::stderr(), "spider-gait: error: {line}");
 }
 
 /// Every `*.yaml` in gaits/, sorted by name.
@@ -687,7 +666,7 @@ pub fn resolve_gait(arg: &str) -> Result<PathBuf, CliError> {
 /// Loads a gait given as a file or a name.
 pub fn load_gait(arg: &str) -> Result<(PathBuf, GaitSpec), CliError> {
     let path = resolve_gait(arg)?;
-    let spec = gait::load(&path).map_err(|e| CliError::usage(e.to_string()))?;
+    let spec = gait::load(&path)?;
     Ok((path, spec))
 }
 
@@ -696,7 +675,7 @@ fn plan(robot: &Robot, spec: &GaitSpec, args: &PlanArgs) -> Result<GaitTable, Cl
     if args.no_sway {
         spec.sway = false;
     }
-    gait::plan(robot, &spec).map_err(|e| CliError::failure(e.to_string()))
+    Ok(gait::plan(robot, &spec)?)
 }
 
 fn phase_leg(table: &GaitTable, frame: usize) -> String {
@@ -849,46 +828,12 @@ fn write_table_text(table: &GaitTable, out: &mut String) {
     }
 }
 
-fn write_table_csv(table: &GaitTable, out: &mut String) {
-    out.push_str("frame,time_ms,phase,leg");
-    for leg in LegId::ALL {
-        for j in 1..=3 {
-            let _ = write!(out, ",{}", leg.joint_name(j));
-        }
-    }
-    out.push('\n');
-    for f in &table.frames {
-        let _ = write!(
-            out,
-            "{},{},{},{}",
-            f.index,
-            zmij::Buffer::new().format(f.time_ms),
-            f.phase.name(),
-            f.swing_leg
-                .map(|l| l.number().to_string())
-                .unwrap_or_default()
-        );
-        for q in f.joints_rad {
-            match q {
-                Some(q) => {
-                    for v in q {
-                        let _ = write!(out, ",{}", zmij::Buffer::new().format(rad_to_deg(v)));
-                    }
-                }
-                None => out.push_str(",,,"),
-            }
-        }
-        out.push('\n');
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::CommandFactory;
 
     #[test]
     fn verify_cli() {
-        Cli::command().debug_assert();
+        crate::cli::command::<Cli>().debug_assert();
     }
 }

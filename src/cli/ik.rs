@@ -8,15 +8,20 @@ use clap::{Parser, Subcommand, ValueEnum};
 use nalgebra::Point3;
 use serde::Serialize;
 
+use super::args::open_input;
+use super::console::progress_bar;
+use super::shell::ShellCommand;
 use super::{
-    CliError, Exit, FormatArg, KneeArg, Output, RobotArgs, UnitsArg, is_broken_pipe, open_input,
-    parse_leg, progress_bar, tidy,
+    CliError, Exit, FormatArg, KneeArg, Output, RobotArgs, UnitsArg, is_broken_pipe, parse_leg,
+    parse_size, print_stdout, print_summary,
 };
-use crate::batch::{self, BatchError, BatchFormat, BatchOptions, BatchSummary, Frame};
-use crate::kinematics::{IkError, foot_leg, solve_leg};
+use crate::kinematics::batch::{
+    self, BatchError, BatchFormat, BatchOptions, BatchSummary, FootFrame, fk_target, solve_target,
+};
+use crate::kinematics::foot_leg;
 use crate::reach::{Direction, reach_along};
 use crate::robot::{Knee, LegId, Robot};
-use crate::units::{AngleUnit, rad_to_deg};
+use crate::units::{AngleUnit, rad_to_deg, tidy};
 
 /// Leg inverse and forward kinematics for the spider robot.
 #[derive(Debug, Parser)]
@@ -68,16 +73,8 @@ enum Command {
         after_help = "Examples:\n  spider-ik urdf --output out/spider.urdf\n  spider-ik --robot robots/mine.yaml urdf > mine.urdf"
     )]
     Urdf(UrdfArgs),
-    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
-    #[command(
-        after_help = "Examples:\n  spider-ik completions bash > ~/.local/share/bash-completion/completions/spider-ik\n  spider-ik completions zsh > ~/.zfunc/_spider-ik"
-    )]
-    Completions(super::shell::CompletionsArgs),
-    /// Print the man page, or write one per subcommand into a folder.
-    #[command(
-        after_help = "Examples:\n  spider-ik man | man -l -\n  spider-ik man --out ~/.local/share/man/man1"
-    )]
-    Man(super::shell::ManArgs),
+    #[command(flatten)]
+    Shell(ShellCommand),
 }
 
 #[derive(Debug, clap::Args)]
@@ -96,7 +93,7 @@ struct WorkspaceArgs {
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
     /// Image size in pixels, WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "1000x800", value_parser = super::gait::parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "1000x800", value_parser = parse_size)]
     size: (u32, u32),
     /// Sampling step of the femur and tibia angles (degrees).
     #[arg(long, value_name = "DEG", default_value_t = 1.0)]
@@ -227,53 +224,46 @@ impl From<DirectionArg> for Direction {
 /// Runs `spider-ik` with parsed arguments.
 pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     cli.verbosity.apply();
-    match &cli.command {
-        Command::Completions(a) => return super::shell::completions::<Cli>(a),
-        Command::Man(a) => return super::shell::man::<Cli>(a),
-        _ => {}
+    if let Command::Shell(c) = &cli.command {
+        return super::shell::run::<Cli>(c);
     }
     let robot = cli.robot.load()?;
     let mut text = String::new();
-    match &cli.command {
+    let exit = match &cli.command {
         Command::Solve(a) if a.input.is_some() => return solve_batch(&robot, a),
         Command::Fk(a) if a.input.is_some() => return fk_batch(&robot, a),
         Command::Solve(a) => solve_one(&robot, a, &mut text)?,
-        Command::Fk(a) => {
-            let exit = fk_one(&robot, a, &mut text)?;
-            super::print_stdout(&text)?;
-            return Ok(exit);
-        }
+        Command::Fk(a) => fk_one(&robot, a, &mut text)?,
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
-        Command::Completions(_) | Command::Man(_) => {}
         Command::Workspace(a) => workspace(&robot, a, &mut text)?,
-        Command::Urdf(a) => {
-            let mut out = Output::open(a.output.as_deref())?;
-            let urdf = crate::urdf::to_urdf(&robot);
-            if let Err(e) = out.write_all(urdf.as_bytes()) {
-                if is_broken_pipe(&e) {
-                    return Ok(Exit::Success);
-                }
-                return Err(super::write_error("the URDF", e));
-            }
-            out.commit()?;
-            if let Some(p) = &a.output {
-                return super::print_summary(&format!(
-                    "wrote {} ({} links, {} joints)\n",
-                    p.display(),
-                    1 + 4 * 4,
-                    4 * 4
-                ))
-                .map(|_| Exit::Success);
-            }
+        Command::Urdf(a) => return urdf(&robot, a),
+        Command::Calibrate(a) => super::calibrate::run(&robot, &cli.robot.robot, a, &mut text)?,
+        Command::Shell(_) => Exit::Success,
+    };
+    print_stdout(&text)?;
+    Ok(exit)
+}
+
+/// `urdf`: to stdout, or a file written only when complete.
+fn urdf(robot: &Robot, a: &UrdfArgs) -> Result<Exit, CliError> {
+    let mut out = Output::open(a.output.as_deref())?;
+    let urdf = crate::robot::urdf::to_urdf(robot);
+    if let Err(e) = out.write_all(urdf.as_bytes()) {
+        if is_broken_pipe(&e) {
+            return Ok(Exit::Success);
         }
-        Command::Calibrate(a) => {
-            let exit = super::calibrate::run(&robot, &cli.robot.robot, a, &mut text)?;
-            super::print_stdout(&text)?;
-            return Ok(exit);
-        }
+        return Err(super::write_error(&out.name(), e));
     }
-    super::print_stdout(&text)?;
+    out.commit()?;
+    if let Some(p) = &a.output {
+        print_summary(&format!(
+            "wrote {} ({} links, {} joints)\n",
+            p.display(),
+            1 + 4 * 4,
+            4 * 4
+        ))?;
+    }
     Ok(Exit::Success)
 }
 
@@ -281,13 +271,6 @@ fn need_leg(leg: Option<LegId>) -> Result<LegId, CliError> {
     leg.ok_or_else(|| {
         CliError::usage("--leg is required for a single target (1..4 or FR, FL, BL, BR)")
     })
-}
-
-fn ik_error(e: IkError) -> CliError {
-    match e {
-        IkError::NonFinite { .. } => CliError::usage(e.to_string()),
-        IkError::Unreachable { .. } => CliError::failure(e.to_string()),
-    }
 }
 
 fn json_line(value: &impl Serialize) -> String {
@@ -318,26 +301,21 @@ struct SolveJson<'a> {
     status: &'a str,
 }
 
-fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<(), CliError> {
+fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<Exit, CliError> {
     let leg_id = need_leg(a.leg)?;
     let leg = robot.leg(leg_id);
     let (x, y, z) = (a.x.unwrap_or(0.0), a.y.unwrap_or(0.0), a.z.unwrap_or(0.0));
-    let target = Point3::new(x, y, z);
-    for (axis, v) in ['x', 'y', 'z'].into_iter().zip([x, y, z]) {
-        if !v.is_finite() {
-            return Err(ik_error(IkError::NonFinite {
-                leg: leg_id,
-                axis,
-                value: v,
-            }));
-        }
-    }
-    let target_leg = match a.frame {
-        FrameArg::Leg => target,
-        FrameArg::Body => leg.leg_from_body_point(&target),
+    let frame = match a.frame {
+        FrameArg::Leg => FootFrame::Leg,
+        FrameArg::Body => FootFrame::Body,
     };
     let knee: Knee = a.knee.map(Knee::from).unwrap_or(robot.default_knee);
-    let sol = solve_leg(leg, &target_leg, knee).map_err(ik_error)?;
+    let sol = solve_target(robot, leg_id, [x, y, z], frame, knee)?;
+    let target = Point3::new(x, y, z);
+    let target_leg = match frame {
+        FootFrame::Leg => target,
+        FootFrame::Body => leg.leg_from_body_point(&target),
+    };
     let fk_error_mm = (foot_leg(leg, &sol.q_rad) - target_leg).norm();
     let unit: AngleUnit = a.units.into();
     let q = sol.q_rad.map(|v| unit.from_rad(v));
@@ -387,7 +365,7 @@ fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<(), CliEr
             status: "ok",
         })),
     }
-    Ok(())
+    Ok(Exit::Success)
 }
 
 #[derive(Serialize)]
@@ -417,22 +395,11 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError>
         a.q2.unwrap_or(0.0),
         a.q3.unwrap_or(0.0),
     ];
-    if let Some(i) = qin.iter().position(|v| !v.is_finite()) {
-        return Err(CliError::usage(format!(
-            "{leg_id}: q{} = {} is not a finite number",
-            i + 1,
-            qin[i]
-        )));
-    }
-    let q_rad = qin.map(|v| unit.to_rad(v));
-    let p_leg = foot_leg(leg, &q_rad);
-    let p_body = leg.body_from_leg_point(&p_leg);
-    let outside_joints: Vec<usize> = (0..3)
-        .filter(|&j| !leg.limits[j].contains(q_rad[j]))
-        .collect();
-    let outside: Vec<String> = outside_joints
-        .iter()
-        .map(|&j| {
+    let answer = fk_target(robot, leg_id, qin, unit)?;
+    let (q_rad, p_leg, p_body) = (answer.q_rad, answer.foot_leg, answer.foot_body);
+    let outside: Vec<String> = (0..3)
+        .filter(|&j| answer.outside_limits[j])
+        .map(|j| {
             format!(
                 "{} = {:.3} deg outside [{:.3}, {:.3}]",
                 leg_id.joint_name(j + 1),
@@ -461,9 +428,9 @@ fn fk_one(robot: &Robot, a: &FkArgs, out: &mut String) -> Result<Exit, CliError>
         }
         FormatArg::Csv => {
             let _ = writeln!(out, "leg,q1,q2,q3,x,y,z,x_body,y_body,z_body,status");
-            let status = match outside_joints.first() {
+            let status = match answer.first_outside() {
                 None => "ok".to_string(),
-                Some(&j) => format!("limit_{}", leg_id.joint_name(j + 1)),
+                Some(j) => format!("limit_{}", leg_id.joint_name(j)),
             };
             let row: Vec<String> = [
                 qin[0], qin[1], qin[2], p_leg.x, p_leg.y, p_leg.z, p_body.x, p_body.y, p_body.z,
@@ -566,8 +533,8 @@ fn run_batch(
 fn solve_batch(robot: &Robot, a: &SolveArgs) -> Result<Exit, CliError> {
     let opts = BatchOptions {
         frame: match a.frame {
-            FrameArg::Leg => Frame::Leg,
-            FrameArg::Body => Frame::Body,
+            FrameArg::Leg => FootFrame::Leg,
+            FrameArg::Body => FootFrame::Body,
         },
         knee: a.knee.map(Knee::from),
         unit: a.units.into(),
@@ -586,7 +553,7 @@ fn solve_batch(robot: &Robot, a: &SolveArgs) -> Result<Exit, CliError> {
 
 fn fk_batch(robot: &Robot, a: &FkArgs) -> Result<Exit, CliError> {
     let opts = BatchOptions {
-        frame: Frame::Leg,
+        frame: FootFrame::Leg,
         knee: None,
         unit: a.units.into(),
         format: batch_format(a.format)?,
@@ -614,7 +581,7 @@ struct ReachJson<'a> {
     length_mm: f64,
 }
 
-fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<(), CliError> {
+fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<Exit, CliError> {
     if !a.height.is_finite() {
         return Err(CliError::usage(format!(
             "--height {} is not a finite number",
@@ -674,10 +641,10 @@ fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<(), CliError>
             length_mm: seg.length_mm(),
         })),
     }
-    Ok(())
+    Ok(Exit::Success)
 }
 
-fn workspace(robot: &Robot, a: &WorkspaceArgs, out: &mut String) -> Result<(), CliError> {
+fn workspace(robot: &Robot, a: &WorkspaceArgs, out: &mut String) -> Result<Exit, CliError> {
     if !(a.step.is_finite() && (0.05..=30.0).contains(&a.step)) {
         return Err(CliError::usage(format!(
             "--step {} must be between 0.05 and 30 degrees",
@@ -704,11 +671,10 @@ fn workspace(robot: &Robot, a: &WorkspaceArgs, out: &mut String) -> Result<(), C
         tidy(z_hi, 1)
     );
     if let Some(path) = &a.plot {
-        crate::plot::workspace_plot(&map, path, a.size)
-            .map_err(|e| CliError::usage(e.to_string()))?;
+        crate::plot::workspace_plot(&map, path, a.size)?;
         let _ = writeln!(out, "wrote {}", path.display());
     }
-    Ok(())
+    Ok(Exit::Success)
 }
 
 fn check_robot(
@@ -716,7 +682,7 @@ fn check_robot(
     path: &std::path::Path,
     a: &CheckRobotArgs,
     out: &mut String,
-) -> Result<(), CliError> {
+) -> Result<Exit, CliError> {
     match a.format {
         FormatArg::Json => {
             let mut s = serde_json::to_string_pretty(&robot.document()).unwrap_or_default();
@@ -774,16 +740,15 @@ fn check_robot(
             }
         }
     }
-    Ok(())
+    Ok(Exit::Success)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::CommandFactory;
 
     #[test]
     fn verify_cli() {
-        Cli::command().debug_assert();
+        crate::cli::command::<Cli>().debug_assert();
     }
 }

@@ -2,16 +2,17 @@
 //! walking a simulated world.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
-use super::{CliError, Exit, Output, RobotArgs, tidy};
-use crate::runtime::io::{CsvServoStream, JsonLinesLog};
+use super::shell::ShellCommand;
+use super::{CliError, Exit, RobotArgs, console, parse_size, print_summary};
+use crate::runtime::io::{ReplayFiles, write_sim_files};
+use crate::runtime::sim::{self, Outcome};
 use crate::runtime::trace::Trace;
-use crate::runtime::{Policy, RunError, TableError, TableId, TableSet, policy};
-use crate::sim::{self, Outcome, SimError, SimReport, World};
+use crate::runtime::{Policy, TableSet, policy};
+use crate::units::tidy;
 
 /// The default policy file, relative to the working directory.
 pub const DEFAULT_POLICY: &str = "robots/controller.yaml";
@@ -38,16 +39,8 @@ enum Command {
         after_help = "Examples:\n  spider-gait export && spider-run sim --world worlds/corridor.yaml\n  spider-run sim --world worlds/dead-end.yaml --out out/sim/dead-end"
     )]
     Sim(SimArgs),
-    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
-    #[command(
-        after_help = "Example:\n  spider-run completions bash > ~/.local/share/bash-completion/completions/spider-run"
-    )]
-    Completions(super::shell::CompletionsArgs),
-    /// Print the man page, or write one per subcommand into a folder.
-    #[command(
-        after_help = "Examples:\n  spider-run man | man -l -\n  spider-run man --out ~/.local/share/man/man1"
-    )]
-    Man(super::shell::ManArgs),
+    #[command(flatten)]
+    Shell(ShellCommand),
 }
 
 #[derive(Debug, clap::Args)]
@@ -85,7 +78,7 @@ struct SimArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Plot size in pixels, WIDTHxHEIGHT.
-    #[arg(long = "plot-size", value_name = "WxH", default_value = "1000x700", value_parser = super::gait::parse_size)]
+    #[arg(long = "plot-size", value_name = "WxH", default_value = "1000x700", value_parser = parse_size)]
     plot_size: (u32, u32),
 }
 
@@ -96,28 +89,19 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     let exit = match &cli.command {
         Command::Replay(a) => replay(a, &mut out)?,
         Command::Sim(a) => simulate(a, &mut out)?,
-        Command::Completions(a) => return super::shell::completions::<Cli>(a),
-        Command::Man(a) => return super::shell::man::<Cli>(a),
+        Command::Shell(c) => return super::shell::run::<Cli>(c),
     };
     // Both commands write files; stdout sums them up.
-    super::print_summary(&out)?;
+    print_summary(&out)?;
     Ok(exit)
 }
 
-fn load_policy(path: &Path) -> Result<Policy, CliError> {
-    policy::load(path).map_err(|e| CliError::usage(e.to_string()))
-}
-
 fn load_tables(dir: &Path, policy: &Policy) -> Result<TableSet, CliError> {
-    let set = super::timed(&format!("loaded the tables of '{}'", dir.display()), || {
+    let set = console::timed(&format!("loaded the tables of '{}'", dir.display()), || {
         TableSet::load(dir, &policy.gaits())
-    })
-    .map_err(|e| match e {
-        TableError::Read { .. } => CliError::usage(e.to_string()),
-        _ => CliError::failure(e.to_string()),
     })?;
     for t in set.all() {
-        super::info(&format!(
+        console::info(&format!(
             "  {} ({} frames, CRC-32 {:#010x})",
             t.path.display(),
             t.frame_count(),
@@ -127,16 +111,9 @@ fn load_tables(dir: &Path, policy: &Policy) -> Result<TableSet, CliError> {
     Ok(set)
 }
 
-fn run_error(e: RunError) -> CliError {
-    match e {
-        RunError::Sensor(_) => CliError::usage(e.to_string()),
-        RunError::Write { .. } => CliError::usage(e.to_string()),
-    }
-}
-
 fn create_dir(dir: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(|e| {
-        CliError::usage(format!(
+        CliError::output(format!(
             "cannot create output folder '{}': {e}",
             dir.display()
         ))
@@ -144,37 +121,29 @@ fn create_dir(dir: &Path) -> Result<(), CliError> {
 }
 
 fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
-    let policy = load_policy(&a.tables.controller)?;
+    let policy = policy::load(&a.tables.controller)?;
     let tables = load_tables(&a.tables.tables, &policy)?;
-    let mut trace = Trace::load(&a.sensors).map_err(|e| CliError::usage(e.to_string()))?;
+    let mut trace = Trace::load(&a.sensors)?;
     let mut controller =
         crate::runtime::Controller::new(&tables, policy).map_err(CliError::failure)?;
     create_dir(&a.out)?;
-    let pwm_path = a.out.join("pwm.csv");
-    let log_path = a.out.join("monitor.jsonl");
-    let pwm_name = pwm_path.display().to_string();
-    let log_name = log_path.display().to_string();
-    let mut pwm =
-        CsvServoStream::new(Output::open(Some(&pwm_path))?, &pwm_name).map_err(run_error)?;
-    let mut log = JsonLinesLog::new(Output::open(Some(&log_path))?, &log_name);
+    let mut files = ReplayFiles::create(&a.out)?;
     let end = trace.end_us();
-    let summary = super::timed("replayed the trace", || {
+    let summary = console::timed("replayed the trace", || {
         crate::runtime::run(
             &mut controller,
             &mut trace,
-            &mut pwm,
-            &mut log,
+            &mut files.pwm,
+            &mut files.log,
             &crate::runtime::RunEnd {
                 at_us: end,
                 reason: "end of trace".to_string(),
                 when_stopped: false,
             },
         )
-    })
-    .map_err(run_error)?;
+    })?;
     // Both files appear only when the whole run has been written.
-    pwm.finish().map_err(run_error)?.commit()?;
-    log.finish().map_err(run_error)?.commit()?;
+    let [pwm, log] = files.commit()?;
     let _ = writeln!(
         out,
         "replayed {} ms of '{}': {} frames; {}{}",
@@ -188,33 +157,30 @@ fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
             ""
         }
     );
-    let _ = writeln!(out, "  {pwm_name} (time_ms,channel,pulse_us)");
-    let _ = writeln!(out, "  {log_name} (monitoring log, JSON lines)");
+    let _ = writeln!(out, "  {} (time_ms,channel,pulse_us)", pwm.display());
+    let _ = writeln!(out, "  {} (monitoring log, JSON lines)", log.display());
     Ok(Exit::Success)
 }
 
 fn simulate(a: &SimArgs, out: &mut String) -> Result<Exit, CliError> {
     let robot = a.robot.load()?;
-    let world = sim::world::load(&a.world).map_err(|e| CliError::usage(e.to_string()))?;
-    let policy = load_policy(&a.tables.controller)?;
+    let world = sim::world::load(&a.world)?;
+    let policy = policy::load(&a.tables.controller)?;
     let tables = load_tables(&a.tables.tables, &policy)?;
-    let spinner = super::spinner();
+    let spinner = console::spinner();
     spinner.set_message(format!("simulating {}", world.name));
-    let report = super::timed(&format!("simulated '{}'", world.name), || {
+    let report = console::timed(&format!("simulated '{}'", world.name), || {
         sim::simulate(&robot, &world, &tables, policy)
     });
     spinner.finish_and_clear();
-    let report = report.map_err(|e| match e {
-        SimError::Run(e) => run_error(e),
-        SimError::Mismatch(_) | SimError::Controller(_) => CliError::failure(e.to_string()),
-        _ => CliError::usage(e.to_string()),
-    })?;
+    let report = report?;
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out/sim").join(&world.name));
     create_dir(&dir)?;
-    let files = write_sim_outputs(&dir, &world, &tables, &report, a.plot_size)?;
+    let mut files: Vec<PathBuf> = write_sim_files(&dir, &report, &tables)?.into();
+    files.extend(crate::plot::sim_plots(&world, &report, &dir, a.plot_size)?);
     let _ = writeln!(
         out,
         "{}: {} after {:.1} s ({}), {} frames, body moved {:.0} mm",
@@ -245,59 +211,12 @@ fn simulate(a: &SimArgs, out: &mut String) -> Result<Exit, CliError> {
     })
 }
 
-fn table_name(tables: &TableSet, id: TableId) -> &str {
-    let t = match id {
-        TableId::Gait(g) => tables.gait(g),
-        TableId::Transition(a, b) => tables.transition(a, b),
-    };
-    t.map_or("?", |t| t.name.as_str())
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-fn write_sim_outputs(
-    dir: &Path,
-    world: &World,
-    tables: &TableSet,
-    report: &SimReport,
-    size: (u32, u32),
-) -> Result<Vec<PathBuf>, CliError> {
-    let write_err = |p: &Path, e: std::io::Error| super::write_error(&p.display().to_string(), e);
-    let path_csv = dir.join("path.csv");
-    let mut f = Output::open(Some(&path_csv))?;
-    let mut text = String::from("time_ms,x_mm,y_mm,table,frame,sensor_cm,clearance_mm\n");
-    for p in &report.path {
-        let _ = writeln!(
-            text,
-            "{}.{:03},{:.3},{:.3},{},{},{},{:.3}",
-            p.t_us / 1000,
-            p.t_us % 1000,
-            tidy(p.body_mm.x, 3),
-            tidy(p.body_mm.y, 3),
-            table_name(tables, p.table),
-            p.frame,
-            p.sensor_cm.map(|d| format!("{d:.2}")).unwrap_or_default(),
-            if p.clearance_mm.is_finite() {
-                p.clearance_mm
-            } else {
-                -1.0
-            }
-        );
+    #[test]
+    fn verify_cli() {
+        crate::cli::command::<Cli>().debug_assert();
     }
-    f.write_all(text.as_bytes())
-        .map_err(|e| write_err(&path_csv, e))?;
-    let events_path = dir.join("events.jsonl");
-    let mut log = Output::open(Some(&events_path))?;
-    let mut lines = String::new();
-    for e in &report.events {
-        lines.push_str(&serde_json::to_string(e).unwrap_or_default());
-        lines.push('\n');
-    }
-    log.write_all(lines.as_bytes())
-        .map_err(|e| write_err(&events_path, e))?;
-    let plots = crate::plot::sim_plots(world, report, tables, dir, size)
-        .map_err(|e| CliError::usage(e.to_string()))?;
-    f.commit()?;
-    log.commit()?;
-    let mut files = vec![path_csv, events_path];
-    files.extend(plots);
-    Ok(files)
 }

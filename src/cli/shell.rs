@@ -1,12 +1,22 @@
 //! `completions SHELL` and `man`, the same in every binary (clap_complete,
-//! clap_mangen).
+//! clap_mangen): one definition, flattened into each binary's subcommands.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::CommandFactory;
 
-use super::{CliError, Exit, is_broken_pipe, write_error};
+use super::exit::{CliError, Exit};
+use super::output::{print_bytes, print_summary};
+use crate::io::write_atomic;
+
+/// The subcommands every binary has.
+#[derive(Debug, clap::Subcommand)]
+pub enum ShellCommand {
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(CompletionsArgs),
+    /// Print the man page, or write one per subcommand into a folder.
+    Man(ManArgs),
+}
 
 /// `completions SHELL`.
 #[derive(Debug, clap::Args)]
@@ -25,40 +35,58 @@ pub struct ManArgs {
     out: Option<PathBuf>,
 }
 
-fn to_stdout(bytes: &[u8]) -> Result<Exit, CliError> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|_| out.flush()) {
-        Ok(()) => Ok(Exit::Success),
-        Err(e) if is_broken_pipe(&e) => Ok(Exit::Success),
-        Err(e) => Err(write_error("stdout", e)),
+/// `command` with the examples of `completions` and `man` in the binary's
+/// own name.
+pub fn with_examples(command: clap::Command) -> clap::Command {
+    let p = command.get_name().to_string();
+    command
+        .mut_subcommand("completions", |c| {
+            c.after_help(format!(
+                "Examples:\n  {p} completions bash > ~/.local/share/bash-completion/completions/{p}\n  {p} completions zsh > ~/.zfunc/_{p}\n  {p} completions fish > ~/.config/fish/completions/{p}.fish"
+            ))
+        })
+        .mut_subcommand("man", |c| {
+            c.after_help(format!(
+                "Examples:\n  {p} man | man -l -\n  {p} man --out ~/.local/share/man/man1"
+            ))
+        })
+}
+
+/// Runs `completions` or `man` for the binary whose arguments are `T`.
+pub fn run<T: CommandFactory>(c: &ShellCommand) -> Result<Exit, CliError> {
+    match c {
+        ShellCommand::Completions(a) => completions::<T>(a),
+        ShellCommand::Man(a) => man::<T>(a),
     }
 }
 
 /// Prints the completion script of `T`'s command for a shell.
-pub fn completions<T: CommandFactory>(a: &CompletionsArgs) -> Result<Exit, CliError> {
-    let mut command = T::command();
+fn completions<T: CommandFactory>(a: &CompletionsArgs) -> Result<Exit, CliError> {
+    let mut command = super::command::<T>();
     let name = command.get_name().to_string();
     let mut script = Vec::new();
     clap_complete::generate(a.shell, &mut command, name, &mut script);
-    to_stdout(&script)
+    print_bytes(&script)?;
+    Ok(Exit::Success)
 }
 
 /// Prints `T`'s man page, or writes it and one per subcommand into a folder.
-pub fn man<T: CommandFactory>(a: &ManArgs) -> Result<Exit, CliError> {
-    let mut command = T::command();
+fn man<T: CommandFactory>(a: &ManArgs) -> Result<Exit, CliError> {
+    let mut command = super::command::<T>();
     command.build();
     let page = |c: &clap::Command| -> Result<Vec<u8>, CliError> {
         let mut buf = Vec::new();
         clap_mangen::Man::new(c.clone())
             .render(&mut buf)
-            .map_err(|e| write_error("the man page", e))?;
+            .map_err(|e| super::write_error("the man page", e))?;
         Ok(buf)
     };
     let Some(dir) = &a.out else {
-        return to_stdout(&page(&command)?);
+        print_bytes(&page(&command)?)?;
+        return Ok(Exit::Success);
     };
     std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::usage(format!("cannot create '{}': {e}", dir.display())))?;
+        .map_err(|e| CliError::output(format!("cannot create '{}': {e}", dir.display())))?;
     let name = command.get_name().to_string();
     let mut pages = vec![(format!("{name}.1"), page(&command)?)];
     for sub in command.get_subcommands().filter(|s| s.get_name() != "help") {
@@ -68,11 +96,11 @@ pub fn man<T: CommandFactory>(a: &ManArgs) -> Result<Exit, CliError> {
     }
     for (file, bytes) in &pages {
         let path = dir.join(file);
-        crate::export::write::write_atomic(&path, bytes)
-            .map_err(|e| CliError::usage(format!("cannot write '{}': {e}", path.display())))?;
+        write_atomic(&path, bytes)
+            .map_err(|e| CliError::output(format!("cannot write '{}': {e}", path.display())))?;
         super::info(&format!("wrote {}", path.display()));
     }
-    super::print_summary(&format!(
+    print_summary(&format!(
         "wrote {} man pages into {}/ ({name}.1 and one per subcommand)\n",
         pages.len(),
         dir.display()

@@ -8,9 +8,9 @@
 
 use std::fmt::Write as _;
 
-use super::{EncodedTable, ExportError, Exporter, Format, frame_period_us};
+use super::{EncodedTable, ExportError, Exporter, Format};
 use crate::robot::LegId;
-use crate::table::binary::{JOINTS, Units};
+use spider_table::{JOINTS, ValueUnit};
 
 /// Writes the C header.
 pub struct CHeaderExporter;
@@ -45,9 +45,9 @@ impl Exporter for CHeaderExporter {
         let id = c_name(&table.gait_name);
         let upper = id.to_ascii_uppercase();
         let (c_type, units_text) = match t.units {
-            Units::PwmMicroseconds => ("uint16_t", "servo pulse width in microseconds"),
-            Units::CentiDegrees => ("int16_t", "joint angle in hundredths of a degree"),
-            Units::TenThousandthRadians => ("int16_t", "joint angle in units of 0.0001 rad"),
+            ValueUnit::PwmMicroseconds => ("uint16_t", "servo pulse width in microseconds"),
+            ValueUnit::CentiDegrees => ("int16_t", "joint angle in hundredths of a degree"),
+            ValueUnit::TenThousandthRadians => ("int16_t", "joint angle in units of 0.0001 rad"),
         };
         let joints: Vec<String> = LegId::ALL
             .iter()
@@ -65,7 +65,7 @@ impl Exporter for CHeaderExporter {
             " * gait: {} ({} frames, frame period {} us, stride {:.3} mm)",
             table.gait_name,
             table.frames.len(),
-            frame_period_us(table),
+            t.frame_period_us,
             table.stride_mm
         );
         let _ = writeln!(s, " * units: {units_text} ({c_type})");
@@ -94,7 +94,7 @@ impl Exporter for CHeaderExporter {
         let _ = writeln!(
             s,
             "#define SPIDER_{upper}_FRAME_PERIOD_US {}u",
-            frame_period_us(table)
+            t.frame_period_us
         );
         let _ = writeln!(s, "#define SPIDER_{upper}_CRC32 {:#010x}u", t.binary_crc32);
         let _ = writeln!(s, "#define SPIDER_{upper}_UNITS \"{}\"", t.units.name());

@@ -4,7 +4,7 @@
 
 use super::{EncodedTable, ExportError, Exporter, Format};
 use crate::robot::LegId;
-use crate::table::binary::Units;
+use spider_table::ValueUnit;
 
 /// Writes the CSV table with the given delimiter (`b','` or `b'\t'`).
 pub struct CsvExporter {
@@ -14,11 +14,11 @@ pub struct CsvExporter {
 
 /// An encoded value as exact decimal text: µs as integers, hundredths of a
 /// degree with two decimals, 1e-4 rad with four.
-pub fn value_text(units: Units, value: i32) -> String {
+pub fn value_text(units: ValueUnit, value: i32) -> String {
     let (digits, div) = match units {
-        Units::PwmMicroseconds => return value.to_string(),
-        Units::CentiDegrees => (2, 100),
-        Units::TenThousandthRadians => (4, 10_000),
+        ValueUnit::PwmMicroseconds => return value.to_string(),
+        ValueUnit::CentiDegrees => (2, 100),
+        ValueUnit::TenThousandthRadians => (4, 10_000),
     };
     let sign = if value < 0 { "-" } else { "" };
     let a = value.unsigned_abs();
@@ -74,11 +74,14 @@ mod tests {
 
     #[test]
     fn values_are_exact_decimals() {
-        assert_eq!(value_text(Units::PwmMicroseconds, 1623), "1623");
-        assert_eq!(value_text(Units::CentiDegrees, 1234), "12.34");
-        assert_eq!(value_text(Units::CentiDegrees, -5), "-0.05");
-        assert_eq!(value_text(Units::CentiDegrees, 0), "0.00");
-        assert_eq!(value_text(Units::TenThousandthRadians, -31416), "-3.1416");
-        assert_eq!(value_text(Units::TenThousandthRadians, 7), "0.0007");
+        assert_eq!(value_text(ValueUnit::PwmMicroseconds, 1623), "1623");
+        assert_eq!(value_text(ValueUnit::CentiDegrees, 1234), "12.34");
+        assert_eq!(value_text(ValueUnit::CentiDegrees, -5), "-0.05");
+        assert_eq!(value_text(ValueUnit::CentiDegrees, 0), "0.00");
+        assert_eq!(
+            value_text(ValueUnit::TenThousandthRadians, -31416),
+            "-3.1416"
+        );
+        assert_eq!(value_text(ValueUnit::TenThousandthRadians, 7), "0.0007");
     }
 }

@@ -1,17 +1,21 @@
-//! The export job: plan and check every gait, encode, serialise every
-//! format, check the memory budget, then write every file atomically and the
-//! manifest last. Nothing is written unless every gait passed (or `force`).
+//! The export job: plan and check every gait and transition, encode,
+//! serialise every format, check the memory budget, then write every file
+//! atomically and the manifest last. Nothing is written unless every table
+//! passed (or `force`). The job hands back the tables it planned, so that
+//! nothing downstream (the plots) plans them again.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::write::write_atomic;
+use spider_table::ValueUnit;
+
 use super::{ExportError, Format, Quantisation, encode, exporter, quantisation};
-use crate::gait::{self, GaitSpec, PlanError};
-use crate::robot::Robot;
-use crate::table::binary::Units;
+use crate::gait::{self, CheckReport, GaitSpec, PlanError};
+use crate::io::{sha256_hex, write_atomic};
+use crate::robot::{Robot, RobotSource};
+use crate::table::GaitTable;
 
 /// Settings of an export.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,7 +25,7 @@ pub struct ExportOptions {
     /// Formats to write.
     pub formats: Vec<Format>,
     /// Units of CSV, C header and binary values.
-    pub units: Units,
+    pub units: ValueUnit,
     /// CSV delimiter.
     pub delimiter: u8,
     /// Override of every gait's `frames.swing`.
@@ -43,6 +47,16 @@ pub struct GaitSource {
     pub path: PathBuf,
     /// Its validated contents.
     pub spec: GaitSpec,
+}
+
+impl GaitSource {
+    /// Loads and validates the gait file at `path`.
+    pub fn load(path: &Path) -> Result<GaitSource, crate::io::FileError> {
+        Ok(GaitSource {
+            spec: gait::load(path)?,
+            path: path.to_path_buf(),
+        })
+    }
 }
 
 /// Why an export stopped (nothing was written).
@@ -160,7 +174,7 @@ pub struct GaitRecord {
 
 /// The manifest (`manifest.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ExportReport {
+pub struct Manifest {
     /// `spider-kit`.
     pub tool: &'static str,
     /// Tool version.
@@ -169,7 +183,8 @@ pub struct ExportReport {
     pub robot: String,
     /// Robot file as given.
     pub robot_file: String,
-    /// SHA-256 of the robot file, hex.
+    /// SHA-256 of the robot file, hex (of the bytes the robot was loaded
+    /// from).
     pub robot_sha256: String,
     /// Units of CSV, C and binary values.
     pub units: &'static str,
@@ -189,7 +204,31 @@ pub const MANIFEST: &str = "manifest.json";
 /// The folder (inside the output folder) of the transition tables.
 pub const TRANSITIONS_DIR: &str = "transitions/";
 
-fn check_failed(gait: &str, path: &str, report: &gait::CheckReport) -> JobError {
+/// What an export wrote and planned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exported {
+    /// The manifest, as written to `manifest.json`.
+    pub manifest: Manifest,
+    /// The gait tables, in the order of the gaits given.
+    pub gaits: Vec<GaitTable>,
+    /// The transition tables, in manifest order.
+    pub transitions: Vec<GaitTable>,
+}
+
+/// A table planned and checked, with where it came from.
+struct Planned {
+    /// The gait file, or which gaits a transition joins.
+    source: String,
+    table: GaitTable,
+    report: CheckReport,
+    /// For a transition: `[from, to]`.
+    joins: Option<[String; 2]>,
+}
+
+/// A file to write: its path in the output folder and its bytes.
+type Pending = (PathBuf, Vec<u8>);
+
+fn check_failed(gait: &str, path: &str, report: &CheckReport) -> JobError {
     JobError::CheckFailed {
         gait: gait.to_string(),
         path: path.to_string(),
@@ -205,11 +244,11 @@ fn check_failed(gait: &str, path: &str, report: &gait::CheckReport) -> JobError 
 /// Runs the export. `progress` is told each step (gait name and what).
 pub fn export(
     robot: &Robot,
-    robot_file: &Path,
+    robot_file: &RobotSource,
     gaits: &[GaitSource],
     opts: &ExportOptions,
     progress: &mut dyn FnMut(&str),
-) -> Result<ExportReport, JobError> {
+) -> Result<Exported, JobError> {
     let mut names = BTreeSet::new();
     for g in gaits {
         if !names.insert(g.spec.name.clone()) {
@@ -222,59 +261,125 @@ pub fn export(
         f.dedup();
         f
     };
+    let planned = plan_gaits(robot, gaits, opts, progress)?;
+    let transitions = if opts.transitions {
+        plan_transitions(robot, gaits, &planned, opts, progress)?
+    } else {
+        Vec::new()
+    };
+    let mut pending = Vec::new();
+    let records = serialise(robot, &planned, "", &formats, opts, &mut pending, progress)?;
+    let transition_records = serialise(
+        robot,
+        &transitions,
+        TRANSITIONS_DIR,
+        &formats,
+        opts,
+        &mut pending,
+        progress,
+    )?;
+    let manifest = manifest(
+        robot,
+        robot_file,
+        &formats,
+        opts,
+        records,
+        transition_records,
+    );
+    write_set(&pending, &manifest, &opts.out_dir, progress)?;
+    Ok(Exported {
+        manifest,
+        gaits: planned.into_iter().map(|p| p.table).collect(),
+        transitions: transitions.into_iter().map(|p| p.table).collect(),
+    })
+}
 
-    // 1. Plan and check every gait, then every transition.
+/// Plans and checks every gait (with `frames_per_swing` applied); a failed
+/// check stops the export unless `force`.
+fn plan_gaits(
+    robot: &Robot,
+    gaits: &[GaitSource],
+    opts: &ExportOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<Planned>, JobError> {
     let mut planned = Vec::with_capacity(gaits.len());
     for g in gaits {
         progress(&format!("{}: planning", g.spec.name));
-        let mut spec = g.spec.clone();
-        if let Some(n) = opts.frames_per_swing {
-            spec.frames.swing = n.max(3);
-        }
-        let table = gait::plan(robot, &spec)?;
+        let table = gait::plan(robot, &export_spec(&g.spec, opts))?;
         let report = gait::check(robot, &table);
+        let source = g.path.display().to_string();
         if !report.passed() && !opts.force {
-            return Err(check_failed(
-                &spec.name,
-                &g.path.display().to_string(),
-                &report,
-            ));
+            return Err(check_failed(&g.spec.name, &source, &report));
         }
-        planned.push((g, spec, table, report));
+        planned.push(Planned {
+            source,
+            table,
+            report,
+            joins: None,
+        });
     }
-    let mut transitions = Vec::new();
-    if opts.transitions {
-        for (_, _, from, _) in &planned {
-            for (_, to_spec, to, _) in &planned {
-                if from.gait_name == to.gait_name {
-                    continue;
-                }
-                progress(&format!("{}-to-{}: planning", from.gait_name, to.gait_name));
-                let t = gait::plan_transition(robot, from, to, to_spec)?;
-                let report = gait::check_transition(robot, from, &t, to);
-                let source = format!("transition from '{}' to '{}'", from.gait_name, to.gait_name);
-                if !report.passed() && !opts.force {
-                    return Err(check_failed(&t.gait_name, &source, &report));
-                }
-                let joins = [from.gait_name.clone(), to.gait_name.clone()];
-                transitions.push((source, t, report, joins));
-            }
-        }
-    }
+    Ok(planned)
+}
 
-    // 2. Encode and serialise everything in memory.
-    let mut pending: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let mut records = Vec::new();
-    let mut transition_records = Vec::new();
-    let jobs = planned
-        .iter()
-        .map(|(g, _, t, r)| ("", g.path.display().to_string(), t, r, None))
-        .chain(
-            transitions
-                .iter()
-                .map(|(s, t, r, j)| (TRANSITIONS_DIR, s.clone(), t, r, Some(j.clone()))),
-        );
-    for (dir, source, table, report, joins) in jobs {
+/// The spec a gait is exported with: the file's, with `--frames-per-swing`.
+fn export_spec(spec: &GaitSpec, opts: &ExportOptions) -> GaitSpec {
+    let mut spec = spec.clone();
+    if let Some(n) = opts.frames_per_swing {
+        spec.frames.swing = n.max(3);
+    }
+    spec
+}
+
+/// Plans and checks the transition between every ordered pair of planned
+/// gaits.
+fn plan_transitions(
+    robot: &Robot,
+    gaits: &[GaitSource],
+    planned: &[Planned],
+    opts: &ExportOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<Planned>, JobError> {
+    let mut transitions = Vec::new();
+    for from in planned {
+        for (to, to_source) in planned.iter().zip(gaits) {
+            let (a, b) = (&from.table.gait_name, &to.table.gait_name);
+            if a == b {
+                continue;
+            }
+            progress(&format!("{a}-to-{b}: planning"));
+            let to_spec = export_spec(&to_source.spec, opts);
+            let t = gait::plan_transition(robot, &from.table, &to.table, &to_spec)?;
+            let report = gait::check_transition(robot, &from.table, &t, &to.table);
+            let source = format!("transition from '{a}' to '{b}'");
+            if !report.passed() && !opts.force {
+                return Err(check_failed(&t.gait_name, &source, &report));
+            }
+            transitions.push(Planned {
+                source,
+                table: t,
+                report,
+                joins: Some([a.clone(), b.clone()]),
+            });
+        }
+    }
+    Ok(transitions)
+}
+
+/// Encodes and serialises every table in every format into `pending`
+/// (files under `dir` in the output folder), checking the budget; returns
+/// the manifest records.
+fn serialise(
+    robot: &Robot,
+    tables: &[Planned],
+    dir: &str,
+    formats: &[Format],
+    opts: &ExportOptions,
+    pending: &mut Vec<Pending>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<GaitRecord>, JobError> {
+    let mut records = Vec::with_capacity(tables.len());
+    for p in tables {
+        let table = &p.table;
         let name = &table.gait_name;
         progress(&format!("{name}: encoding"));
         let enc = encode(robot, table, opts.units)?;
@@ -283,7 +388,7 @@ pub fn export(
             max_foot_error_mm,
         } = quantisation(robot, &enc);
         let mut files = Vec::new();
-        for &format in &formats {
+        for &format in formats {
             let ex = exporter(format, opts.delimiter);
             let bytes = ex.serialize(&enc)?;
             let payload = ex.payload_bytes(&enc);
@@ -307,39 +412,45 @@ pub fn export(
             });
             pending.push((opts.out_dir.join(file), bytes));
         }
-        let record = GaitRecord {
+        records.push(GaitRecord {
             name: name.clone(),
-            source,
+            source: p.source.clone(),
             frames: table.frames.len(),
             stride_mm: table.stride_mm,
             cycle_time_ms: table.cycle_time_ms,
-            frame_period_us: super::frame_period_us(table),
-            min_stability_margin_mm: report.min_margin.0,
+            frame_period_us: enc.frame_period_us,
+            min_stability_margin_mm: p.report.min_margin.0,
             check: CheckRecord {
-                passed: report.passed(),
-                failures: report.issues.iter().map(|i| i.to_string()).collect(),
+                passed: p.report.passed(),
+                failures: p.report.issues.iter().map(|i| i.to_string()).collect(),
             },
-            joins: joins.clone(),
+            joins: p.joins.clone(),
             quantisation: QuantisationRecord {
                 units: opts.units.name(),
                 max_joint_error_deg,
                 max_foot_error_mm,
             },
             files,
-        };
-        if joins.is_some() {
-            transition_records.push(record);
-        } else {
-            records.push(record);
-        }
+        });
     }
+    Ok(records)
+}
 
+/// The manifest of the set.
+fn manifest(
+    robot: &Robot,
+    robot_file: &RobotSource,
+    formats: &[Format],
+    opts: &ExportOptions,
+    gaits: Vec<GaitRecord>,
+    transitions: Vec<GaitRecord>,
+) -> Manifest {
     let total_bytes = formats
         .iter()
         .map(|f| {
-            let sum = records
+            let sum = gaits
                 .iter()
-                .chain(&transition_records)
+                .chain(&transitions)
                 .flat_map(|r| &r.files)
                 .filter(|x| x.format == f.name())
                 .map(|x| x.bytes)
@@ -347,23 +458,29 @@ pub fn export(
             (f.name().to_string(), sum)
         })
         .collect();
-    let robot_bytes = std::fs::read(robot_file).unwrap_or_default();
-    let report = ExportReport {
+    Manifest {
         tool: "spider-kit",
         version: env!("CARGO_PKG_VERSION"),
         robot: robot.name.clone(),
-        robot_file: robot_file.display().to_string(),
-        robot_sha256: sha256_hex(&robot_bytes),
+        robot_file: robot_file.path.display().to_string(),
+        robot_sha256: robot_file.sha256.clone(),
         units: opts.units.name(),
         formats: formats.iter().map(|f| f.name()).collect(),
-        gaits: records,
-        transitions: transition_records,
+        gaits,
+        transitions,
         total_bytes,
-    };
+    }
+}
 
-    // 2. Write: every table atomically, the manifest last.
+/// Writes every table atomically, then the manifest.
+fn write_set(
+    pending: &[Pending],
+    manifest: &Manifest,
+    out_dir: &Path,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(), JobError> {
     let mut dirs: Vec<&Path> = pending.iter().filter_map(|(p, _)| p.parent()).collect();
-    dirs.push(&opts.out_dir);
+    dirs.push(out_dir);
     dirs.sort();
     dirs.dedup();
     for dir in dirs {
@@ -372,25 +489,16 @@ pub fn export(
             source,
         })?;
     }
-    for (path, bytes) in &pending {
+    for (path, bytes) in pending {
         progress(&format!("writing {}", path.display()));
         write_atomic(path, bytes).map_err(|source| JobError::Write {
             path: path.clone(),
             source,
         })?;
     }
-    let mut manifest = serde_json::to_vec_pretty(&report).unwrap_or_default();
-    manifest.push(b'\n');
-    let path = opts.out_dir.join(MANIFEST);
-    write_atomic(&path, &manifest).map_err(|source| JobError::Write { path, source })?;
-    Ok(report)
-}
-
-/// SHA-256 of `bytes` as lower-case hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::{Digest, Sha256};
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    // Serialising a struct of strings and numbers into memory cannot fail.
+    let mut json = serde_json::to_vec_pretty(manifest).unwrap_or_default();
+    json.push(b'\n');
+    let path = out_dir.join(MANIFEST);
+    write_atomic(&path, &json).map_err(|source| JobError::Write { path, source })
 }

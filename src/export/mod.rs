@@ -2,7 +2,7 @@
 //! job that writes them with a manifest.
 //!
 //! Serialising ([`Exporter::serialize`]) is kept apart from writing
-//! ([`write::write_atomic`]). Every exporter reads the same
+//! ([`crate::io::atomic`]). Every exporter reads the same
 //! [`EncodedTable`]: the gait table plus its integer encoding in the chosen
 //! units and the servo pulses, so every format carries the same integers.
 
@@ -11,18 +11,18 @@ pub mod c_header;
 pub mod csv;
 pub mod job;
 pub mod json;
-pub mod write;
 
 use nalgebra::Point3;
 
+use spider_table::{FrameRecord, JOINTS, ValueUnit};
+
 use crate::kinematics::foot_leg;
+use crate::robot::servo::{PulseOutOfRange, angle_from_pulse_rad, pulse_us};
 use crate::robot::{LegId, Robot};
-use crate::servo::{PulseOutOfRange, angle_from_pulse_rad, pulse_us};
 use crate::table::GaitTable;
-use crate::table::binary::{JOINTS, Units};
 use crate::units::{deg_to_rad, rad_to_deg};
 
-pub use job::{ExportOptions, ExportReport, export};
+pub use job::{ExportOptions, Exported, GaitSource, JobError, Manifest, export};
 
 /// Why a table cannot be exported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -63,7 +63,18 @@ pub enum ExportError {
         /// Gait.
         gait: String,
         /// Why.
-        source: crate::table::binary::EncodeError,
+        source: spider_table::EncodeError,
+    },
+    /// A header field does not fit its binary field (e.g. a frame period
+    /// beyond 4294967295 µs).
+    #[error("gait '{gait}': its {field} of {value} does not fit the table's 32-bit field")]
+    FieldRange {
+        /// Gait.
+        gait: String,
+        /// The field and its unit.
+        field: &'static str,
+        /// The value that does not fit.
+        value: f64,
     },
 }
 
@@ -111,7 +122,7 @@ pub struct EncodedTable<'a> {
     /// The table.
     pub table: &'a GaitTable,
     /// Units of [`Self::values`].
-    pub units: Units,
+    pub units: ValueUnit,
     /// Per frame, the 12 joints (L11 … L43) as integers in `units`.
     pub values: Vec<[i32; JOINTS]>,
     /// Per frame, the 12 servo pulses (µs), always computed.
@@ -119,29 +130,18 @@ pub struct EncodedTable<'a> {
     /// PWM channel of each joint.
     pub channels: [u8; JOINTS],
     /// Per frame, the binary table's frame record.
-    pub records: Vec<crate::table::binary::FrameRecord>,
+    pub records: Vec<FrameRecord>,
     /// Gait id of the binary header.
     pub gait_id: u16,
-    /// CRC-32 of the binary form in these units (named in the C header).
+    /// Frame period (µs) of the integer tables.
+    pub frame_period_us: u32,
+    /// Stride (µm) of the integer tables.
+    pub stride_um: u32,
+    /// The binary table in these units.
+    pub binary: Vec<u8>,
+    /// CRC-32 of the binary table (its last four bytes; named in the C
+    /// header).
     pub binary_crc32: u32,
-}
-
-/// The binary gait id for a gait name: 1 forward, 2 backward, 3 left,
-/// 4 right; a transition table `A-to-B` between two of them is
-/// 256·id(A) + id(B); 0 anything else.
-pub fn gait_id(name: &str) -> u16 {
-    let base = |n: &str| match n {
-        "forward" => 1,
-        "backward" => 2,
-        "left" => 3,
-        "right" => 4,
-        _ => 0,
-    };
-    match name.split_once("-to-") {
-        Some((a, b)) if base(a) != 0 && base(b) != 0 => 256 * base(a) + base(b),
-        Some(_) => 0,
-        None => base(name),
-    }
 }
 
 /// Encodes a table: pulses through the servo calibration (errors, never
@@ -149,7 +149,7 @@ pub fn gait_id(name: &str) -> u16 {
 pub fn encode<'a>(
     robot: &Robot,
     table: &'a GaitTable,
-    units: Units,
+    units: ValueUnit,
 ) -> Result<EncodedTable<'a>, ExportError> {
     let mut values = Vec::with_capacity(table.frames.len());
     let mut pwm = Vec::with_capacity(table.frames.len());
@@ -172,9 +172,9 @@ pub fn encode<'a>(
                     source,
                 })?;
                 v[k] = match units {
-                    Units::PwmMicroseconds => i32::from(p[k]),
-                    Units::CentiDegrees => (rad_to_deg(qj) * 100.0).round() as i32,
-                    Units::TenThousandthRadians => (qj * 10_000.0).round() as i32,
+                    ValueUnit::PwmMicroseconds => i32::from(p[k]),
+                    ValueUnit::CentiDegrees => (rad_to_deg(qj) * 100.0).round() as i32,
+                    ValueUnit::TenThousandthRadians => (qj * 10_000.0).round() as i32,
                 };
             }
         }
@@ -182,25 +182,26 @@ pub fn encode<'a>(
         pwm.push(p);
     }
     let channels: [u8; JOINTS] = std::array::from_fn(|k| robot.legs[k / 3].servo[k % 3].channel);
-    let gait_id = gait_id(&table.gait_name);
+    let gait_id = spider_table::gait_id(&table.gait_name);
     let records = table.frame_records();
-    let bin = crate::table::binary::encode(
-        &crate::table::binary::EncodeHeader {
-            gait_id,
-            name: &table.gait_name,
-            units,
-            frame_period_us: frame_period_us(table),
-            stride_um: (table.stride_mm * 1000.0).round() as u32,
-            channels,
-        },
-        &values,
-        Some(&records),
-    )
-    .map_err(|source| ExportError::Encode {
-        gait: table.gait_name.clone(),
-        source,
+    let frame_period_us = header_field(table, "frame period (us)", table.frame_period_ms * 1000.0)?;
+    let stride_um = header_field(table, "stride (um)", table.stride_mm * 1000.0)?;
+    let header = spider_table::EncodeHeader {
+        gait_id,
+        name: &table.gait_name,
+        units,
+        frame_period_us,
+        stride_um,
+        channels,
+    };
+    let mut binary = vec![0; spider_table::encoded_len(values.len(), true)];
+    spider_table::encode_into(&header, &values, Some(&records), &mut binary).map_err(|source| {
+        ExportError::Encode {
+            gait: table.gait_name.clone(),
+            source,
+        }
     })?;
-    let binary_crc32 = crate::table::binary::crc32(&bin[..bin.len() - 4]);
+    let binary_crc32 = spider_table::crc32(&binary[..binary.len() - spider_table::CRC_SIZE]);
     Ok(EncodedTable {
         table,
         units,
@@ -209,22 +210,40 @@ pub fn encode<'a>(
         channels,
         records,
         gait_id,
+        frame_period_us,
+        stride_um,
+        binary,
         binary_crc32,
     })
 }
 
-/// Frame period rounded to whole microseconds.
-pub fn frame_period_us(table: &GaitTable) -> u32 {
-    (table.frame_period_ms * 1000.0).round().max(1.0) as u32
+/// `value` rounded to a whole number for a `u32` header field (a frame
+/// period in µs, at least 1; a stride in µm), or why it does not fit.
+fn header_field(table: &GaitTable, field: &'static str, value: f64) -> Result<u32, ExportError> {
+    let least = if field.starts_with("frame period") {
+        1.0
+    } else {
+        0.0
+    };
+    let rounded = value.round().max(least);
+    if rounded.is_finite() && rounded <= f64::from(u32::MAX) {
+        Ok(rounded as u32)
+    } else {
+        Err(ExportError::FieldRange {
+            gait: table.gait_name.clone(),
+            field,
+            value,
+        })
+    }
 }
 
 /// The joint angle (rad) an encoded value commands.
-pub fn decode_angle_rad(robot: &Robot, units: Units, joint: usize, value: i32) -> f64 {
+pub fn decode_angle_rad(robot: &Robot, units: ValueUnit, joint: usize, value: i32) -> f64 {
     let leg = &robot.legs[joint / 3];
     match units {
-        Units::PwmMicroseconds => angle_from_pulse_rad(&leg.servo[joint % 3], f64::from(value)),
-        Units::CentiDegrees => deg_to_rad(f64::from(value) / 100.0),
-        Units::TenThousandthRadians => f64::from(value) / 10_000.0,
+        ValueUnit::PwmMicroseconds => angle_from_pulse_rad(&leg.servo[joint % 3], f64::from(value)),
+        ValueUnit::CentiDegrees => deg_to_rad(f64::from(value) / 100.0),
+        ValueUnit::TenThousandthRadians => f64::from(value) / 10_000.0,
     }
 }
 

@@ -10,7 +10,7 @@ use nalgebra::{Point3, Vector3};
 
 use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
 use crate::robot::{LegId, Robot};
-use crate::table::{Frame, GaitTable};
+use crate::table::{GaitTable, TableFrame};
 use crate::units::rad_to_deg;
 
 /// Tolerance for positions that must agree exactly (mm).
@@ -108,7 +108,7 @@ pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
     let shift = d * table.stride_mm;
     // Consecutive frames, including the wrap from the last frame to the
     // first frame of the next cycle (one stride on).
-    let pairs: Vec<(Frame, &Frame)> = (0..n)
+    let pairs: Vec<(TableFrame, &TableFrame)> = (0..n)
         .map(|k| {
             if k + 1 < n {
                 (table.frames[k].clone(), &table.frames[k + 1])
@@ -121,7 +121,7 @@ pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
 }
 
 /// Runs the checks that apply to a transition table `t` from gait `from`
-/// to gait `to` (planned by [`super::plan::plan_transition`]): reach,
+/// to gait `to` (planned by [`super::transition::plan_transition`]): reach,
 /// limits, FK, margin for its frames; slip, joint speed and joint step
 /// between its frames and across both seams (the last frame of `from` to
 /// its first frame, its last frame to the first frame of `to`), comparing
@@ -133,7 +133,7 @@ pub fn check_transition(
     to: &GaitTable,
 ) -> CheckReport {
     let n = t.frames.len();
-    let mut pairs: Vec<(Frame, &Frame)> = Vec::with_capacity(n + 1);
+    let mut pairs: Vec<(TableFrame, &TableFrame)> = Vec::with_capacity(n + 1);
     if let (Some(from_end), Some(first)) = (from.frames.last(), t.frames.first()) {
         // The transition starts where `from`'s cycle ends, its body at the
         // transition's start body position.
@@ -143,7 +143,7 @@ pub fn check_transition(
     for k in 1..n {
         pairs.push((t.frames[k - 1].clone(), &t.frames[k]));
     }
-    let joined: Vec<Frame>;
+    let joined: Vec<TableFrame>;
     if let (Some(end), Some(to_first)) = (t.frames.last(), to.frames.first()) {
         // `to` starts from its start pose; move `to`'s frame into the
         // transition's world so that its stance feet can be compared.
@@ -155,7 +155,7 @@ pub fn check_transition(
 }
 
 /// `f` with its body and feet moved by `offset` in the world.
-fn shifted(f: &Frame, offset: Vector3<f64>) -> Frame {
+fn shifted(f: &TableFrame, offset: Vector3<f64>) -> TableFrame {
     let mut g = f.clone();
     g.body_world_mm += offset;
     for p in &mut g.feet_world_mm {
@@ -167,79 +167,96 @@ fn shifted(f: &Frame, offset: Vector3<f64>) -> Frame {
 fn check_with(
     robot: &Robot,
     table: &GaitTable,
-    pairs: &[(Frame, &Frame)],
+    pairs: &[(TableFrame, &TableFrame)],
     cycle: bool,
 ) -> CheckReport {
-    let mut issues = Vec::new();
-    let n = table.frames.len();
-    let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
-    let shift = d * table.stride_mm;
-
-    for note in &table.notes {
-        issues.push(Issue {
+    let mut issues: Vec<Issue> = table
+        .notes
+        .iter()
+        .map(|note| Issue {
             kind: IssueKind::Plan,
             frame: None,
             leg: None,
             message: note.clone(),
-        });
-    }
-
-    // Reach, limits, FK consistency.
+        })
+        .collect();
     for f in &table.frames {
-        for leg in LegId::ALL {
-            let l = robot.leg(leg);
-            let target = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
-            match f.joints_rad[leg.index()] {
-                None => {
-                    let (kind, message) = match solve_leg(l, &target, table.knee) {
-                        Err(
-                            e @ IkError::Unreachable {
-                                reason: Reason::JointLimit { .. },
-                                ..
-                            },
-                        ) => (IssueKind::JointLimit, e.to_string()),
-                        Err(e) => (IssueKind::OutOfReach, e.to_string()),
-                        Ok(_) => (
-                            IssueKind::OutOfReach,
-                            "no joint angles in the table for a reachable foot".to_string(),
-                        ),
-                    };
-                    issues.push(Issue {
-                        kind,
-                        frame: Some(f.index),
-                        leg: Some(leg),
-                        message,
-                    });
-                }
-                Some(q) => {
-                    let err = (foot_leg(l, &q) - target).norm();
-                    if err > POSITION_TOLERANCE_MM {
-                        issues.push(Issue {
-                            kind: IssueKind::FkMismatch,
-                            frame: Some(f.index),
-                            leg: Some(leg),
-                            message: format!("FK of the joint angles is {err:.3e} mm off the foot"),
-                        });
-                    }
-                    for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
-                        if !limits.contains(qj) {
-                            issues.push(Issue {
-                                kind: IssueKind::JointLimit,
-                                frame: Some(f.index),
-                                leg: Some(leg),
-                                message: format!(
-                                    "{} = {:.3} deg outside its limits",
-                                    leg.joint_name(j + 1),
-                                    rad_to_deg(qj)
-                                ),
-                            });
-                        }
-                    }
-                }
+        check_joints(robot, table, f, &mut issues);
+    }
+    let max_joint_speed = check_motion(robot, table, pairs, &mut issues);
+    if cycle {
+        check_strides(table, &mut issues);
+    }
+    check_margins(table, &mut issues);
+    issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
+    CheckReport {
+        issues,
+        min_margin: table.min_margin(),
+        max_joint_speed,
+    }
+}
+
+/// Reach, limits and FK consistency of one frame's joint angles.
+fn check_joints(robot: &Robot, table: &GaitTable, f: &TableFrame, issues: &mut Vec<Issue>) {
+    for leg in LegId::ALL {
+        let l = robot.leg(leg);
+        let target = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
+        let Some(q) = f.joints_rad[leg.index()] else {
+            let (kind, message) = match solve_leg(l, &target, table.knee) {
+                Err(
+                    e @ IkError::Unreachable {
+                        reason: Reason::JointLimit { .. },
+                        ..
+                    },
+                ) => (IssueKind::JointLimit, e.to_string()),
+                Err(e) => (IssueKind::OutOfReach, e.to_string()),
+                Ok(_) => (
+                    IssueKind::OutOfReach,
+                    "no joint angles in the table for a reachable foot".to_string(),
+                ),
+            };
+            issues.push(Issue {
+                kind,
+                frame: Some(f.index),
+                leg: Some(leg),
+                message,
+            });
+            continue;
+        };
+        let err = (foot_leg(l, &q) - target).norm();
+        if err > POSITION_TOLERANCE_MM {
+            issues.push(Issue {
+                kind: IssueKind::FkMismatch,
+                frame: Some(f.index),
+                leg: Some(leg),
+                message: format!("FK of the joint angles is {err:.3e} mm off the foot"),
+            });
+        }
+        for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
+            if !limits.contains(qj) {
+                issues.push(Issue {
+                    kind: IssueKind::JointLimit,
+                    frame: Some(f.index),
+                    leg: Some(leg),
+                    message: format!(
+                        "{} = {:.3} deg outside its limits",
+                        leg.joint_name(j + 1),
+                        rad_to_deg(qj)
+                    ),
+                });
             }
         }
     }
+}
 
+/// Slip of stance feet, joint speed and joint step between consecutive
+/// frames; returns the highest joint speed (°/s) and where.
+fn check_motion(
+    robot: &Robot,
+    table: &GaitTable,
+    pairs: &[(TableFrame, &TableFrame)],
+    issues: &mut Vec<Issue>,
+) -> (f64, usize, LegId, usize) {
     let period_s = table.frame_period_ms / 1000.0;
     let mut max_speed = (0.0, 0, LegId::FrontRight, 1);
     for (fa, fb) in pairs {
@@ -259,47 +276,54 @@ fn check_with(
                     });
                 }
             }
-            if let (Some(qa), Some(qb)) = (fa.joints_rad[i], fb.joints_rad[i]) {
-                for j in 0..3 {
-                    let step = rad_to_deg((qb[j] - qa[j]).abs());
-                    let speed = step / period_s;
-                    if speed > max_speed.0 {
-                        max_speed = (speed, fb.index, leg, j + 1);
-                    }
-                    let limit = robot.leg(leg).max_speed_deg_s[j];
-                    if speed > limit {
-                        issues.push(Issue {
-                            kind: IssueKind::JointSpeed,
-                            frame: Some(fb.index),
-                            leg: Some(leg),
-                            message: format!(
-                                "{} moves at {speed:.1} deg/s, above its limit of {limit:.1} deg/s",
-                                leg.joint_name(j + 1)
-                            ),
-                        });
-                    }
-                    if step > table.max_joint_step_deg {
-                        issues.push(Issue {
-                            kind: IssueKind::JointStep,
-                            frame: Some(fb.index),
-                            leg: Some(leg),
-                            message: format!(
-                                "{} jumps {step:.2} deg from frame {}, more than the gait's max_joint_step_deg {:.2}",
-                                leg.joint_name(j + 1),
-                                fa.index,
-                                table.max_joint_step_deg
-                            ),
-                        });
-                    }
+            let (Some(qa), Some(qb)) = (fa.joints_rad[i], fb.joints_rad[i]) else {
+                continue;
+            };
+            for j in 0..3 {
+                let step = rad_to_deg((qb[j] - qa[j]).abs());
+                let speed = step / period_s;
+                if speed > max_speed.0 {
+                    max_speed = (speed, fb.index, leg, j + 1);
+                }
+                let limit = robot.leg(leg).max_speed_deg_s[j];
+                if speed > limit {
+                    issues.push(Issue {
+                        kind: IssueKind::JointSpeed,
+                        frame: Some(fb.index),
+                        leg: Some(leg),
+                        message: format!(
+                            "{} moves at {speed:.1} deg/s, above its limit of {limit:.1} deg/s",
+                            leg.joint_name(j + 1)
+                        ),
+                    });
+                }
+                if step > table.max_joint_step_deg {
+                    issues.push(Issue {
+                        kind: IssueKind::JointStep,
+                        frame: Some(fb.index),
+                        leg: Some(leg),
+                        message: format!(
+                            "{} jumps {step:.2} deg from frame {}, more than the gait's max_joint_step_deg {:.2}",
+                            leg.joint_name(j + 1),
+                            fa.index,
+                            table.max_joint_step_deg
+                        ),
+                    });
                 }
             }
         }
     }
+    max_speed
+}
 
-    // Stride: each leg swings once, by exactly one stride along the travel
-    // direction; its foot leaves from where it stood and lands where it
-    // then stands.
-    for leg in LegId::ALL.into_iter().filter(|_| cycle) {
+/// Each leg swings once per cycle, by exactly one stride along the travel
+/// direction: its foot leaves from where it stood and lands where it then
+/// stands.
+fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
+    let n = table.frames.len();
+    let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+    let shift = d * table.stride_mm;
+    for leg in LegId::ALL {
         let i = leg.index();
         let swing: Vec<usize> = (0..n).filter(|&k| !table.frames[k].stance[i]).collect();
         let (Some(&first), Some(&last)) = (swing.first(), swing.last()) else {
@@ -341,8 +365,10 @@ fn check_with(
             });
         }
     }
+}
 
-    // Margin.
+/// The static stability margin of every frame against the required one.
+fn check_margins(table: &GaitTable, issues: &mut Vec<Issue>) {
     for f in &table.frames {
         if f.stability_margin_mm < table.required_margin_mm {
             issues.push(Issue {
@@ -358,12 +384,5 @@ fn check_with(
                 ),
             });
         }
-    }
-
-    issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
-    CheckReport {
-        issues,
-        min_margin: table.min_margin(),
-        max_joint_speed: max_speed,
     }
 }

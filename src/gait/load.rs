@@ -11,9 +11,11 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
 use super::{FrameCounts, GaitSpec, NeutralRule, PushStyle, TravelDirection};
+use crate::io::validate::{Fields, Num};
+use crate::io::yaml::{self, FileError, Spanned, position};
 use crate::reach::Direction;
 use crate::robot::{Knee, LegId};
-use crate::yaml::{self, FileError, Spanned, position};
+use spider_table::MAX_NAME_BYTES;
 
 /// Why a gait file could not be loaded (file, line, column, message).
 pub type GaitFileError = FileError;
@@ -28,8 +30,6 @@ pub fn load_str(text: &str, path: &Path) -> Result<GaitSpec, GaitFileError> {
     let raw: RawGait = yaml::parse(text, path)?;
     validate(raw, path)
 }
-
-type Num = Spanned<f64>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,244 +129,79 @@ impl<'de> Deserialize<'de> for RawDirection {
     }
 }
 
-/// Gait names become file names and C identifiers.
+/// Gait names become file names, C identifiers and the binary table's
+/// name field.
 fn valid_name(name: &str) -> bool {
     !name.is_empty()
-        && name.len() <= 31
+        && name.len() <= MAX_NAME_BYTES
         && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
-    let err = |at: (u64, u64), message: String| FileError::invalid(path, at, message);
-    let finite = |v: &Num, what: &str| -> Result<f64, GaitFileError> {
-        if v.value.is_finite() {
-            Ok(v.value)
-        } else {
-            Err(err(
-                position(v),
-                format!("{what} must be a finite number, got {}", v.value),
-            ))
-        }
-    };
-    let positive = |v: &Num, what: &str| -> Result<f64, GaitFileError> {
-        let x = finite(v, what)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(err(
-                position(v),
-                format!("{what} must be positive, got {x}"),
-            ))
-        }
-    };
-
+    let f = Fields::new(path);
     if !valid_name(&raw.name.value) {
-        return Err(err(
+        return f.fail(
             position(&raw.name),
             format!(
-                "name '{}' must be 1 to 31 ASCII letters, digits, '-' or '_' (it names the exported files)",
+                "name '{}' must be 1 to {MAX_NAME_BYTES} ASCII letters, digits, '-' or '_' (it names the exported files)",
                 raw.name.value
             ),
-        ));
+        );
     }
-    let direction = match &raw.direction.value {
-        RawDirection::Named(name) => {
-            let named = match name.as_str() {
-                "forward" => Direction::Forward,
-                "backward" => Direction::Backward,
-                "left" => Direction::Left,
-                "right" => Direction::Right,
-                other => {
-                    return Err(err(
-                        position(&raw.direction),
-                        format!(
-                            "direction '{other}' is not forward, backward, left, right or a vector [x, y]"
-                        ),
-                    ));
-                }
-            };
-            let u = named.unit_body();
-            TravelDirection {
-                name: Some(named),
-                unit_body: Vector2::new(u.x, u.y),
-            }
-        }
-        RawDirection::Vector([x, y]) => {
-            let v = Vector2::new(*x, *y);
-            let n = v.norm();
-            if !n.is_finite() || n < 1e-9 {
-                return Err(err(
-                    position(&raw.direction),
-                    format!("direction [{x}, {y}] must be a finite, non-zero vector"),
-                ));
-            }
-            if (n - 1.0).abs() > 1e-6 {
-                return Err(err(
-                    position(&raw.direction),
-                    format!(
-                        "direction [{x}, {y}] must be a unit vector (its length is {n:.6}); e.g. [{:.6}, {:.6}]",
-                        x / n,
-                        y / n
-                    ),
-                ));
-            }
-            TravelDirection {
-                name: None,
-                unit_body: v / n,
-            }
-        }
-    };
-
+    let direction = direction(&f, &raw.direction)?;
     let swing_order = match &raw.swing_order {
-        None => [
-            LegId::FrontRight,
-            LegId::BackLeft,
-            LegId::BackRight,
-            LegId::FrontLeft,
-        ],
-        Some(order) => {
-            let mut seen = [false; 4];
-            let mut legs = Vec::with_capacity(4);
-            for &n in &order.value {
-                let Some(leg) = LegId::from_number(n) else {
-                    return Err(err(
-                        position(order),
-                        format!("swing_order holds {n}; legs are 1 (FR), 2 (FL), 3 (BL), 4 (BR)"),
-                    ));
-                };
-                if seen[leg.index()] {
-                    return Err(err(
-                        position(order),
-                        format!(
-                            "swing_order names leg {n} twice; each leg must swing once per cycle"
-                        ),
-                    ));
-                }
-                seen[leg.index()] = true;
-                legs.push(leg);
-            }
-            match <[LegId; 4]>::try_from(legs) {
-                Ok(a) => a,
-                Err(v) => {
-                    return Err(err(
-                        position(order),
-                        format!(
-                            "swing_order must name all four legs once, e.g. [1, 3, 4, 2]; it has {}",
-                            v.len()
-                        ),
-                    ));
-                }
-            }
-        }
+        None => DEFAULT_SWING_ORDER,
+        Some(order) => swing_order(&f, order)?,
     };
-
     let reach_fraction = match &raw.reach_fraction {
         None => 0.75,
-        Some(f) => {
-            let v = finite(f, "reach_fraction")?;
-            if !(v > 0.0 && v <= 1.0) {
-                return Err(err(
-                    position(f),
-                    format!("reach_fraction must lie in (0, 1], got {v}"),
-                ));
+        Some(v) => {
+            let x = f.finite(v, "reach_fraction")?;
+            if !(x > 0.0 && x <= 1.0) {
+                return f.fail(
+                    position(v),
+                    format!("reach_fraction must lie in (0, 1], got {x}"),
+                );
             }
-            v
+            x
         }
     };
-
     let reach_clearance_mm = match &raw.reach_clearance_mm {
         None => 0.0,
-        Some(c) => {
-            let v = finite(c, "reach_clearance_mm")?;
-            if v < 0.0 {
-                return Err(err(
-                    position(c),
-                    format!("reach_clearance_mm must be >= 0, got {v}"),
-                ));
-            }
-            v
-        }
+        Some(v) => f.non_negative(v, "reach_clearance_mm")?,
     };
-    let stance_height_mm = finite(&raw.stance_height_mm, "stance_height_mm")?;
+    let stance_height_mm = f.finite(&raw.stance_height_mm, "stance_height_mm")?;
     if stance_height_mm >= 0.0 {
-        return Err(err(
+        return f.fail(
             position(&raw.stance_height_mm),
             format!(
                 "stance_height_mm is the body-frame z of the feet and must be negative (feet below the body), got {stance_height_mm}"
             ),
-        ));
+        );
     }
-    let lift_height_mm = positive(&raw.lift_height_mm, "lift_height_mm")?;
-
+    let lift_height_mm = f.positive(&raw.lift_height_mm, "lift_height_mm")?;
     let neutral = match &raw.neutral {
         None => NeutralRule::Robot,
-        Some(n) => match &n.value {
-            RawNeutral::Robot => NeutralRule::Robot,
-            RawNeutral::ReachMm(r) => {
-                if !(r.is_finite() && *r > 0.0) {
-                    return Err(err(
-                        position(n),
-                        format!("neutral reach_mm must be a positive finite number, got {r}"),
-                    ));
-                }
-                NeutralRule::ReachMm(*r)
-            }
-            RawNeutral::FeetBodyMm(feet) => {
-                if feet.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err(err(
-                        position(n),
-                        "neutral feet_body_mm must hold four finite [x, y] pairs".to_string(),
-                    ));
-                }
-                NeutralRule::FeetBody(feet.map(|[x, y]| Point2::new(x, y)))
-            }
-        },
+        Some(n) => neutral(&f, n)?,
     };
-
-    let f = &raw.frames.value;
-    if f.swing.value < 3 {
-        return Err(err(
-            position(&f.swing),
-            format!(
-                "frames.swing must be at least 3 (lift, carry, place), got {}",
-                f.swing.value
-            ),
-        ));
-    }
-    if f.push.value < 1 {
-        return Err(err(
-            position(&f.push),
-            "frames.push must be at least 1".to_string(),
-        ));
-    }
-    let sway_frames = match &f.sway {
-        None => f.push.value,
-        Some(s) if s.value >= 1 => s.value,
-        Some(s) => {
-            return Err(err(
-                position(s),
-                "frames.sway must be at least 1".to_string(),
-            ));
-        }
-    };
-
-    let cycle_time_ms = positive(&raw.cycle_time_ms, "cycle_time_ms")?;
-    let min_stability_margin_mm = finite(&raw.min_stability_margin_mm, "min_stability_margin_mm")?;
+    let frames = frame_counts(&f, &raw.frames.value)?;
+    let cycle_time_ms = f.positive(&raw.cycle_time_ms, "cycle_time_ms")?;
+    let min_stability_margin_mm =
+        f.finite(&raw.min_stability_margin_mm, "min_stability_margin_mm")?;
     if min_stability_margin_mm < 0.0 {
-        return Err(err(
+        return f.fail(
             position(&raw.min_stability_margin_mm),
             format!(
                 "min_stability_margin_mm must be >= 0 (a negative margin means the robot tips), got {min_stability_margin_mm}"
             ),
-        ));
+        );
     }
     let max_joint_step_deg = match &raw.max_joint_step_deg {
         None => 15.0,
-        Some(v) => positive(v, "max_joint_step_deg")?,
+        Some(v) => f.positive(v, "max_joint_step_deg")?,
     };
-
     Ok(GaitSpec {
         name: raw.name.value,
         description: raw.description,
@@ -377,11 +212,7 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
         stance_height_mm,
         lift_height_mm,
         neutral,
-        frames: FrameCounts {
-            swing: f.swing.value,
-            push: f.push.value,
-            sway: sway_frames,
-        },
+        frames,
         push: match raw.push {
             None | Some(RawPush::Single) => PushStyle::Single,
             Some(RawPush::Shared) => PushStyle::Shared,
@@ -394,5 +225,155 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
             RawKnee::Up => Knee::Up,
             RawKnee::Down => Knee::Down,
         }),
+    })
+}
+
+/// The paper's forward order, Leg1 → Leg3 → Leg4 → Leg2.
+const DEFAULT_SWING_ORDER: [LegId; 4] = [
+    LegId::FrontRight,
+    LegId::BackLeft,
+    LegId::BackRight,
+    LegId::FrontLeft,
+];
+
+/// `direction`: a name, or a unit vector in the body x–y plane.
+fn direction(
+    f: &Fields<'_>,
+    raw: &Spanned<RawDirection>,
+) -> Result<TravelDirection, GaitFileError> {
+    match &raw.value {
+        RawDirection::Named(name) => {
+            let named = match name.as_str() {
+                "forward" => Direction::Forward,
+                "backward" => Direction::Backward,
+                "left" => Direction::Left,
+                "right" => Direction::Right,
+                other => {
+                    return f.fail(
+                        position(raw),
+                        format!(
+                            "direction '{other}' is not forward, backward, left, right or a vector [x, y]"
+                        ),
+                    );
+                }
+            };
+            let u = named.unit_body();
+            Ok(TravelDirection {
+                name: Some(named),
+                unit_body: Vector2::new(u.x, u.y),
+            })
+        }
+        RawDirection::Vector([x, y]) => {
+            let v = Vector2::new(*x, *y);
+            let n = v.norm();
+            if !n.is_finite() || n < 1e-9 {
+                return f.fail(
+                    position(raw),
+                    format!("direction [{x}, {y}] must be a finite, non-zero vector"),
+                );
+            }
+            if (n - 1.0).abs() > 1e-6 {
+                return f.fail(
+                    position(raw),
+                    format!(
+                        "direction [{x}, {y}] must be a unit vector (its length is {n:.6}); e.g. [{:.6}, {:.6}]",
+                        x / n,
+                        y / n
+                    ),
+                );
+            }
+            Ok(TravelDirection {
+                name: None,
+                unit_body: v / n,
+            })
+        }
+    }
+}
+
+/// `swing_order`: all four legs, once each.
+fn swing_order(f: &Fields<'_>, order: &Spanned<Vec<u8>>) -> Result<[LegId; 4], GaitFileError> {
+    let at = position(order);
+    let mut seen = [false; 4];
+    let mut legs = Vec::with_capacity(4);
+    for &n in &order.value {
+        let Some(leg) = LegId::from_number(n) else {
+            return f.fail(
+                at,
+                format!("swing_order holds {n}; legs are 1 (FR), 2 (FL), 3 (BL), 4 (BR)"),
+            );
+        };
+        if seen[leg.index()] {
+            return f.fail(
+                at,
+                format!("swing_order names leg {n} twice; each leg must swing once per cycle"),
+            );
+        }
+        seen[leg.index()] = true;
+        legs.push(leg);
+    }
+    <[LegId; 4]>::try_from(legs).or_else(|v| {
+        f.fail(
+            at,
+            format!(
+                "swing_order must name all four legs once, e.g. [1, 3, 4, 2]; it has {}",
+                v.len()
+            ),
+        )
+    })
+}
+
+/// `neutral`: the robot's, one reach for every leg, or four feet.
+fn neutral(f: &Fields<'_>, n: &Spanned<RawNeutral>) -> Result<NeutralRule, GaitFileError> {
+    match &n.value {
+        RawNeutral::Robot => Ok(NeutralRule::Robot),
+        RawNeutral::ReachMm(r) => {
+            if !(r.is_finite() && *r > 0.0) {
+                return f.fail(
+                    position(n),
+                    format!("neutral reach_mm must be a positive finite number, got {r}"),
+                );
+            }
+            Ok(NeutralRule::ReachMm(*r))
+        }
+        RawNeutral::FeetBodyMm(feet) => {
+            if feet.iter().flatten().any(|v| !v.is_finite()) {
+                return f.fail(
+                    position(n),
+                    "neutral feet_body_mm must hold four finite [x, y] pairs".to_string(),
+                );
+            }
+            Ok(NeutralRule::FeetBody(feet.map(|[x, y]| Point2::new(x, y))))
+        }
+    }
+}
+
+/// `frames`: at least 3 per swing (lift, carry, place), 1 per push and sway.
+fn frame_counts(f: &Fields<'_>, raw: &RawFrames) -> Result<FrameCounts, GaitFileError> {
+    if raw.swing.value < 3 {
+        return f.fail(
+            position(&raw.swing),
+            format!(
+                "frames.swing must be at least 3 (lift, carry, place), got {}",
+                raw.swing.value
+            ),
+        );
+    }
+    if raw.push.value < 1 {
+        return f.fail(
+            position(&raw.push),
+            "frames.push must be at least 1".to_string(),
+        );
+    }
+    let sway = match &raw.sway {
+        None => raw.push.value,
+        Some(s) if s.value >= 1 => s.value,
+        Some(s) => {
+            return f.fail(position(s), "frames.sway must be at least 1".to_string());
+        }
+    };
+    Ok(FrameCounts {
+        swing: raw.swing.value,
+        push: raw.push.value,
+        sway,
     })
 }

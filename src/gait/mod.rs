@@ -8,11 +8,20 @@
 //! the side away from the body centre (the paper's "front ¾" for the front
 //! legs and "rear ¾" for the rear legs). Body sway before each lift keeps
 //! the centre of mass inside the support triangle. See docs/gaits.md.
+//!
+//! - [`load`]: the gait file → [`GaitSpec`];
+//! - [`plan`]: spec → table (reach segments, stride, key poses, frames);
+//! - [`sway`]: the body shift before each lift;
+//! - [`transition`]: tables from one gait's cycle end to another's start;
+//! - [`stability`]: support polygon and margin;
+//! - [`check`]: every check of a planned table.
 
 pub mod check;
 pub mod load;
 pub mod plan;
 pub mod stability;
+pub mod sway;
+pub mod transition;
 
 use nalgebra::{Point2, Vector2};
 
@@ -22,7 +31,8 @@ use crate::units::Millimetres;
 
 pub use check::{CheckReport, Issue, IssueKind, check, check_transition};
 pub use load::{GaitFileError, load, load_str};
-pub use plan::{PlanError, plan, plan_transition};
+pub use plan::{PlanError, plan};
+pub use transition::plan_transition;
 
 /// The travel direction of a gait in the body x–y plane.
 #[derive(Debug, Clone, Copy, PartialEq)]

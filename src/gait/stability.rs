@@ -6,23 +6,14 @@
 
 use nalgebra::Point2;
 
+use crate::geometry::point_segment_distance;
+
 /// The support polygon: the convex hull of the stance feet, counter-clockwise.
 ///
 /// With fewer than three distinct feet the "polygon" is the point or segment
 /// they span.
 pub fn support_polygon(feet: &[Point2<f64>]) -> Vec<Point2<f64>> {
     crate::geometry::convex_hull(feet)
-}
-
-/// Distance from `p` to the segment `a`–`b`.
-fn distance_to_segment(p: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    if len2 == 0.0 {
-        return (p - a).norm();
-    }
-    let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
-    (p - (a + ab * t)).norm()
 }
 
 /// The static stability margin (mm) of `com` over the support polygon of
@@ -35,7 +26,7 @@ pub fn stability_margin(feet: &[Point2<f64>], com: &Point2<f64>) -> f64 {
     match poly.len() {
         0 => f64::NEG_INFINITY,
         1 => -(com - poly[0]).norm(),
-        2 => -distance_to_segment(com, &poly[0], &poly[1]),
+        2 => -point_segment_distance(com, &poly[0], &poly[1]),
         n => {
             let mut nearest = f64::INFINITY;
             let mut inside = true;
@@ -47,7 +38,7 @@ pub fn stability_margin(feet: &[Point2<f64>], com: &Point2<f64>) -> f64 {
                 if side < 0.0 {
                     inside = false;
                 }
-                nearest = nearest.min(distance_to_segment(com, a, b));
+                nearest = nearest.min(point_segment_distance(com, a, b));
             }
             if inside { nearest } else { -nearest }
         }

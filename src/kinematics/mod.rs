@@ -5,7 +5,11 @@
 //! Joint angles `q` are the angles the user and the servos see; the DH angle
 //! of joint i is `θi = qi + θ_offset,i`. All angles here are radians, all
 //! lengths millimetres.
+//!
+//! [`batch`] answers single targets and streaming CSV batches the same way
+//! (`spider-ik solve` and `fk`).
 
+pub mod batch;
 pub mod dh;
 pub mod fk;
 pub mod ik;

@@ -7,12 +7,10 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{
-    Chart, DrawResult, PlotError, PlotFormat, PlotOptions, cartesian, equal_aspect, err, legend,
-    save,
-};
-use crate::runtime::{Event, Gait, TableId, TableSet};
-use crate::sim::{SimReport, World};
+use super::chart::{Chart, DrawResult, cartesian, equal_aspect, err, legend, save};
+use super::{PlotError, PlotFormat, PlotOptions};
+use crate::runtime::sim::{SimReport, World};
+use crate::runtime::{Event, Gait, TableId};
 
 /// Colour of each gait's path (transitions are grey).
 fn gait_color(g: Gait) -> RGBColor {
@@ -206,7 +204,6 @@ impl Chart for SimChart<'_> {
 pub fn sim_plots(
     world: &World,
     report: &SimReport,
-    _tables: &TableSet,
     dir: &Path,
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, PlotError> {

@@ -2,11 +2,21 @@
 //!
 //! Field names and units are those of the robot file (docs/robot-format.md),
 //! with every leg written out in full (no template), so the JSON that
-//! `spider-ik check-robot --format json` prints loads back as a robot file.
+//! `spider-ik check-robot --format json` prints, and the YAML that
+//! `spider-ik calibrate --write` saves, load back as a robot file.
+//!
+//! The robot exists in three shapes, each for one job: the `Raw*` types of
+//! [`super::load`] are the file as written (positions for error messages,
+//! optional fields, the template); [`super::Robot`] is the validated,
+//! resolved model the solvers use (radians, every leg in full, invariants
+//! checked once); the documents here are that model back in the file's
+//! units (degrees) for writing. A document type exists only where the model
+//! differs from the file (angles in radians, the mount's transform); where
+//! they agree, the model type itself is serialised ([`ServoCalibration`]).
 
 use serde::Serialize;
 
-use super::{Leg, Robot};
+use super::{Leg, Robot, ServoCalibration};
 use crate::units::rad_to_deg;
 
 /// The resolved robot, ready to serialise.
@@ -78,7 +88,7 @@ pub struct LegDocument {
     /// mm.
     pub neutral_reach_mm: f64,
     /// Servo calibration per joint.
-    pub servo: [ServoDocument; 3],
+    pub servo: [ServoCalibration; 3],
 }
 
 /// Mount pose.
@@ -105,23 +115,6 @@ pub struct DhDocument {
     pub d_mm: f64,
     /// degrees.
     pub theta_offset_deg: f64,
-}
-
-/// Servo calibration of one joint.
-#[derive(Debug, Clone, Serialize)]
-pub struct ServoDocument {
-    /// PWM channel.
-    pub channel: u8,
-    /// µs at q = 0.
-    pub centre_us: f64,
-    /// µs per degree.
-    pub us_per_deg: f64,
-    /// +1 or −1.
-    pub direction: i8,
-    /// µs.
-    pub min_us: f64,
-    /// µs.
-    pub max_us: f64,
 }
 
 /// Rounds a value converted from radians back to degrees so that the
@@ -151,14 +144,7 @@ fn leg_document(leg: &Leg) -> LegDocument {
         limits_deg: leg.limits.map(|l| [deg(l.min_rad), deg(l.max_rad)]),
         max_speed_deg_s: leg.max_speed_deg_s,
         neutral_reach_mm: leg.neutral_reach_mm,
-        servo: leg.servo.map(|s| ServoDocument {
-            channel: s.channel,
-            centre_us: s.centre_us,
-            us_per_deg: s.us_per_deg,
-            direction: s.direction,
-            min_us: s.min_us,
-            max_us: s.max_us,
-        }),
+        servo: leg.servo,
     }
 }
 

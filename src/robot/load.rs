@@ -7,7 +7,7 @@
 //! column and what was expected.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 use serde::Deserialize;
@@ -16,25 +16,47 @@ use super::{
     Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, Sensors, ServoCalibration,
     Ultrasonic,
 };
+use crate::io::validate::{Fields, Num};
+use crate::io::yaml::{self, FileError, Spanned, position};
 use crate::units::deg_to_rad;
-use crate::yaml::{self, FileError, Spanned, position};
 
 /// Why a robot file could not be loaded (file, line, column, message).
 pub type RobotError = FileError;
 
 /// Loads and validates a robot file.
 pub fn load(path: &Path) -> Result<Robot, RobotError> {
-    load_str(&yaml::read(path, "robot file")?, path)
+    load_file(path).map(|(robot, _)| robot)
+}
+
+/// The file a robot was loaded from: what a manifest records.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RobotSource {
+    /// The file as given.
+    pub path: PathBuf,
+    /// SHA-256 of the bytes the robot was loaded from, hex.
+    pub sha256: String,
+}
+
+/// Loads and validates a robot file, and says which bytes it came from.
+pub fn load_file(path: &Path) -> Result<(Robot, RobotSource), RobotError> {
+    let text = yaml::read(path, "robot file")?;
+    let robot = load_str(&text, path)?;
+    let source = RobotSource {
+        path: path.to_path_buf(),
+        sha256: crate::io::sha256_hex(text.as_bytes()),
+    };
+    Ok((robot, source))
 }
 
 /// Validates a robot description given as text; `path` is only used in
 /// error messages.
 pub fn load_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
     let raw: RawRobot = yaml::parse(text, path)?;
-    Validator { path }.robot(raw)
+    Validator {
+        f: Fields::new(path),
+    }
+    .robot(raw)
 }
-
-type Num = Spanned<f64>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -164,34 +186,10 @@ struct RawLeg {
 const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
 
 struct Validator<'a> {
-    path: &'a Path,
+    f: Fields<'a>,
 }
 
 impl Validator<'_> {
-    fn err<T>(&self, at: (u64, u64), message: String) -> Result<T, RobotError> {
-        Err(FileError::invalid(self.path, at, message))
-    }
-
-    fn finite(&self, v: &Num, what: &str) -> Result<f64, RobotError> {
-        if v.value.is_finite() {
-            Ok(v.value)
-        } else {
-            self.err(
-                position(v),
-                format!("{what} must be a finite number, got {}", v.value),
-            )
-        }
-    }
-
-    fn positive(&self, v: &Num, what: &str) -> Result<f64, RobotError> {
-        let x = self.finite(v, what)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            self.err(position(v), format!("{what} must be positive, got {x}"))
-        }
-    }
-
     fn robot(&self, raw: RawRobot) -> Result<Robot, RobotError> {
         let body = self.body(&raw.body)?;
         let default_knee = match raw.default_knee {
@@ -205,7 +203,7 @@ impl Validator<'_> {
         for raw_leg in &raw.legs.value {
             let at = position(&raw_leg.value.id);
             let Some(id) = LegId::from_number(raw_leg.value.id.value) else {
-                return self.err(
+                return self.f.fail(
                     at,
                     format!(
                         "leg id must be 1 (FR), 2 (FL), 3 (BL) or 4 (BR), got {}",
@@ -214,7 +212,7 @@ impl Validator<'_> {
                 );
             };
             if slots[id.index()].is_some() {
-                return self.err(
+                return self.f.fail(
                     at,
                     format!(
                         "duplicate leg id {}: each of 1..4 must appear once",
@@ -227,7 +225,7 @@ impl Validator<'_> {
                 let joint = id.joint_name(j + 1);
                 if let Some((other, _)) = channels.get(&servo.channel) {
                     let at = self.servo_position(raw_leg, template, j);
-                    return self.err(
+                    return self.f.fail(
                         at,
                         format!(
                             "servo channel {} of {joint} is already used by {other}; channels must be unique",
@@ -245,7 +243,7 @@ impl Validator<'_> {
             .map(|id| format!("{} ({})", id.number(), id.short_name()))
             .collect();
         let Ok(legs) = <[Leg; 4]>::try_from(slots.into_iter().flatten().collect::<Vec<_>>()) else {
-            return self.err(
+            return self.f.fail(
                 position(&raw.legs),
                 format!(
                     "the robot needs exactly four legs with ids 1..4; missing leg {}",
@@ -273,7 +271,7 @@ impl Validator<'_> {
         let u = &raw.value;
         let p = u.position_mm.value;
         if p.iter().any(|v| !v.is_finite()) {
-            return self.err(
+            return self.f.fail(
                 position(&u.position_mm),
                 format!(
                     "sensors.ultrasonic.position_mm must be three finite numbers [x, y, z], got {p:?}"
@@ -281,18 +279,20 @@ impl Validator<'_> {
             );
         }
         let yaw = match &u.yaw_deg {
-            Some(v) => self.finite(v, "sensors.ultrasonic.yaw_deg")?,
+            Some(v) => self.f.finite(v, "sensors.ultrasonic.yaw_deg")?,
             None => 0.0,
         };
         if !(-180.0..=180.0).contains(&yaw) {
-            return self.err(
+            return self.f.fail(
                 position(u.yaw_deg.as_ref().unwrap_or(&u.beam_width_deg)),
                 format!("sensors.ultrasonic.yaw_deg must lie within [-180, 180], got {yaw}"),
             );
         }
-        let beam = self.positive(&u.beam_width_deg, "sensors.ultrasonic.beam_width_deg")?;
+        let beam = self
+            .f
+            .positive(&u.beam_width_deg, "sensors.ultrasonic.beam_width_deg")?;
         if beam >= 180.0 {
-            return self.err(
+            return self.f.fail(
                 position(&u.beam_width_deg),
                 format!(
                     "sensors.ultrasonic.beam_width_deg is the full cone angle and must be below 180, got {beam}"
@@ -301,7 +301,7 @@ impl Validator<'_> {
         }
         let [lo, hi] = u.range_cm.value;
         if !lo.is_finite() || !hi.is_finite() || lo < 0.0 || lo >= hi {
-            return self.err(
+            return self.f.fail(
                 position(&u.range_cm),
                 format!(
                     "sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max, got [{lo}, {hi}]"
@@ -336,12 +336,12 @@ impl Validator<'_> {
 
     fn body(&self, raw: &Spanned<RawBody>) -> Result<Body, RobotError> {
         let b = &raw.value;
-        let length_mm = self.positive(&b.length_mm, "body.length_mm")?;
-        let width_mm = self.positive(&b.width_mm, "body.width_mm")?;
-        let mass_kg = self.positive(&b.mass_kg, "body.mass_kg")?;
+        let length_mm = self.f.positive(&b.length_mm, "body.length_mm")?;
+        let width_mm = self.f.positive(&b.width_mm, "body.width_mm")?;
+        let mass_kg = self.f.positive(&b.mass_kg, "body.mass_kg")?;
         let com = b.com_mm.value;
         if com.iter().any(|v| !v.is_finite()) {
-            return self.err(
+            return self.f.fail(
                 position(&b.com_mm),
                 format!("body.com_mm must be three finite numbers [x, y, z], got {com:?}"),
             );
@@ -364,7 +364,7 @@ impl Validator<'_> {
         let r = &raw.value;
         let label = format!("leg {} ({})", id.number(), id.short_name());
         let missing = |field: &str| -> Result<Leg, RobotError> {
-            self.err(
+            self.f.fail(
                 leg_at,
                 format!("{label}: `{field}` is missing; give it in the leg or in `template`"),
             )
@@ -397,19 +397,19 @@ impl Validator<'_> {
             let [lo, hi] = pair.value;
             let name = format!("{label} {} limits_deg", JOINT_NAMES[j]);
             if !lo.is_finite() || !hi.is_finite() {
-                return self.err(
+                return self.f.fail(
                     position(pair),
                     format!("{name} must be finite [min, max], got [{lo}, {hi}]"),
                 );
             }
             if lo >= hi {
-                return self.err(
+                return self.f.fail(
                     position(pair),
                     format!("{name} are inverted or empty: min {lo} must be below max {hi}"),
                 );
             }
             if lo < -180.0 || hi > 180.0 {
-                return self.err(
+                return self.f.fail(
                     position(pair),
                     format!("{name} must lie within [-180, 180], got [{lo}, {hi}]"),
                 );
@@ -429,7 +429,7 @@ impl Validator<'_> {
         };
         let max_speed_deg_s = speed_raw.value;
         if max_speed_deg_s.iter().any(|v| !v.is_finite() || *v <= 0.0) {
-            return self.err(
+            return self.f.fail(
                 position(speed_raw),
                 format!(
                     "{label} max_speed_deg_s must be three positive finite numbers, got {max_speed_deg_s:?}"
@@ -444,7 +444,9 @@ impl Validator<'_> {
         else {
             return missing("neutral_reach_mm");
         };
-        let neutral_reach_mm = self.positive(reach_raw, &format!("{label} neutral_reach_mm"))?;
+        let neutral_reach_mm = self
+            .f
+            .positive(reach_raw, &format!("{label} neutral_reach_mm"))?;
 
         let servo = self.servos(
             r.servo.as_ref(),
@@ -461,7 +463,7 @@ impl Validator<'_> {
             let pulses = [lo, hi].map(|q| s.centre_us + f64::from(s.direction) * s.us_per_deg * q);
             let (p_lo, p_hi) = (pulses[0].min(pulses[1]), pulses[0].max(pulses[1]));
             if p_lo < s.min_us - 1e-9 || p_hi > s.max_us + 1e-9 {
-                return self.err(
+                return self.f.fail(
                     position(pair),
                     format!(
                         "{label} {} limits_deg [{lo}, {hi}] need pulses {p_lo:.1}..{p_hi:.1} us, outside the servo range [{}, {}] us; narrow the limits or recalibrate the servo",
@@ -495,15 +497,17 @@ impl Validator<'_> {
         mirror_for: Option<LegId>,
     ) -> Result<Mount, RobotError> {
         let v = &m.value;
-        let x = self.finite(&v.x_mm, &format!("{label} mount x_mm"))?;
-        let y = self.finite(&v.y_mm, &format!("{label} mount y_mm"))?;
+        let x = self.f.finite(&v.x_mm, &format!("{label} mount x_mm"))?;
+        let y = self.f.finite(&v.y_mm, &format!("{label} mount y_mm"))?;
         let z = match &v.z_mm {
-            Some(z) => self.finite(z, &format!("{label} mount z_mm"))?,
+            Some(z) => self.f.finite(z, &format!("{label} mount z_mm"))?,
             None => 0.0,
         };
-        let yaw = self.finite(&v.yaw_deg, &format!("{label} mount yaw_deg"))?;
+        let yaw = self
+            .f
+            .finite(&v.yaw_deg, &format!("{label} mount yaw_deg"))?;
         if !(-180.0..=180.0).contains(&yaw) {
-            return self.err(
+            return self.f.fail(
                 position(&v.yaw_deg),
                 format!("{label} mount yaw_deg must lie within [-180, 180], got {yaw}"),
             );
@@ -517,7 +521,7 @@ impl Validator<'_> {
             });
         };
         if x < 0.0 || y < 0.0 || !(0.0..=90.0).contains(&yaw) {
-            return self.err(
+            return self.f.fail(
                 position(m),
                 format!(
                     "template mount_symmetric gives magnitudes for the front-left leg: x_mm and y_mm must be >= 0 and yaw_deg in [0, 90], got x {x}, y {y}, yaw {yaw}"
@@ -553,24 +557,25 @@ impl Validator<'_> {
             let name = format!("{label} {} (joint {})", JOINT_NAMES[j], j + 1);
             let a = &jr.value;
             let a_mm = if j == 0 {
-                let v = self.finite(&a.a_mm, &format!("{name} a_mm"))?;
+                let v = self.f.finite(&a.a_mm, &format!("{name} a_mm"))?;
                 if v < 0.0 {
-                    return self.err(
+                    return self.f.fail(
                         position(&a.a_mm),
                         format!("{name} a_mm (coxa length L1) must be >= 0, got {v}"),
                     );
                 }
                 v
             } else {
-                self.positive(&a.a_mm, &format!("{name} a_mm (link length L{})", j + 1))?
+                self.f
+                    .positive(&a.a_mm, &format!("{name} a_mm (link length L{})", j + 1))?
             };
-            let alpha = self.finite(&a.alpha_deg, &format!("{name} alpha_deg"))?;
+            let alpha = self.f.finite(&a.alpha_deg, &format!("{name} alpha_deg"))?;
             let d = match &a.d_mm {
-                Some(d) => self.finite(d, &format!("{name} d_mm"))?,
+                Some(d) => self.f.finite(d, &format!("{name} d_mm"))?,
                 None => 0.0,
             };
             let offset = match &a.theta_offset_deg {
-                Some(o) => self.finite(o, &format!("{name} theta_offset_deg"))?,
+                Some(o) => self.f.finite(o, &format!("{name} theta_offset_deg"))?,
                 None => 0.0,
             };
             // The closed-form IK (eqs. 3–5) holds for the paper's leg
@@ -582,7 +587,7 @@ impl Validator<'_> {
             };
             if !alpha_ok {
                 let want = if j == 0 { "90 or -90" } else { "0" };
-                return self.err(
+                return self.f.fail(
                     position(&a.alpha_deg),
                     format!(
                         "{name} alpha_deg must be {want} for the paper's coxa-femur-tibia leg (closed-form IK), got {alpha}"
@@ -591,7 +596,7 @@ impl Validator<'_> {
             }
             if j > 0 && d.abs() > 1e-12 {
                 let at = a.d_mm.as_ref().map(position).unwrap_or(position(jr));
-                return self.err(
+                return self.f.fail(
                     at,
                     format!(
                         "{name} d_mm must be 0 (the closed-form IK has no lateral femur/tibia offset), got {d}"
@@ -640,7 +645,7 @@ impl Validator<'_> {
                     {
                         Some(v) => v,
                         None => {
-                            return self.err(
+                            return self.f.fail(
                                 at,
                                 format!(
                                     "{name}: `{}` is missing; give it in the leg's or the template's servo list",
@@ -653,27 +658,29 @@ impl Validator<'_> {
             }
             let channel = pick!(channel).value;
             let centre = pick!(centre_us);
-            let centre_us = self.positive(centre, &format!("{name} centre_us"))?;
-            let us_per_deg = self.positive(pick!(us_per_deg), &format!("{name} us_per_deg"))?;
+            let centre_us = self.f.positive(centre, &format!("{name} centre_us"))?;
+            let us_per_deg = self
+                .f
+                .positive(pick!(us_per_deg), &format!("{name} us_per_deg"))?;
             let dir = pick!(direction);
             if dir.value != 1 && dir.value != -1 {
-                return self.err(
+                return self.f.fail(
                     position(dir),
                     format!("{name} direction must be 1 or -1, got {}", dir.value),
                 );
             }
             let min = pick!(min_us);
-            let min_us = self.positive(min, &format!("{name} min_us"))?;
+            let min_us = self.f.positive(min, &format!("{name} min_us"))?;
             let max = pick!(max_us);
-            let max_us = self.positive(max, &format!("{name} max_us"))?;
+            let max_us = self.f.positive(max, &format!("{name} max_us"))?;
             if min_us >= max_us {
-                return self.err(
+                return self.f.fail(
                     position(max),
                     format!("{name} pulse range is inverted: min_us {min_us} must be below max_us {max_us}"),
                 );
             }
             if centre_us < min_us || centre_us > max_us {
-                return self.err(
+                return self.f.fail(
                     position(centre),
                     format!("{name} centre_us {centre_us} lies outside [min_us {min_us}, max_us {max_us}]"),
                 );

@@ -12,6 +12,8 @@
 
 pub mod document;
 pub mod load;
+pub mod servo;
+pub mod urdf;
 
 use std::fmt;
 use std::str::FromStr;
@@ -20,7 +22,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::units::{Millimetres, Radians};
 
-pub use load::{RobotError, load, load_str};
+pub use load::{RobotError, RobotSource, load, load_file, load_str};
 
 /// One of the four legs, numbered as in the paper's Figs. 7–10.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -209,8 +211,8 @@ impl JointLimits {
 /// How one joint's angle becomes a servo pulse width.
 ///
 /// `pulse_us = centre_us + direction · us_per_deg · q_deg`, valid only inside
-/// `[min_us, max_us]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// `[min_us, max_us]`. Serialised with the robot file's field names.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ServoCalibration {
     /// PWM output channel of this servo (unique across the robot).
     pub channel: u8,

@@ -23,8 +23,14 @@
 //! - An episode ends after `episode_cycles` forward cycles without an
 //!   obstacle.
 //!
+//! The frame stepping and the safe switch are [`spider_table::Player`]'s,
+//! the same state machine a Rust firmware runs; this module adds the
+//! policy (when to switch, to which gait) and the monitoring log.
+//!
 //! Per frame the controller only compares numbers and indexes the loaded
 //! tables: no allocation (event records aside, which are not per frame).
+
+use spider_table::{Decision, Player, Playing, Tables as _};
 
 use super::{
     Event, EventSink, Gait, Leds, Policy, PwmFrame, Reading, RunError, TableId, TableSet, ms,
@@ -48,17 +54,19 @@ pub enum Mode {
     Stopped,
 }
 
-/// The controller: policy, loaded tables and state.
+/// The controller: loaded tables, the player, and the policy's state.
 #[derive(Debug, Clone)]
 pub struct Controller<'t> {
     tables: &'t TableSet,
+    player: Player,
+    brain: Brain,
+}
+
+/// The policy and what it remembers between decisions.
+#[derive(Debug, Clone)]
+struct Brain {
     policy: Policy,
     mode: Mode,
-    /// The gait walked (or being entered, during a transition).
-    gait: Gait,
-    playing: TableId,
-    /// Index of the frame last played; `None` before the first frame.
-    frame: Option<usize>,
     /// First blocked reading seen since the last decision (t, cm).
     blocked: Option<(u64, f64)>,
     /// The latest reading says the path is clear.
@@ -67,6 +75,15 @@ pub struct Controller<'t> {
     episode_next: Option<usize>,
     /// Forward cycles without an obstacle in the current episode.
     episode_clear_cycles: u32,
+}
+
+/// The controller's name for what the player plays.
+fn table_id(p: Playing) -> TableId {
+    let gait = |i: usize| Gait::from_index(i).unwrap_or(Gait::Forward);
+    match p {
+        Playing::Gait(g) => TableId::Gait(gait(g)),
+        Playing::Transition { from, to } => TableId::Transition(gait(from), gait(to)),
+    }
 }
 
 impl<'t> Controller<'t> {
@@ -90,45 +107,36 @@ impl<'t> Controller<'t> {
         }
         Ok(Controller {
             tables,
-            policy,
-            mode: Mode::Forward,
-            gait: Gait::Forward,
-            playing: TableId::Gait(Gait::Forward),
-            frame: None,
-            blocked: None,
-            clear_now: true,
-            episode_next: None,
-            episode_clear_cycles: 0,
+            player: Player::new(Gait::Forward.index()),
+            brain: Brain {
+                policy,
+                mode: Mode::Forward,
+                blocked: None,
+                clear_now: true,
+                episode_next: None,
+                episode_clear_cycles: 0,
+            },
         })
     }
 
     /// The policy.
     pub fn policy(&self) -> &Policy {
-        &self.policy
+        &self.brain.policy
     }
 
     /// The current mode.
     pub fn mode(&self) -> Mode {
-        self.mode
+        self.brain.mode
     }
 
     /// The gait walked, or entered during a transition.
     pub fn gait(&self) -> Gait {
-        self.gait
+        Gait::from_index(self.player.gait()).unwrap_or(Gait::Forward)
     }
 
     /// The table being played.
     pub fn playing(&self) -> TableId {
-        self.playing
-    }
-
-    fn table(&self, id: TableId) -> &'t super::LoadedTable {
-        let t = match id {
-            TableId::Gait(g) => self.tables.gait(g),
-            TableId::Transition(a, b) => self.tables.transition(a, b),
-        };
-        // `new` checked that every table the policy can reach is loaded.
-        t.unwrap_or_else(|| unreachable!("table {id:?} checked at start"))
+        table_id(self.player.playing())
     }
 
     /// Takes the reading at `t_us` and returns the frame to send at `t_us`,
@@ -140,16 +148,56 @@ impl<'t> Controller<'t> {
         reading: &Reading,
         log: &mut dyn EventSink,
     ) -> Result<Option<PwmFrame<'t>>, RunError> {
-        if self.mode == Mode::Stopped {
+        if self.brain.mode == Mode::Stopped {
             return Ok(None);
         }
-        if self.frame.is_none() {
+        if self.player.frame().is_none() {
             log.record(&Event::Start {
                 time_ms: ms(t_us),
                 gait: Gait::Forward.name(),
                 leds: Leds::showing(Some(Gait::Forward)),
             })?;
         }
+        self.brain.observe(t_us, reading, log)?;
+        let tables = self.tables;
+        // The frame just played ended its gait's cycle with all four feet
+        // down: the one place where the table may change.
+        let decision = match self.player.decision_due(tables)? {
+            Some(g) => {
+                let gait = Gait::from_index(g).unwrap_or(Gait::Forward);
+                self.brain.decide(gait, t_us, log, tables)?
+            }
+            None => Decision::Continue,
+        };
+        let Some(step) = self.player.advance(tables, decision)? else {
+            return Ok(None);
+        };
+        let missing = spider_table::PlayError::MissingFrame {
+            playing: step.playing,
+            frame: step.frame,
+        };
+        let t = tables.table(step.playing).ok_or(missing)?;
+        Ok(Some(PwmFrame {
+            table: table_id(step.playing),
+            table_name: &t.name,
+            frame: step.frame,
+            channels: &t.channels,
+            pulses_us: t.pulses_us.get(step.frame).ok_or(missing)?,
+            record: step.record,
+            period_us: step.period_us,
+        }))
+    }
+}
+
+impl Brain {
+    /// Notes the reading: whether the path is clear, and the first blocked
+    /// reading since the last decision (logged while walking forward).
+    fn observe(
+        &mut self,
+        t_us: u64,
+        reading: &Reading,
+        log: &mut dyn EventSink,
+    ) -> Result<(), RunError> {
         let p = &self.policy;
         self.clear_now = reading.distance_cm.is_none_or(|d| d > p.clear_cm);
         if let Some(d) = reading.distance_cm.filter(|&d| d <= p.threshold_cm) {
@@ -164,49 +212,27 @@ impl<'t> Controller<'t> {
                 self.blocked = Some((t_us, d));
             }
         }
-        let next = match self.frame {
-            None => 0,
-            Some(k) if k + 1 < self.table(self.playing).frame_count() => k + 1,
-            Some(_) => {
-                // The frame just played ended its table with all four feet
-                // down: the one place where the table may change.
-                match self.playing {
-                    TableId::Transition(_, b) => self.playing = TableId::Gait(b),
-                    TableId::Gait(_) => {
-                        if !self.decide(t_us, log)? {
-                            return Ok(None);
-                        }
-                    }
-                }
-                0
-            }
-        };
-        self.frame = Some(next);
-        let t = self.table(self.playing);
-        Ok(Some(PwmFrame {
-            table: self.playing,
-            table_name: &t.name,
-            frame: next,
-            channels: &t.channels,
-            pulses_us: &t.pulses_us[next],
-            record: t.records[next],
-            period_us: t.frame_period_us,
-        }))
+        Ok(())
     }
 
-    /// The decision at the end of a cycle of `self.gait`; false when the
-    /// controller stops.
-    fn decide(&mut self, t_us: u64, log: &mut dyn EventSink) -> Result<bool, RunError> {
+    /// The decision at the end of a cycle of `gait`.
+    fn decide(
+        &mut self,
+        gait: Gait,
+        t_us: u64,
+        log: &mut dyn EventSink,
+        tables: &TableSet,
+    ) -> Result<Decision, RunError> {
         let blocked = self.blocked.take();
         let clear = self.clear_now && blocked.is_none();
         let p = self.policy.clone();
         match self.mode {
-            Mode::Stopped => return Ok(false),
+            Mode::Stopped => return Ok(Decision::Stop),
             Mode::Forward => {
                 if let Some((_, d)) = blocked {
                     let step = self.episode_next.unwrap_or(0);
                     let why = format!("obstacle at {d} cm (threshold {} cm)", p.threshold_cm);
-                    return self.start_step(step, why, t_us, log);
+                    return self.start_step(gait, step, why, t_us, log, tables);
                 }
                 if self.episode_next.is_some() {
                     self.episode_clear_cycles += 1;
@@ -228,49 +254,52 @@ impl<'t> Controller<'t> {
                     cycles,
                     clear_streak,
                 };
-                if s.until_clear {
-                    if clear_streak > p.after_clear_cycles {
-                        let why = format!(
+                let done = if s.until_clear {
+                    clear_streak > p.after_clear_cycles
+                } else {
+                    cycles >= s.cycles && self.clear_now
+                };
+                let blocked_out = if s.until_clear {
+                    clear_streak == 0 && cycles >= s.cycles
+                } else {
+                    cycles >= s.cycles && !self.clear_now
+                };
+                if done {
+                    let why = if s.until_clear {
+                        format!(
                             "path clear; walked {} more cycles of {} after it cleared",
                             p.after_clear_cycles,
                             s.gait.name()
-                        );
-                        self.switch(Gait::Forward, why, t_us, log)?;
-                        self.mode = Mode::Forward;
-                    } else if clear_streak == 0 && cycles >= s.cycles {
-                        let why = format!(
-                            "path still blocked after {cycles} cycles of {}",
-                            s.gait.name()
-                        );
-                        return self.start_step(step + 1, why, t_us, log);
-                    }
-                } else if cycles >= s.cycles {
-                    if self.clear_now {
-                        let why = format!("walked {cycles} cycles of {}", s.gait.name());
-                        self.switch(Gait::Forward, why, t_us, log)?;
-                        self.mode = Mode::Forward;
+                        )
                     } else {
-                        let why = format!(
-                            "path still blocked after {cycles} cycles of {}",
-                            s.gait.name()
-                        );
-                        return self.start_step(step + 1, why, t_us, log);
-                    }
+                        format!("walked {cycles} cycles of {}", s.gait.name())
+                    };
+                    self.mode = Mode::Forward;
+                    return switch(gait, Gait::Forward, why, t_us, log, tables);
+                }
+                if blocked_out {
+                    let why = format!(
+                        "path still blocked after {cycles} cycles of {}",
+                        s.gait.name()
+                    );
+                    return self.start_step(gait, step + 1, why, t_us, log, tables);
                 }
             }
         }
-        Ok(true)
+        Ok(Decision::Continue)
     }
 
     /// Starts avoidance step `step` of the episode, or stops when the
     /// policy has no such step.
     fn start_step(
         &mut self,
+        gait: Gait,
         step: usize,
         why: String,
         t_us: u64,
         log: &mut dyn EventSink,
-    ) -> Result<bool, RunError> {
+        tables: &TableSet,
+    ) -> Result<Decision, RunError> {
         let Some(s) = self.policy.avoid.get(step).copied() else {
             self.mode = Mode::Stopped;
             log.record(&Event::Stop {
@@ -280,7 +309,7 @@ impl<'t> Controller<'t> {
                 ),
                 leds: Leds::showing(None),
             })?;
-            return Ok(false);
+            return Ok(Decision::Stop);
         };
         self.episode_next = Some(step + 1);
         self.episode_clear_cycles = 0;
@@ -289,37 +318,36 @@ impl<'t> Controller<'t> {
             cycles: 0,
             clear_streak: 0,
         };
-        if s.gait == self.gait {
-            // The same gait again (e.g. two left steps in a row): no
-            // transition needed, keep walking.
-            return Ok(true);
-        }
-        self.switch(s.gait, why, t_us, log)?;
-        Ok(true)
+        // The same gait again (e.g. two left steps in a row) needs no
+        // transition: keep walking.
+        switch(gait, s.gait, why, t_us, log, tables)
     }
+}
 
-    fn switch(
-        &mut self,
-        to: Gait,
-        reason: String,
-        t_us: u64,
-        log: &mut dyn EventSink,
-    ) -> Result<(), RunError> {
-        let from = self.gait;
-        if from == to {
-            return Ok(());
-        }
-        let via = TableId::Transition(from, to);
-        log.record(&Event::Gait {
-            time_ms: ms(t_us),
-            from: from.name(),
-            to: to.name(),
-            via: self.table(via).name.clone(),
-            reason,
-            leds: Leds::showing(Some(to)),
-        })?;
-        self.gait = to;
-        self.playing = via;
-        Ok(())
+/// A change from gait `from` to `to` (nothing when they are the same),
+/// logged with the transition table it plays.
+fn switch(
+    from: Gait,
+    to: Gait,
+    reason: String,
+    t_us: u64,
+    log: &mut dyn EventSink,
+    tables: &TableSet,
+) -> Result<Decision, RunError> {
+    if from == to {
+        return Ok(Decision::Continue);
     }
+    let via = tables
+        .transition(from, to)
+        .map(|t| t.name.clone())
+        .unwrap_or_else(|| format!("{}-to-{}", from.name(), to.name()));
+    log.record(&Event::Gait {
+        time_ms: ms(t_us),
+        from: from.name(),
+        to: to.name(),
+        via,
+        reason,
+        leds: Leds::showing(Some(to)),
+    })?;
+    Ok(Decision::SwitchTo(to.index()))
 }

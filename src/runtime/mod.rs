@@ -14,7 +14,11 @@
 //! - [`run`] drives both from any clock and sensor source through the
 //!   [`SensorSource`], [`ServoOutput`] and [`EventSink`] traits;
 //! - [`trace`] and [`io`] are the file-backed implementations used by
-//!   `spider-run replay`; [`crate::sim`] has the simulated ones.
+//!   `spider-run replay`, and [`io`] writes the outputs of `spider-run sim`
+//!   too; [`sim`] has the simulated sensor and body.
+//!
+//! Stepping through frames and switching gaits only at a cycle's end are
+//! [`spider_table::Player`]'s: the same code a Rust firmware runs.
 //!
 //! Time is kept in whole microseconds (`u64`), as in the tables' frame
 //! periods; files show milliseconds with three decimals.
@@ -24,10 +28,12 @@ pub mod io;
 pub mod monitor;
 pub mod policy;
 pub mod run;
+pub mod sim;
 pub mod tables;
 pub mod trace;
 
 use serde::Serialize;
+use spider_table::{FrameRecord, JOINTS};
 
 pub use controller::Controller;
 pub use policy::{AvoidStep, Policy};
@@ -71,7 +77,12 @@ impl Gait {
         self.index() as u16 + 1
     }
 
-    /// 0..4 in [`Gait::ALL`] order.
+    /// The gait at `index` in [`Gait::ALL`] order.
+    pub fn from_index(index: usize) -> Option<Gait> {
+        Gait::ALL.get(index).copied()
+    }
+
+    /// 0..4 in [`Gait::ALL`] order (the player's gait numbers).
     pub fn index(self) -> usize {
         match self {
             Gait::Forward => 0,
@@ -213,11 +224,11 @@ pub struct PwmFrame<'a> {
     /// Frame index in that table.
     pub frame: usize,
     /// Channel of each joint (L11 … L43).
-    pub channels: &'a [u8; crate::table::binary::JOINTS],
+    pub channels: &'a [u8; JOINTS],
     /// Pulse width of each joint (µs).
-    pub pulses_us: &'a [u16; crate::table::binary::JOINTS],
+    pub pulses_us: &'a [u16; JOINTS],
     /// Stance, phase and body motion of the frame.
-    pub record: crate::table::binary::FrameRecord,
+    pub record: FrameRecord,
     /// Time until the next frame (µs).
     pub period_us: u32,
 }
@@ -228,6 +239,10 @@ pub enum RunError {
     /// A sensor source failed (e.g. a malformed trace line).
     #[error("{0}")]
     Sensor(String),
+    /// A table the player needs is missing (the set was not checked with
+    /// [`Controller::new`]).
+    #[error("{0}")]
+    Play(#[from] spider_table::PlayError),
     /// An output could not be written.
     #[error("cannot write {what}: {source}")]
     Write {

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::Gait;
-use crate::yaml::{self, FileError, Spanned, position};
+use crate::io::yaml::{self, FileError, Spanned, position};
 
 /// Why a policy file could not be loaded (file, line, column, message).
 pub type PolicyError = FileError;

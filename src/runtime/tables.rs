@@ -1,15 +1,17 @@
 //! Loading the exported binary tables into memory for the controller.
 //!
-//! Every file goes through the validating loader
-//! [`crate::table::binary::decode`]; then the set is checked as a whole
-//! (PWM units, format version 2, one channel map, every table ending with
-//! all four feet down, the transitions the policy needs). After loading,
-//! the controller only indexes arrays: nothing is allocated per frame.
+//! Every file goes through the validating loader [`spider_table::decode`]
+//! and the controller's checks [`spider_table::check_playable`] (PWM
+//! units, format version 2, the gait id of its file name, a last frame
+//! with all four feet down; transitions bring the body back); then the set
+//! is checked as a whole (one channel map, the transitions the policy
+//! needs). After loading, the controller only indexes arrays: nothing is
+//! allocated per frame.
 
 use std::path::{Path, PathBuf};
 
 use super::Gait;
-use crate::table::binary::{self, BinaryError, FrameRecord, JOINTS, Units};
+use spider_table::{BinaryError, FrameRecord, JOINTS, PlayableError};
 
 /// Why the tables cannot be played. Every message names the file.
 #[derive(Debug, thiserror::Error)]
@@ -33,12 +35,22 @@ pub enum TableError {
         source: BinaryError,
     },
     /// A valid table the controller cannot play.
-    #[error("table '{path}' cannot be played: {why}")]
+    #[error("table '{path}' cannot be played: {source}")]
     Unplayable {
         /// The file.
         path: PathBuf,
         /// Why.
-        why: String,
+        source: PlayableError,
+    },
+    /// A table made for another robot than the rest of the set.
+    #[error(
+        "table '{path}' cannot be played: its channel map differs from that of '{first}'; export every table from the same robot file"
+    )]
+    ChannelMap {
+        /// The file.
+        path: PathBuf,
+        /// The first table of the set.
+        first: PathBuf,
     },
 }
 
@@ -74,53 +86,27 @@ impl LoadedTable {
     }
 
     /// Validates `bytes` (read from `path`) as a playable table with gait id
-    /// `id`.
+    /// `id`; a transition table must also bring the body back.
     pub fn from_bytes(bytes: &[u8], path: &Path, id: u16) -> Result<LoadedTable, TableError> {
-        let unplayable = |why: String| TableError::Unplayable {
+        let view = spider_table::decode(bytes).map_err(|source| TableError::Invalid {
             path: path.to_path_buf(),
-            why,
+            source,
+        })?;
+        let is_transition = id > 0xff;
+        let playable = if is_transition {
+            spider_table::check_transition(&view, id)
+        } else {
+            spider_table::check_playable(&view, id)
         };
-        let view = binary::decode(bytes).map_err(|source| TableError::Invalid {
+        playable.map_err(|source| TableError::Unplayable {
             path: path.to_path_buf(),
             source,
         })?;
         let h = view.header;
-        if !view.has_records() {
-            return Err(unplayable(format!(
-                "format version {} has no stance flags or body motion; export it again with this version of spider-gait",
-                h.version
-            )));
-        }
-        if h.units != Units::PwmMicroseconds {
-            return Err(unplayable(format!(
-                "its values are {}, the controller plays pulse widths; export with --units pwm (the default)",
-                h.units.name()
-            )));
-        }
-        if h.gait_id != id {
-            return Err(unplayable(format!(
-                "its header says gait id {} ('{}'), this file name needs id {id}",
-                h.gait_id,
-                h.name_str()
-            )));
-        }
         let n = h.frame_count as usize;
-        let mut pulses_us = Vec::with_capacity(n);
-        let mut records = Vec::with_capacity(n);
-        for k in 0..n {
-            let (Some(values), Some(record)) = (view.frame(k), view.record(k)) else {
-                return Err(unplayable(format!("frame {k} cannot be read")));
-            };
-            // PWM values are validated to 100..=3000 by the loader.
-            pulses_us.push(values.map(|v| u16::try_from(v).unwrap_or(0)));
-            records.push(record);
-        }
-        if !records.last().is_some_and(|r| r.all_feet_down()) {
-            return Err(unplayable(
-                "its last frame does not have all four feet down, so no gait could follow it"
-                    .to_string(),
-            ));
-        }
+        // A playable table has pulse widths and a record for every frame.
+        let pulses_us: Vec<[u16; JOINTS]> = (0..n).filter_map(|k| view.pulses_us(k)).collect();
+        let records: Vec<FrameRecord> = (0..n).filter_map(|k| view.record(k)).collect();
         Ok(LoadedTable {
             name: h.name_str().to_string(),
             path: path.to_path_buf(),
@@ -137,10 +123,20 @@ impl LoadedTable {
     pub fn frame_count(&self) -> usize {
         self.pulses_us.len()
     }
+}
 
-    /// Duration of one cycle (µs).
-    pub fn cycle_us(&self) -> u64 {
-        u64::from(self.frame_period_us) * self.frame_count() as u64
+impl spider_table::Table for LoadedTable {
+    fn frame_count(&self) -> usize {
+        self.pulses_us.len()
+    }
+    fn frame_period_us(&self) -> u32 {
+        self.frame_period_us
+    }
+    fn pulses_us(&self, frame: usize) -> Option<[u16; JOINTS]> {
+        self.pulses_us.get(frame).copied()
+    }
+    fn record(&self, frame: usize) -> Option<FrameRecord> {
+        self.records.get(frame).copied()
     }
 }
 
@@ -177,12 +173,9 @@ impl TableSet {
                 first = Some(t.path.clone());
                 Ok(())
             }
-            Some(p) if set.channels != t.channels => Err(TableError::Unplayable {
+            Some(p) if set.channels != t.channels => Err(TableError::ChannelMap {
                 path: t.path.clone(),
-                why: format!(
-                    "its channel map differs from that of '{}'; export every table from the same robot file",
-                    p.display()
-                ),
+                first: p.clone(),
             }),
             Some(_) => Ok(()),
         };
@@ -199,14 +192,9 @@ impl TableSet {
                 let path =
                     dir.join("transitions")
                         .join(format!("{}-to-{}.bin", a.name(), b.name()));
-                let t = LoadedTable::load(&path, 256 * a.id() + b.id())?;
+                let id = spider_table::transition_id(a.id(), b.id());
+                let t = LoadedTable::load(&path, id)?;
                 check_channels(&t, &mut set)?;
-                if t.records.last().is_some_and(|r| r.body_um[..2] != [0, 0]) {
-                    return Err(TableError::Unplayable {
-                        path,
-                        why: "a transition must end with the body where it started".to_string(),
-                    });
-                }
                 set.transitions[a.index()][b.index()] = Some(t);
             }
         }
@@ -229,5 +217,16 @@ impl TableSet {
             .iter()
             .flatten()
             .chain(self.transitions.iter().flatten().flatten())
+    }
+}
+
+/// The player's view of the set: gaits by [`Gait::index`].
+impl spider_table::Tables for TableSet {
+    type Table = LoadedTable;
+    fn gait(&self, gait: usize) -> Option<&LoadedTable> {
+        self.gaits.get(gait)?.as_ref()
+    }
+    fn transition(&self, from: usize, to: usize) -> Option<&LoadedTable> {
+        self.transitions.get(from)?.get(to)?.as_ref()
     }
 }

@@ -16,32 +16,13 @@
 //! a bad line never leaves half a run behind.
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{Reading, RunError, SensorSource};
+use crate::io::columns::{LineError, NamedCsv};
 
-/// A bad trace file.
-#[derive(Debug, thiserror::Error)]
-pub enum TraceError {
-    /// The file could not be read.
-    #[error("cannot read sensor trace '{path}': {message}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        message: String,
-    },
-    /// A line is malformed.
-    #[error("{path}:{line}: {message}")]
-    Line {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// A bad trace file (unreadable, or a bad line with its number).
+pub type TraceError = crate::io::CsvFileError;
 
 /// The columns a trace must have.
 pub const COLUMNS: [&str; 4] = ["time_ms", "distance_cm", "smoke", "temperature_c"];
@@ -59,22 +40,14 @@ pub struct Trace {
 impl Trace {
     /// Reads a trace file.
     pub fn load(path: &Path) -> Result<Trace, TraceError> {
-        let file = std::fs::File::open(path).map_err(|e| TraceError::Read {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        Trace::from_reader(file, path)
+        Trace::from_reader(TraceError::open(path, "sensor trace")?, path)
     }
 
     /// Reads a trace from `input`; `path` names it in errors.
     pub fn from_reader(input: impl Read, path: &Path) -> Result<Trace, TraceError> {
-        let err = |line: u64, message: String| TraceError::Line {
-            path: path.to_path_buf(),
-            line,
-            message,
-        };
-        let to_err = |(line, message): crate::columns::LineError| err(line, message);
-        let mut csv = crate::columns::NamedCsv::new(input, &COLUMNS, "a trace").map_err(to_err)?;
+        let err = |line: u64, message: String| TraceError::at(path, (line, message));
+        let to_err = |e: LineError| TraceError::at(path, e);
+        let mut csv = NamedCsv::new(input, &COLUMNS, "a trace").map_err(to_err)?;
         let mut times_us: Vec<u64> = Vec::new();
         let mut readings = Vec::new();
         while let Some(row) = csv.next_row().map_err(to_err)? {

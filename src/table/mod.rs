@@ -7,79 +7,22 @@
 //! body frame at the start of the cycle, shifted down to the ground: body
 //! orientation never changes, feet in stance stand at world z = 0.
 
-use nalgebra::{Point2, Point3, Vector2};
+use nalgebra::{Point3, Vector2};
 use serde::{Deserialize, Serialize};
+use spider_table::FrameRecord;
 
 use crate::gait::PushStyle;
 use crate::kinematics::JointAngles;
 use crate::robot::{Knee, LegId};
 use crate::units::rad_to_deg;
 
-pub mod binary;
-
-/// What a frame belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    /// All feet down, the body shifts horizontally (in any direction) to
-    /// move the CoM over the next support triangle.
-    Sway,
-    /// The swing foot rises straight up.
-    Lift,
-    /// The swing foot moves along the travel direction at lift height.
-    Carry,
-    /// The swing foot comes straight down.
-    Place,
-    /// All feet down, the body moves along the travel direction (the
-    /// cycle's last push also takes back the sway accumulated so far).
-    Push,
-}
-
-impl Phase {
-    /// `sway`, `lift`, `carry`, `place` or `push`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Sway => "sway",
-            Phase::Lift => "lift",
-            Phase::Carry => "carry",
-            Phase::Place => "place",
-            Phase::Push => "push",
-        }
-    }
-
-    /// The code of the binary table's frame record: 1 sway, 2 lift,
-    /// 3 carry, 4 place, 5 push.
-    pub fn code(self) -> u8 {
-        match self {
-            Phase::Sway => 1,
-            Phase::Lift => 2,
-            Phase::Carry => 3,
-            Phase::Place => 4,
-            Phase::Push => 5,
-        }
-    }
-
-    /// The phase with this record code.
-    pub fn from_code(code: u8) -> Option<Phase> {
-        [
-            Phase::Sway,
-            Phase::Lift,
-            Phase::Carry,
-            Phase::Place,
-            Phase::Push,
-        ]
-        .into_iter()
-        .find(|p| p.code() == code)
-    }
-
-    /// True for lift, carry and place.
-    pub fn is_swing(self) -> bool {
-        matches!(self, Phase::Lift | Phase::Carry | Phase::Place)
-    }
-}
+/// What a frame belongs to: sway, lift, carry, place or push (the phase
+/// codes of the binary table's frame records).
+pub use spider_table::Phase;
 
 /// One frame of the table.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
+pub struct TableFrame {
     /// 0-based position in the cycle.
     pub index: usize,
     /// Time from the start of the cycle (ms).
@@ -105,16 +48,6 @@ pub struct Frame {
     /// frame (mm), from FK of `joints_rad`, for drawings; `None` where the
     /// leg has no angles. Not part of the JSON document.
     pub skeleton_body_mm: [Option<[Point3<f64>; 4]>; 4],
-}
-
-impl Frame {
-    /// Horizontal positions of the stance feet (world frame).
-    pub fn stance_feet_world_xy(&self) -> Vec<Point2<f64>> {
-        (0..4)
-            .filter(|&i| self.stance[i])
-            .map(|i| self.feet_world_mm[i].xy())
-            .collect()
-    }
 }
 
 /// A leg's reachable segment along the travel axis, the part the stride may
@@ -183,7 +116,7 @@ pub struct GaitTable {
     /// Per leg, Leg1 first.
     pub reach: [LegReach; 4],
     /// The frames of one cycle.
-    pub frames: Vec<Frame>,
+    pub frames: Vec<TableFrame>,
     /// What the planner could not do (e.g. sway short of the margin).
     pub notes: Vec<String>,
 }
@@ -211,13 +144,13 @@ impl GaitTable {
 
     /// The binary table's record of every frame: stance, phase, swing leg,
     /// and the body relative to the start pose in micrometres.
-    pub fn frame_records(&self) -> Vec<binary::FrameRecord> {
+    pub fn frame_records(&self) -> Vec<FrameRecord> {
         let start = self.start_body_world_mm();
         self.frames
             .iter()
             .map(|f| {
                 let rel = (f.body_world_mm - start) * 1000.0;
-                binary::FrameRecord {
+                FrameRecord {
                     stance_mask: (0..4).filter(|&i| f.stance[i]).fold(0u8, |m, i| m | 1 << i),
                     phase: f.phase.code(),
                     swing_leg: f.swing_leg.map_or(0, |l| l.number()),
@@ -242,7 +175,7 @@ impl GaitTable {
             version: 1,
             robot: self.robot_name.clone(),
             gait: self.gait_name.clone(),
-            units: Units {
+            units: DocumentUnits {
                 length: "mm".to_string(),
                 angle: "deg".to_string(),
                 time: "ms".to_string(),
@@ -303,9 +236,9 @@ impl GaitTable {
     }
 }
 
-/// Units of a table document.
+/// The units of a table document's numbers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Units {
+pub struct DocumentUnits {
     /// `mm`.
     pub length: String,
     /// `deg`.
@@ -326,7 +259,7 @@ pub struct TableDocument {
     /// Gait name.
     pub gait: String,
     /// Units of every number.
-    pub units: Units,
+    pub units: DocumentUnits,
     /// Named direction or null.
     pub direction: Option<String>,
     /// Unit travel vector in the body x–y plane.

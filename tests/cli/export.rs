@@ -63,7 +63,7 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
     for f in g["files"].as_array().unwrap() {
         let bytes = std::fs::read(dir.path().join(f["path"].as_str().unwrap())).unwrap();
         assert_eq!(f["bytes"].as_u64().unwrap() as usize, bytes.len());
-        assert_eq!(f["sha256"], spider_kit::export::job::sha256_hex(&bytes));
+        assert_eq!(f["sha256"], spider_kit::io::sha256_hex(&bytes));
     }
     // No temporary files are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
@@ -276,6 +276,7 @@ fn an_unwritable_output_folder_is_named() {
         .arg(blocker.join("out"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    // An output that cannot be written: status 3, naming the folder.
+    assert_eq!(out.status.code(), Some(3));
     assert!(stderr(&out).contains("cannot write"), "{}", stderr(&out));
 }

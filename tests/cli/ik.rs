@@ -383,7 +383,8 @@ fn workspace_summarises_and_draws_the_reach_map() {
         ])
         .output()
         .unwrap();
-    assert_eq!(unwritable.status.code(), Some(2));
+    // An output that cannot be written: status 3, naming the file.
+    assert_eq!(unwritable.status.code(), Some(3));
     assert!(
         stderr(&unwritable).contains("/nonexistent/dir/x.png"),
         "{}",

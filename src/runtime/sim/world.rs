@@ -8,8 +8,9 @@ use nalgebra::Point2;
 use serde::Deserialize;
 
 use crate::geometry::Rect;
+use crate::io::validate::{Fields, Num};
+use crate::io::yaml::{self, FileError, Spanned, position};
 use crate::units::deg_to_rad;
-use crate::yaml::{self, FileError, Spanned, position};
 
 /// Why a world file could not be loaded (file, line, column, message).
 pub type WorldError = FileError;
@@ -46,8 +47,6 @@ pub struct World {
     /// Areas where the smoke sensor fires (body origin inside).
     pub smoke: Vec<Area>,
 }
-
-type Num = Spanned<f64>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -100,17 +99,8 @@ pub fn load(path: &Path) -> Result<World, WorldError> {
 /// Validates a world given as text; `path` is only used in messages.
 pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
     let raw: RawWorld = yaml::parse(text, path)?;
-    let invalid = |at: (u64, u64), msg: String| FileError::invalid(path, at, msg);
-    let finite = |v: &Num, what: &str| -> Result<f64, WorldError> {
-        if v.value.is_finite() {
-            Ok(v.value)
-        } else {
-            Err(invalid(
-                position(v),
-                format!("{what} must be a finite number, got {}", v.value),
-            ))
-        }
-    };
+    let f = Fields::new(path);
+    let invalid = |at: (u64, u64), msg: String| f.error(at, msg);
     let rect = |min: [f64; 2], max: [f64; 2], at: (u64, u64), what: &str| {
         if min.iter().chain(&max).any(|v| !v.is_finite()) || min[0] >= max[0] || min[1] >= max[1] {
             Err(invalid(
@@ -143,14 +133,11 @@ pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
             .collect()
     };
     let start_mm = Point2::new(
-        finite(&raw.start.x_mm, "start.x_mm")?,
-        finite(&raw.start.y_mm, "start.y_mm")?,
+        f.finite(&raw.start.x_mm, "start.x_mm")?,
+        f.finite(&raw.start.y_mm, "start.y_mm")?,
     );
-    let heading_deg = match &raw.start.heading_deg {
-        Some(h) => finite(h, "start.heading_deg")?,
-        None => 0.0,
-    };
-    let time_limit_s = finite(&raw.time_limit_s, "time_limit_s")?;
+    let heading_deg = f.finite_or(raw.start.heading_deg.as_ref(), "start.heading_deg", 0.0)?;
+    let time_limit_s = f.finite(&raw.time_limit_s, "time_limit_s")?;
     if time_limit_s <= 0.0 || time_limit_s > 86_400.0 {
         return Err(invalid(
             position(&raw.time_limit_s),
@@ -161,10 +148,7 @@ pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
         Some(g) => Some(rect(g.value.min_mm, g.value.max_mm, position(g), "goal")?),
         None => None,
     };
-    let temperature_c = match &raw.temperature_c {
-        Some(t) => finite(t, "temperature_c")?,
-        None => 20.0,
-    };
+    let temperature_c = f.finite_or(raw.temperature_c.as_ref(), "temperature_c", 20.0)?;
     Ok(World {
         name: raw.name,
         description: raw.description,

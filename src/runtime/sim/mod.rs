@@ -23,12 +23,12 @@ use nalgebra::{Point2, Rotation2, Vector2};
 
 use crate::geometry::{Rect, cone_rect_distance, convex_hull, polygon_rect_distance};
 use crate::kinematics::joint_frames_leg;
+use crate::robot::servo::angle_from_pulse_rad;
 use crate::robot::{LegId, Robot, Ultrasonic};
 use crate::runtime::{
     Controller, Event, Flow, Gait, Policy, PwmFrame, Reading, RunError, RunSummary, SensorSource,
     ServoOutput, TableId, TableSet,
 };
-use crate::servo::angle_from_pulse_rad;
 pub use world::{Area, World};
 
 /// How a simulation ended.

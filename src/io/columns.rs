@@ -1,6 +1,54 @@
 //! CSV files with named columns that may come in any order (sensor traces,
 //! calibration measurements): the header check, the rows with their line
-//! numbers, and finite numbers with one-line errors.
+//! numbers, finite numbers with one-line errors, and the error type of
+//! such files.
+
+use std::path::{Path, PathBuf};
+
+/// A CSV input file that cannot be used: unreadable, or a bad line.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvFileError {
+    /// The file could not be read.
+    #[error("cannot read {what} '{path}': {message}")]
+    Read {
+        /// What the file is: `sensor trace`, `measurements`.
+        what: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A line is malformed.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl CsvFileError {
+    /// The error at a line of `path`.
+    pub fn at(path: &Path, (line, message): LineError) -> CsvFileError {
+        CsvFileError::Line {
+            path: path.to_path_buf(),
+            line,
+            message,
+        }
+    }
+
+    /// Opens `path` (a `what`, for the message) for reading.
+    pub fn open(path: &Path, what: &'static str) -> Result<std::fs::File, CsvFileError> {
+        std::fs::File::open(path).map_err(|e| CsvFileError::Read {
+            what,
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+}
 
 /// The index of each of `wanted` in `headers`: every column once, no other
 /// column. `what` names the file's kind in the message (`a trace`).

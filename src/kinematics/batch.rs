@@ -24,13 +24,13 @@ use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use nalgebra::Point3;
 use serde::Serialize;
 
-use crate::kinematics::{IkError, foot_leg, solve_leg};
+use super::{IkError, IkSolution, JointAngles, foot_leg, solve_leg};
 use crate::robot::{Knee, LegId, Robot};
 use crate::units::AngleUnit;
 
 /// The frame in which foot positions are given or reported.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Frame {
+pub enum FootFrame {
     /// The leg's DH base frame.
     #[default]
     Leg,
@@ -52,7 +52,7 @@ pub enum BatchFormat {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BatchOptions {
     /// Frame of the foot positions (IK input; FK output has both).
-    pub frame: Frame,
+    pub frame: FootFrame,
     /// Knee branch for IK; the robot's default when `None`.
     pub knee: Option<Knee>,
     /// Unit of the joint angles (IK output, FK input and output).
@@ -66,7 +66,7 @@ pub struct BatchOptions {
 impl Default for BatchOptions {
     fn default() -> Self {
         BatchOptions {
-            frame: Frame::Leg,
+            frame: FootFrame::Leg,
             knee: None,
             unit: AngleUnit::Degrees,
             format: BatchFormat::Csv,
@@ -617,26 +617,13 @@ pub fn solve_stream<R: Read + Send, W: Write + Send>(
         input_names: ["x", "y", "z"],
         header_out: &IK_OUT_HEADER,
     };
-    stream(input, output, opts, progress, &layout, |leg_id, p| {
-        let leg = robot.leg(leg_id);
-        if let Some(i) = p.iter().position(|v| !v.is_finite()) {
-            let e = IkError::NonFinite {
-                leg: leg_id,
-                axis: ['x', 'y', 'z'][i],
-                value: p[i],
-            };
-            return Outcome {
-                values: [None; 3],
-                status: Cow::Borrowed("non_finite"),
-                failure: Some(e.to_string()),
-            };
-        }
-        let target = Point3::new(p[0], p[1], p[2]);
-        let target_leg = match frame {
-            Frame::Leg => target,
-            Frame::Body => leg.leg_from_body_point(&target),
-        };
-        match solve_leg(leg, &target_leg, knee) {
+    stream(
+        input,
+        output,
+        opts,
+        progress,
+        &layout,
+        |leg_id, p| match solve_target(robot, leg_id, p, frame, knee) {
             Ok(sol) => Outcome {
                 values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
                 status: Cow::Borrowed("ok"),
@@ -650,7 +637,91 @@ pub fn solve_stream<R: Read + Send, W: Write + Send>(
                 },
                 failure: Some(e.to_string()),
             },
-        }
+        },
+    )
+}
+
+/// One IK target as `spider-ik solve` answers it, alone or in a batch:
+/// `p` in `frame` (leg or body), every coordinate finite, solved for
+/// `knee`.
+pub fn solve_target(
+    robot: &Robot,
+    leg_id: LegId,
+    p: [f64; 3],
+    frame: FootFrame,
+    knee: Knee,
+) -> Result<IkSolution, IkError> {
+    let leg = robot.leg(leg_id);
+    if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+        return Err(IkError::NonFinite {
+            leg: leg_id,
+            axis: ['x', 'y', 'z'][i],
+            value: p[i],
+        });
+    }
+    let target = Point3::new(p[0], p[1], p[2]);
+    let target_leg = match frame {
+        FootFrame::Leg => target,
+        FootFrame::Body => leg.leg_from_body_point(&target),
+    };
+    solve_leg(leg, &target_leg, knee)
+}
+
+/// A joint angle given for FK is not a finite number.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{leg}: q{joint} = {value} is not a finite number")]
+pub struct FkNonFinite {
+    /// The leg.
+    pub leg: LegId,
+    /// Joint 1..=3.
+    pub joint: usize,
+    /// The value given.
+    pub value: f64,
+}
+
+/// The answer to one FK query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FkAnswer {
+    /// The joint angles (rad).
+    pub q_rad: JointAngles,
+    /// The foot in the leg frame (mm).
+    pub foot_leg: Point3<f64>,
+    /// The foot in the body frame (mm).
+    pub foot_body: Point3<f64>,
+    /// Per joint: outside its limits (the position is still computed).
+    pub outside_limits: [bool; 3],
+}
+
+impl FkAnswer {
+    /// The first joint (1..=3) outside its limits.
+    pub fn first_outside(&self) -> Option<usize> {
+        self.outside_limits.iter().position(|&o| o).map(|j| j + 1)
+    }
+}
+
+/// One FK query as `spider-ik fk` answers it, alone or in a batch: angles
+/// `q_in` in `unit`, every one finite.
+pub fn fk_target(
+    robot: &Robot,
+    leg_id: LegId,
+    q_in: [f64; 3],
+    unit: AngleUnit,
+) -> Result<FkAnswer, FkNonFinite> {
+    let leg = robot.leg(leg_id);
+    if let Some(i) = q_in.iter().position(|v| !v.is_finite()) {
+        return Err(FkNonFinite {
+            leg: leg_id,
+            joint: i + 1,
+            value: q_in[i],
+        });
+    }
+    let q_rad = q_in.map(|a| unit.to_rad(a));
+    let foot_leg = foot_leg(leg, &q_rad);
+    Ok(FkAnswer {
+        q_rad,
+        foot_leg,
+        foot_body: leg.body_from_leg_point(&foot_leg),
+        outside_limits: [0, 1, 2].map(|j| !leg.limits[j].contains(q_rad[j])),
     })
 }
 
@@ -672,23 +743,19 @@ pub fn fk_stream<R: Read + Send, W: Write + Send>(
         header_out: &FK_OUT_HEADER,
     };
     stream(input, output, opts, progress, &layout, |leg_id, q_in| {
-        let leg = robot.leg(leg_id);
-        if let Some(i) = q_in.iter().position(|v| !v.is_finite()) {
-            return Outcome {
-                values: [None; 6],
-                status: Cow::Borrowed("non_finite"),
-                failure: Some(format!(
-                    "{leg_id}: q{} = {} is not a finite number",
-                    i + 1,
-                    q_in[i]
-                )),
-            };
-        }
-        let q_rad = q_in.map(|a| unit.to_rad(a));
-        let l = foot_leg(leg, &q_rad);
-        let b = leg.body_from_leg_point(&l);
+        let a = match fk_target(robot, leg_id, q_in, unit) {
+            Ok(a) => a,
+            Err(e) => {
+                return Outcome {
+                    values: [None; 6],
+                    status: Cow::Borrowed("non_finite"),
+                    failure: Some(e.to_string()),
+                };
+            }
+        };
+        let (l, b) = (a.foot_leg, a.foot_body);
         let values = [l.x, l.y, l.z, b.x, b.y, b.z].map(Some);
-        match (0..3).find(|&j| !leg.limits[j].contains(q_rad[j])) {
+        match a.first_outside() {
             None => Outcome {
                 values,
                 status: Cow::Borrowed("ok"),
@@ -696,11 +763,10 @@ pub fn fk_stream<R: Read + Send, W: Write + Send>(
             },
             Some(j) => Outcome {
                 values,
-                status: Cow::Owned(format!("limit_{}", leg_id.joint_name(j + 1))),
+                status: Cow::Owned(format!("limit_{}", leg_id.joint_name(j))),
                 failure: Some(format!(
-                    "{leg_id}: q{} = {} {} is outside the joint limits",
-                    j + 1,
-                    q_in[j],
+                    "{leg_id}: q{j} = {} {} is outside the joint limits",
+                    q_in[j - 1],
                     unit.name()
                 )),
             },

@@ -22,13 +22,14 @@
 //! nalgebra 0.35).
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use faer::MatRef;
 use faer::linalg::solvers::SolveLstsq;
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use serde::Serialize;
 
+use crate::io::columns::{LineError, NamedCsv};
 use crate::kinematics::joint_frames_leg;
 use crate::robot::{Leg, LegId, Robot};
 use crate::units::{deg_to_rad, rad_to_deg};
@@ -77,28 +78,8 @@ pub struct Measurement {
     pub foot_body_mm: Point3<f64>,
 }
 
-/// A bad measurement file.
-#[derive(Debug, thiserror::Error)]
-pub enum MeasurementError {
-    /// The file could not be read.
-    #[error("cannot read measurements '{path}': {message}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        message: String,
-    },
-    /// A line is malformed.
-    #[error("{path}:{line}: {message}")]
-    Line {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// A bad measurement file (unreadable, or a bad line with its number).
+pub type MeasurementError = crate::io::CsvFileError;
 
 /// The columns of a measurement file.
 pub const COLUMNS: [&str; 7] = ["leg", "q1", "q2", "q3", "x", "y", "z"];
@@ -106,11 +87,7 @@ pub const COLUMNS: [&str; 7] = ["leg", "q1", "q2", "q3", "x", "y", "z"];
 /// Reads a measurement file: a header naming the columns
 /// `leg,q1,q2,q3,x,y,z` (any order), then one measurement per line.
 pub fn read_measurements(path: &Path) -> Result<Vec<Measurement>, MeasurementError> {
-    let file = std::fs::File::open(path).map_err(|e| MeasurementError::Read {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    parse_measurements(file, path)
+    parse_measurements(MeasurementError::open(path, "measurements")?, path)
 }
 
 /// Parses measurements from `input`; `path` names it in errors.
@@ -118,14 +95,9 @@ pub fn parse_measurements(
     input: impl Read,
     path: &Path,
 ) -> Result<Vec<Measurement>, MeasurementError> {
-    let err = |line: u64, message: String| MeasurementError::Line {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let to_err = |(line, message): crate::columns::LineError| err(line, message);
-    let mut csv =
-        crate::columns::NamedCsv::new(input, &COLUMNS, "a measurement file").map_err(to_err)?;
+    let err = |line: u64, message: String| MeasurementError::at(path, (line, message));
+    let to_err = |e: LineError| MeasurementError::at(path, e);
+    let mut csv = NamedCsv::new(input, &COLUMNS, "a measurement file").map_err(to_err)?;
     let mut out = Vec::new();
     while let Some(row) = csv.next_row().map_err(to_err)? {
         let line = row.line;

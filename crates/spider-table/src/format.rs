@@ -1,6 +1,8 @@
-//! The checksummed binary lookup table: encoder and validating loader.
+//! The checksummed binary lookup table: layout, validating loader and
+//! encoder.
 //!
-//! Layout (little-endian; docs/table-format.md is the reference):
+//! Layout (little-endian; spider-kit's docs/table-format.md is the
+//! reference):
 //!
 //! ```text
 //! offset size  field
@@ -29,9 +31,29 @@
 //!    end−4  4  CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it
 //! ```
 //!
-//! [`decode`] validates every field against the file length, the CRC and the
-//! value ranges and never panics. It uses only `core` (no allocation, no
-//! I/O), so the same code can run on a microcontroller.
+//! [`decode`] validates every field against the file length, the CRC and
+//! the value ranges and never panics. [`encode_into`] writes a table into a
+//! buffer the caller provides ([`encoded_len`] bytes). Neither allocates.
+//!
+//! ```
+//! use spider_table::{EncodeHeader, FrameRecord, ValueUnit, decode, encode_into, encoded_len};
+//! let frames = [[1500u16 as i32; 12]];
+//! let records = [FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3] }];
+//! let header = EncodeHeader {
+//!     gait_id: 1,
+//!     name: "forward",
+//!     units: ValueUnit::PwmMicroseconds,
+//!     frame_period_us: 50_000,
+//!     stride_um: 0,
+//!     channels: core::array::from_fn(|j| j as u8),
+//! };
+//! let mut buf = [0u8; 140];
+//! assert_eq!(encoded_len(1, true), buf.len());
+//! let n = encode_into(&header, &frames, Some(&records), &mut buf).unwrap();
+//! let view = decode(&buf[..n]).unwrap();
+//! assert_eq!(view.header.name_str(), "forward");
+//! assert_eq!(view.value(0, 11), Some(1500));
+//! ```
 
 use core::fmt;
 
@@ -43,16 +65,18 @@ pub const VERSION: u16 = 2;
 pub const FRAME_RECORD_SIZE: usize = 16;
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 96;
-/// Joints per frame.
+/// Joints per frame: three per leg, L11 … L43.
 pub const JOINTS: usize = 12;
-/// Length of the name field.
+/// Length of the name field (bytes).
 pub const NAME_LEN: usize = 32;
+/// The longest table name: the name field less its terminating NUL.
+pub const MAX_NAME_BYTES: usize = NAME_LEN - 1;
 /// Bytes of the trailing CRC.
 pub const CRC_SIZE: usize = 4;
 
-/// What the payload integers mean.
+/// What the 16-bit values of a table mean.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Units {
+pub enum ValueUnit {
     /// Servo pulse width in whole microseconds (`uint16`).
     PwmMicroseconds,
     /// Joint angle in hundredths of a degree (`int16`).
@@ -61,22 +85,22 @@ pub enum Units {
     TenThousandthRadians,
 }
 
-impl Units {
+impl ValueUnit {
     /// The code stored at offset 24.
     pub fn code(self) -> u8 {
         match self {
-            Units::PwmMicroseconds => 1,
-            Units::CentiDegrees => 2,
-            Units::TenThousandthRadians => 3,
+            ValueUnit::PwmMicroseconds => 1,
+            ValueUnit::CentiDegrees => 2,
+            ValueUnit::TenThousandthRadians => 3,
         }
     }
 
     /// The units with this code.
-    pub fn from_code(code: u8) -> Option<Units> {
+    pub fn from_code(code: u8) -> Option<ValueUnit> {
         match code {
-            1 => Some(Units::PwmMicroseconds),
-            2 => Some(Units::CentiDegrees),
-            3 => Some(Units::TenThousandthRadians),
+            1 => Some(ValueUnit::PwmMicroseconds),
+            2 => Some(ValueUnit::CentiDegrees),
+            3 => Some(ValueUnit::TenThousandthRadians),
             _ => None,
         }
     }
@@ -84,7 +108,7 @@ impl Units {
     /// Value type code (offset 25): 1 uint16, 2 int16.
     pub fn value_type(self) -> u8 {
         match self {
-            Units::PwmMicroseconds => 1,
+            ValueUnit::PwmMicroseconds => 1,
             _ => 2,
         }
     }
@@ -92,29 +116,89 @@ impl Units {
     /// Units per LSB: 1 µs, 0.01°, 1e-4 rad.
     pub fn scale(self) -> f32 {
         match self {
-            Units::PwmMicroseconds => 1.0,
-            Units::CentiDegrees => 0.01,
-            Units::TenThousandthRadians => 0.0001,
+            ValueUnit::PwmMicroseconds => 1.0,
+            ValueUnit::CentiDegrees => 0.01,
+            ValueUnit::TenThousandthRadians => 0.0001,
         }
     }
 
-    /// The range of values the loader accepts.
+    /// The range of values the loader and the encoder accept (inclusive).
     pub fn valid_range(self) -> (i32, i32) {
         match self {
             // Hobby servos take roughly 500–2500 µs; allow a wide margin.
-            Units::PwmMicroseconds => (100, 3000),
-            Units::CentiDegrees => (-18000, 18000),
-            Units::TenThousandthRadians => (-31416, 31416),
+            ValueUnit::PwmMicroseconds => (100, 3000),
+            ValueUnit::CentiDegrees => (-18000, 18000),
+            ValueUnit::TenThousandthRadians => (-31416, 31416),
         }
     }
 
-    /// `pwm_us`, `centideg` or `rad_e-4`.
+    /// `pwm_us`, `centideg` or `rad_1e-4`.
     pub fn name(self) -> &'static str {
         match self {
-            Units::PwmMicroseconds => "pwm_us",
-            Units::CentiDegrees => "centideg",
-            Units::TenThousandthRadians => "rad_1e-4",
+            ValueUnit::PwmMicroseconds => "pwm_us",
+            ValueUnit::CentiDegrees => "centideg",
+            ValueUnit::TenThousandthRadians => "rad_1e-4",
         }
+    }
+}
+
+/// What a frame is doing: the phase code of a [`FrameRecord`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// All feet down, the body shifts horizontally (in any direction) to
+    /// move the centre of mass over the next support triangle.
+    Sway,
+    /// The swing foot rises straight up.
+    Lift,
+    /// The swing foot moves along the travel direction at lift height.
+    Carry,
+    /// The swing foot comes straight down.
+    Place,
+    /// All feet down, the body moves along the travel direction (the
+    /// cycle's last push also takes back the sway accumulated so far).
+    Push,
+}
+
+impl Phase {
+    /// Every phase, in code order.
+    pub const ALL: [Phase; 5] = [
+        Phase::Sway,
+        Phase::Lift,
+        Phase::Carry,
+        Phase::Place,
+        Phase::Push,
+    ];
+
+    /// `sway`, `lift`, `carry`, `place` or `push`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Sway => "sway",
+            Phase::Lift => "lift",
+            Phase::Carry => "carry",
+            Phase::Place => "place",
+            Phase::Push => "push",
+        }
+    }
+
+    /// The record's code: 1 sway, 2 lift, 3 carry, 4 place, 5 push.
+    pub fn code(self) -> u8 {
+        match self {
+            Phase::Sway => 1,
+            Phase::Lift => 2,
+            Phase::Carry => 3,
+            Phase::Place => 4,
+            Phase::Push => 5,
+        }
+    }
+
+    /// The phase with this record code.
+    pub fn from_code(code: u8) -> Option<Phase> {
+        Phase::ALL.into_iter().find(|p| p.code() == code)
+    }
+
+    /// True for lift, carry and place (one foot in the air).
+    pub fn is_swing(self) -> bool {
+        matches!(self, Phase::Lift | Phase::Carry | Phase::Place)
     }
 }
 
@@ -123,12 +207,12 @@ impl Units {
 pub struct Header {
     /// Format version.
     pub version: u16,
-    /// Gait id.
+    /// Gait id (see [`crate::ids`]).
     pub gait_id: u16,
     /// Frames in the payload.
     pub frame_count: u32,
     /// Units of the values.
-    pub units: Units,
+    pub units: ValueUnit,
     /// Units per LSB.
     pub scale: f32,
     /// Bytes of each frame record: 16 in version 2, 0 in version 1 (no
@@ -159,10 +243,10 @@ impl Header {
 ///
 /// Layout, 16 bytes: `u8` stance mask (bit *i* set: the foot of Leg *i*+1
 /// is on the ground), `u8` phase (1 sway, 2 lift, 3 carry, 4 place,
-/// 5 push), `u8` swing leg (1–4 during lift, carry and place, else 0), `u8`
-/// reserved (0), then `i32` x, y, z of the body at this frame relative to
-/// the body at the table's start pose, in micrometres, along the body axes
-/// (the body never turns).
+/// 5 push; see [`Phase`]), `u8` swing leg (1–4 during lift, carry and
+/// place, else 0), `u8` reserved (0), then `i32` x, y, z of the body at
+/// this frame relative to the body at the table's start pose, in
+/// micrometres, along the body axes (the body never turns).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameRecord {
     /// Bit *i* set: the foot of Leg *i*+1 is on the ground.
@@ -181,29 +265,38 @@ impl FrameRecord {
 
     /// True when all four feet stand. Necessary for a switch but not
     /// enough: a gait's transitions start from its *last* frame (the only
-    /// place where spider-kit's controller changes tables).
+    /// place where a controller may change tables).
     pub fn all_feet_down(&self) -> bool {
         self.stance_mask == Self::ALL_FEET_DOWN
     }
 
-    /// Why these values are inconsistent, or `None` when they are valid.
-    fn defect(&self) -> Option<&'static str> {
+    /// The phase, when the code is valid (always, in a decoded table).
+    pub fn phase(&self) -> Option<Phase> {
+        Phase::from_code(self.phase)
+    }
+
+    /// `Err(what)` naming the inconsistent field, or `Ok` when the record
+    /// follows the rules of docs/table-format.md (phase code 1–5; a swing
+    /// phase names leg 1–4 and has every other foot down; sway and push
+    /// have all feet down and no swing leg).
+    pub fn check(&self) -> Result<(), &'static str> {
         let swinging = matches!(self.phase, 2..=4);
         if !(1..=5).contains(&self.phase) {
-            Some("phase code")
+            Err("phase code")
         } else if swinging && !(1..=4).contains(&self.swing_leg) {
-            Some("swing leg")
+            Err("swing leg")
         } else if swinging && self.stance_mask != Self::ALL_FEET_DOWN & !(1 << (self.swing_leg - 1))
         {
-            Some("stance mask (must be every leg but the swing leg)")
+            Err("stance mask (must be every leg but the swing leg)")
         } else if !swinging && (self.swing_leg != 0 || self.stance_mask != Self::ALL_FEET_DOWN) {
-            Some("stance mask or swing leg (sway and push frames have all feet down)")
+            Err("stance mask or swing leg (sway and push frames have all feet down)")
         } else {
-            None
+            Ok(())
         }
     }
 
-    fn to_bytes(self) -> [u8; FRAME_RECORD_SIZE] {
+    /// The record's 16 bytes.
+    pub fn to_bytes(self) -> [u8; FRAME_RECORD_SIZE] {
         let mut b = [0u8; FRAME_RECORD_SIZE];
         b[0] = self.stance_mask;
         b[1] = self.phase;
@@ -214,6 +307,7 @@ impl FrameRecord {
         b
     }
 
+    /// The record in `b` (its first 16 bytes) and its reserved byte.
     fn from_bytes(b: &[u8]) -> Option<(FrameRecord, u8)> {
         let b: &[u8; FRAME_RECORD_SIZE] = b.get(..FRAME_RECORD_SIZE)?.try_into().ok()?;
         let i =
@@ -248,7 +342,7 @@ impl TableView<'_> {
         let at = (frame * JOINTS + joint) * 2;
         let b = [*self.payload.get(at)?, *self.payload.get(at + 1)?];
         Some(match self.header.units {
-            Units::PwmMicroseconds => i32::from(u16::from_le_bytes(b)),
+            ValueUnit::PwmMicroseconds => i32::from(u16::from_le_bytes(b)),
             _ => i32::from(i16::from_le_bytes(b)),
         })
     }
@@ -270,6 +364,20 @@ impl TableView<'_> {
         let mut out = [0; JOINTS];
         for (j, v) in out.iter_mut().enumerate() {
             *v = self.value(frame, j)?;
+        }
+        Some(out)
+    }
+
+    /// The twelve pulse widths (µs) of `frame`, for a table in
+    /// [`ValueUnit::PwmMicroseconds`]; `None` for other units or out of
+    /// range.
+    pub fn pulses_us(&self, frame: usize) -> Option<[u16; JOINTS]> {
+        if self.header.units != ValueUnit::PwmMicroseconds {
+            return None;
+        }
+        let mut out = [0; JOINTS];
+        for (j, v) in out.iter_mut().enumerate() {
+            *v = u16::try_from(self.value(frame, j)?).ok()?;
         }
         Some(out)
     }
@@ -409,7 +517,7 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
 ///
 /// Checks, in order: length, magic, version, header size, file size, frame
 /// count against the length, CRC-32, every header field, every value's
-/// range. Never panics, whatever the input.
+/// range, every frame record. Never panics, whatever the input.
 pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     let len = bytes.len();
     if len < HEADER_SIZE + CRC_SIZE {
@@ -436,8 +544,8 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     let joints = u16_at(bytes, 18);
     let frames = u32_at(bytes, 20);
     let record_size = if version == 1 { 0 } else { FRAME_RECORD_SIZE };
-    let payload_len = (frames as u64) * u64::from(joints) * 2;
-    let records_len = (frames as u64) * record_size as u64;
+    let payload_len = u64::from(frames) * u64::from(joints) * 2;
+    let records_len = u64::from(frames) * record_size as u64;
     if joints as usize != JOINTS
         || frames == 0
         || (HEADER_SIZE as u64 + payload_len + records_len + CRC_SIZE as u64) != len as u64
@@ -453,8 +561,32 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     if stored != computed {
         return Err(BinaryError::BadChecksum { stored, computed });
     }
+    let header = decode_fields(bytes, version, record_size, frames, stored)?;
+    let view = TableView {
+        header,
+        payload: &bytes[HEADER_SIZE..HEADER_SIZE + payload_len as usize],
+        records: &bytes[HEADER_SIZE + payload_len as usize..len - CRC_SIZE],
+    };
+    let mismatch = BinaryError::PayloadMismatch {
+        frames,
+        joints,
+        actual: len,
+    };
+    check_values(&view).map_err(|e| e.unwrap_or(mismatch))?;
+    check_records(&view).map_err(|e| e.unwrap_or(mismatch))?;
+    Ok(view)
+}
+
+/// The header fields after the length and CRC checks.
+fn decode_fields(
+    bytes: &[u8],
+    version: u16,
+    record_size: usize,
+    frames: u32,
+    crc32: u32,
+) -> Result<Header, BinaryError> {
     let bad = |offset: usize, field: &'static str| Err(BinaryError::BadField { offset, field });
-    let Some(units) = Units::from_code(bytes[24]) else {
+    let Some(units) = ValueUnit::from_code(bytes[24]) else {
         return bad(24, "units");
     };
     if bytes[25] != units.value_type() {
@@ -472,7 +604,6 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     if frame_period_us == 0 {
         return bad(32, "frame period");
     }
-    let stride_um = u32_at(bytes, 36);
     let mut channels = [0u8; JOINTS];
     channels.copy_from_slice(&bytes[40..52]);
     for (i, c) in channels.iter().enumerate() {
@@ -497,90 +628,84 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     if bytes[88..96].iter().any(|&b| b != 0) {
         return bad(88, "reserved field");
     }
-    let view = TableView {
-        header: Header {
-            version,
-            gait_id: u16_at(bytes, 16),
-            frame_count: frames,
-            units,
-            scale,
-            frame_record_size,
-            frame_period_us,
-            stride_um,
-            channels,
-            name,
-            crc32: stored,
-        },
-        payload: &bytes[HEADER_SIZE..HEADER_SIZE + payload_len as usize],
-        records: &bytes[HEADER_SIZE + payload_len as usize..len - CRC_SIZE],
-    };
-    let (lo, hi) = units.valid_range();
-    for frame in 0..frames as usize {
+    Ok(Header {
+        version,
+        gait_id: u16_at(bytes, 16),
+        frame_count: frames,
+        units,
+        scale,
+        frame_record_size,
+        frame_period_us,
+        stride_um: u32_at(bytes, 36),
+        channels,
+        name,
+        crc32,
+    })
+}
+
+/// Every value inside its units' range; `Err(None)` when a value cannot be
+/// read at all.
+fn check_values(view: &TableView<'_>) -> Result<(), Option<BinaryError>> {
+    let (lo, hi) = view.header.units.valid_range();
+    for frame in 0..view.header.frame_count as usize {
         for joint in 0..JOINTS {
             match view.value(frame, joint) {
                 Some(v) if (lo..=hi).contains(&v) => {}
                 Some(value) => {
-                    return Err(BinaryError::ValueOutOfRange {
+                    return Err(Some(BinaryError::ValueOutOfRange {
                         frame,
                         joint,
                         value,
-                    });
+                    }));
                 }
-                None => {
-                    return Err(BinaryError::PayloadMismatch {
-                        frames,
-                        joints,
-                        actual: len,
-                    });
-                }
+                None => return Err(None),
             }
         }
     }
-    for frame in 0..if view.has_records() {
-        frames as usize
-    } else {
-        0
-    } {
-        let Some((record, reserved)) = view
+    Ok(())
+}
+
+/// Every frame record consistent, its reserved byte 0; `Err(None)` when a
+/// record cannot be read at all.
+fn check_records(view: &TableView<'_>) -> Result<(), Option<BinaryError>> {
+    if !view.has_records() {
+        return Ok(());
+    }
+    for frame in 0..view.header.frame_count as usize {
+        let (record, reserved) = view
             .records
             .get(frame * FRAME_RECORD_SIZE..)
             .and_then(FrameRecord::from_bytes)
-        else {
-            return Err(BinaryError::PayloadMismatch {
-                frames,
-                joints,
-                actual: len,
-            });
-        };
+            .ok_or(None)?;
         if reserved != 0 {
-            return Err(BinaryError::BadRecord {
+            return Err(Some(BinaryError::BadRecord {
                 frame,
                 field: "reserved byte",
-            });
+            }));
         }
-        if let Some(field) = record.defect() {
-            return Err(BinaryError::BadRecord { frame, field });
-        }
+        record
+            .check()
+            .map_err(|field| Some(BinaryError::BadRecord { frame, field }))?;
     }
-    Ok(view)
+    Ok(())
 }
 
-/// CRC-32 (IEEE) of `bytes`.
+/// CRC-32 (IEEE 802.3, as zlib's `crc32`) of `bytes`.
 pub fn crc32(bytes: &[u8]) -> u32 {
     let mut h = crc32fast::Hasher::new();
     h.update(bytes);
     h.finalize()
 }
 
-/// What [`encode`] needs besides the values.
+/// What [`encode_into`] needs besides the values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EncodeHeader<'a> {
     /// Gait id.
     pub gait_id: u16,
-    /// Gait name (at most 31 bytes of UTF-8).
+    /// Gait name (1 to [`MAX_NAME_BYTES`] bytes of UTF-8, no NUL).
     pub name: &'a str,
     /// Units.
-    pub units: Units,
+    pub units: ValueUnit,
     /// Frame period (µs).
     pub frame_period_us: u32,
     /// Stride (µm).
@@ -590,16 +715,15 @@ pub struct EncodeHeader<'a> {
 }
 
 /// Why a table cannot be encoded.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EncodeError {
-    /// The name is empty or does not fit the 32-byte field (31 bytes and a
-    /// NUL).
-    #[error("gait name '{0}' must be 1 to 31 bytes without NUL")]
-    BadName(String),
+    /// The name is empty, holds a NUL, or does not fit the 32-byte field
+    /// (at most [`MAX_NAME_BYTES`] bytes and a NUL).
+    BadName {
+        /// Its length in bytes.
+        len: usize,
+    },
     /// A value does not fit its 16-bit type or the accepted range.
-    #[error(
-        "value {value} of joint {joint} in frame {frame} is outside the range of {units} values"
-    )]
     ValueRange {
         /// Frame.
         frame: usize,
@@ -607,14 +731,17 @@ pub enum EncodeError {
         joint: usize,
         /// Value.
         value: i32,
-        /// Units name.
-        units: &'static str,
+        /// Units.
+        units: ValueUnit,
     },
     /// No frames.
-    #[error("a table needs at least one frame")]
     Empty,
+    /// More frames than a file can hold (its size is a `u32`).
+    TooLarge {
+        /// Frames given.
+        frames: usize,
+    },
     /// Not one record per frame.
-    #[error("{records} frame records for {frames} frames")]
     RecordCount {
         /// Records given.
         records: usize,
@@ -622,27 +749,79 @@ pub enum EncodeError {
         frames: usize,
     },
     /// A record is inconsistent.
-    #[error("invalid {field} in the record of frame {frame}")]
     BadRecord {
         /// Frame.
         frame: usize,
         /// What is wrong.
         field: &'static str,
     },
+    /// The output buffer is shorter than [`encoded_len`].
+    BufferTooSmall {
+        /// Bytes needed.
+        needed: usize,
+        /// Bytes given.
+        given: usize,
+    },
 }
 
-/// Writes a binary table (see the layout above): version 2 with one record
-/// per frame, or version 1 when `records` is `None`.
-pub fn encode(
+impl fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EncodeError::BadName { len } => write!(
+                f,
+                "the table name ({len} bytes) must be 1 to {MAX_NAME_BYTES} bytes of UTF-8 without NUL"
+            ),
+            EncodeError::ValueRange {
+                frame,
+                joint,
+                value,
+                units,
+            } => write!(
+                f,
+                "value {value} of joint {joint} in frame {frame} is outside the range of {} values",
+                units.name()
+            ),
+            EncodeError::Empty => f.write_str("a table needs at least one frame"),
+            EncodeError::TooLarge { frames } => {
+                write!(f, "{frames} frames do not fit a table file")
+            }
+            EncodeError::RecordCount { records, frames } => {
+                write!(f, "{records} frame records for {frames} frames")
+            }
+            EncodeError::BadRecord { frame, field } => {
+                write!(f, "invalid {field} in the record of frame {frame}")
+            }
+            EncodeError::BufferTooSmall { needed, given } => write!(
+                f,
+                "the output buffer holds {given} bytes, the table needs {needed}"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for EncodeError {}
+
+/// Bytes of a table of `frames` frames: version 2 with records, or
+/// version 1 without.
+pub fn encoded_len(frames: usize, with_records: bool) -> usize {
+    let record = if with_records { FRAME_RECORD_SIZE } else { 0 };
+    HEADER_SIZE + frames * (JOINTS * 2 + record) + CRC_SIZE
+}
+
+/// Writes a binary table (see the layout above) into the start of `out`:
+/// version 2 with one record per frame, or version 1 when `records` is
+/// `None`. Returns the bytes written ([`encoded_len`]).
+pub fn encode_into(
     h: &EncodeHeader<'_>,
     frames: &[[i32; JOINTS]],
     records: Option<&[FrameRecord]>,
-) -> Result<Vec<u8>, EncodeError> {
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
     if frames.is_empty() {
         return Err(EncodeError::Empty);
     }
-    if h.name.len() >= NAME_LEN || h.name.is_empty() || h.name.contains('\0') {
-        return Err(EncodeError::BadName(h.name.to_string()));
+    if h.name.len() > MAX_NAME_BYTES || h.name.is_empty() || h.name.contains('\0') {
+        return Err(EncodeError::BadName { len: h.name.len() });
     }
     if let Some(records) = records {
         if records.len() != frames.len() {
@@ -654,7 +833,7 @@ pub fn encode(
         if let Some((frame, field)) = records
             .iter()
             .enumerate()
-            .find_map(|(k, r)| r.defect().map(|d| (k, d)))
+            .find_map(|(k, r)| r.check().err().map(|d| (k, d)))
         {
             return Err(EncodeError::BadRecord { frame, field });
         }
@@ -663,28 +842,40 @@ pub fn encode(
         Some(_) => (VERSION, FRAME_RECORD_SIZE),
         None => (1, 0),
     };
-    let len = HEADER_SIZE + frames.len() * (JOINTS * 2 + record_size) + CRC_SIZE;
-    let mut b = Vec::with_capacity(len);
-    b.extend_from_slice(&MAGIC);
-    b.extend_from_slice(&version.to_le_bytes());
-    b.extend_from_slice(&(HEADER_SIZE as u16).to_le_bytes());
-    b.extend_from_slice(&(len as u32).to_le_bytes());
-    b.extend_from_slice(&h.gait_id.to_le_bytes());
-    b.extend_from_slice(&(JOINTS as u16).to_le_bytes());
-    b.extend_from_slice(&(frames.len() as u32).to_le_bytes());
-    b.push(h.units.code());
-    b.push(h.units.value_type());
-    b.extend_from_slice(&(record_size as u16).to_le_bytes());
-    b.extend_from_slice(&h.units.scale().to_le_bytes());
-    b.extend_from_slice(&h.frame_period_us.to_le_bytes());
-    b.extend_from_slice(&h.stride_um.to_le_bytes());
-    b.extend_from_slice(&h.channels);
-    b.extend_from_slice(&[0; 4]);
+    let len = encoded_len(frames.len(), records.is_some());
+    let (Ok(len32), Ok(count32)) = (u32::try_from(len), u32::try_from(frames.len())) else {
+        return Err(EncodeError::TooLarge {
+            frames: frames.len(),
+        });
+    };
+    if out.len() < len {
+        return Err(EncodeError::BufferTooSmall {
+            needed: len,
+            given: out.len(),
+        });
+    }
+    let out = &mut out[..len];
+    out.fill(0);
+    let mut w = Writer { out, at: 0 };
+    w.put(&MAGIC);
+    w.put(&version.to_le_bytes());
+    w.put(&(HEADER_SIZE as u16).to_le_bytes());
+    w.put(&len32.to_le_bytes());
+    w.put(&h.gait_id.to_le_bytes());
+    w.put(&(JOINTS as u16).to_le_bytes());
+    w.put(&count32.to_le_bytes());
+    w.put(&[h.units.code(), h.units.value_type()]);
+    w.put(&(record_size as u16).to_le_bytes());
+    w.put(&h.units.scale().to_le_bytes());
+    w.put(&h.frame_period_us.to_le_bytes());
+    w.put(&h.stride_um.to_le_bytes());
+    w.put(&h.channels);
+    w.put(&[0; 4]);
     let mut name = [0u8; NAME_LEN];
     name[..h.name.len()].copy_from_slice(h.name.as_bytes());
-    b.extend_from_slice(&name);
-    b.extend_from_slice(&[0; 8]);
-    debug_assert_eq!(b.len(), HEADER_SIZE);
+    w.put(&name);
+    w.put(&[0; 8]);
+    debug_assert_eq!(w.at, HEADER_SIZE);
     let (lo, hi) = h.units.valid_range();
     for (frame, values) in frames.iter().enumerate() {
         for (joint, &value) in values.iter().enumerate() {
@@ -693,207 +884,38 @@ pub fn encode(
                     frame,
                     joint,
                     value,
-                    units: h.units.name(),
+                    units: h.units,
                 });
             }
+            // In range, so the value fits its 16-bit type.
             let bytes = match h.units {
-                Units::PwmMicroseconds => (value as u16).to_le_bytes(),
+                ValueUnit::PwmMicroseconds => (value as u16).to_le_bytes(),
                 _ => (value as i16).to_le_bytes(),
             };
-            b.extend_from_slice(&bytes);
+            w.put(&bytes);
         }
     }
     for r in records.unwrap_or_default() {
-        b.extend_from_slice(&r.to_bytes());
+        w.put(&r.to_bytes());
     }
-    debug_assert_eq!(b.len(), len - CRC_SIZE);
-    let crc = crc32(&b);
-    b.extend_from_slice(&crc.to_le_bytes());
-    Ok(b)
+    debug_assert_eq!(w.at, len - CRC_SIZE);
+    let crc = crc32(&w.out[..len - CRC_SIZE]);
+    w.put(&crc.to_le_bytes());
+    Ok(len)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// Appends to a buffer sized by [`encoded_len`].
+struct Writer<'a> {
+    out: &'a mut [u8],
+    at: usize,
+}
 
-    fn records(n: usize) -> Vec<FrameRecord> {
-        (0..n)
-            .map(|k| match k % 3 {
-                0 => FrameRecord {
-                    stance_mask: 0b1111,
-                    phase: 5,
-                    swing_leg: 0,
-                    body_um: [k as i32 * 1000, -7, 0],
-                },
-                _ => FrameRecord {
-                    stance_mask: 0b1110,
-                    phase: 3,
-                    swing_leg: 1,
-                    body_um: [k as i32 * 1000, 0, 0],
-                },
-            })
-            .collect()
-    }
-
-    fn sample(units: Units) -> Vec<u8> {
-        sample_version(units, true)
-    }
-
-    fn sample_version(units: Units, with_records: bool) -> Vec<u8> {
-        let frames: Vec<[i32; JOINTS]> = (0..3)
-            .map(|f| {
-                core::array::from_fn(|j| {
-                    if units == Units::PwmMicroseconds {
-                        1500 + f * 10 + j as i32
-                    } else {
-                        -300 + f * 7 + j as i32
-                    }
-                })
-            })
-            .collect();
-        encode(
-            &EncodeHeader {
-                gait_id: 1,
-                name: "forward",
-                units,
-                frame_period_us: 50_000,
-                stride_um: 129_228,
-                channels: core::array::from_fn(|j| j as u8),
-            },
-            &frames,
-            with_records.then(|| records(3)).as_deref(),
-        )
-        .unwrap()
-    }
-
-    #[test]
-    fn round_trips() {
-        for units in [
-            Units::PwmMicroseconds,
-            Units::CentiDegrees,
-            Units::TenThousandthRadians,
-        ] {
-            let bytes = sample(units);
-            assert_eq!(bytes.len(), HEADER_SIZE + 3 * 24 + 3 * 16 + 4);
-            let view = decode(&bytes).unwrap();
-            assert_eq!(view.header.version, 2);
-            assert_eq!(view.record(1), Some(records(3)[1]));
-            assert_eq!(view.record(3), None);
-            let old = sample_version(units, false);
-            assert_eq!(old.len(), HEADER_SIZE + 3 * 24 + 4);
-            let v1 = decode(&old).unwrap();
-            assert_eq!(v1.header.version, 1);
-            assert!(!v1.has_records());
-            assert_eq!(v1.record(0), None);
-            assert_eq!(v1.frame(2), view.frame(2));
-            assert_eq!(view.header.name_str(), "forward");
-            assert_eq!(view.header.frame_count, 3);
-            assert_eq!(view.header.units, units);
-            let first = view.frame(0).unwrap();
-            assert_eq!(
-                first[11],
-                if units == Units::PwmMicroseconds {
-                    1511
-                } else {
-                    -289
-                }
-            );
-            assert_eq!(view.value(3, 0), None);
+impl Writer<'_> {
+    fn put(&mut self, bytes: &[u8]) {
+        // The buffer was sized by `encoded_len` for exactly these writes.
+        if let Some(dst) = self.out.get_mut(self.at..self.at + bytes.len()) {
+            dst.copy_from_slice(bytes);
         }
-    }
-
-    #[test]
-    fn names_what_is_wrong() {
-        let good = sample(Units::CentiDegrees);
-        assert_eq!(decode(&good[..50]), Err(BinaryError::TooShort { len: 50 }));
-        let mut b = good.clone();
-        b[0] = b'X';
-        assert_eq!(decode(&b), Err(BinaryError::BadMagic));
-        let mut b = good.clone();
-        b[8] = 3;
-        assert_eq!(
-            decode(&b),
-            Err(BinaryError::UnsupportedVersion { version: 3 })
-        );
-        assert!(matches!(
-            decode(&good[..good.len() - 1]),
-            Err(BinaryError::LengthMismatch { .. })
-        ));
-        let mut b = good.clone();
-        b[HEADER_SIZE + 5] ^= 0x10;
-        assert!(matches!(decode(&b), Err(BinaryError::BadChecksum { .. })));
-        assert!(decode(&good).is_ok());
-        assert!(
-            BinaryError::BadChecksum {
-                stored: 1,
-                computed: 2
-            }
-            .to_string()
-            .starts_with("corrupted: CRC-32 is 0x00000002")
-        );
-    }
-
-    /// Re-seals `b` with a fresh CRC, so that only the field check can fail.
-    fn reseal(b: &mut [u8]) {
-        let n = b.len() - CRC_SIZE;
-        let crc = crc32(&b[..n]);
-        b[n..].copy_from_slice(&crc.to_le_bytes());
-    }
-
-    #[test]
-    fn rejects_inconsistent_records() {
-        let good = sample(Units::PwmMicroseconds);
-        let rec = |frame: usize| HEADER_SIZE + 3 * 24 + frame * FRAME_RECORD_SIZE;
-        // A push frame with a foot up; a carry frame naming no swing leg; a
-        // phase code out of range; a reserved byte set; a version 2 header
-        // claiming version 1.
-        for (at, value, frame, field) in [
-            (rec(0), 0b0111, 0, "stance mask or swing leg"),
-            (rec(1) + 2, 0, 1, "swing leg"),
-            (rec(1) + 1, 9, 1, "phase code"),
-            (rec(2) + 3, 1, 2, "reserved byte"),
-        ] {
-            let mut b = good.clone();
-            b[at] = value;
-            reseal(&mut b);
-            match decode(&b) {
-                Err(BinaryError::BadRecord {
-                    frame: f,
-                    field: why,
-                }) => {
-                    assert_eq!(f, frame);
-                    assert!(why.starts_with(field), "{why}");
-                }
-                other => panic!("expected a record error, got {other:?}"),
-            }
-        }
-        let mut b = good.clone();
-        b[8] = 1;
-        reseal(&mut b);
-        assert!(matches!(
-            decode(&b),
-            Err(BinaryError::PayloadMismatch { .. })
-        ));
-        let bad = FrameRecord {
-            stance_mask: 0b1111,
-            phase: 2,
-            swing_leg: 3,
-            body_um: [0; 3],
-        };
-        assert!(matches!(
-            encode(
-                &EncodeHeader {
-                    gait_id: 1,
-                    name: "x",
-                    units: Units::PwmMicroseconds,
-                    frame_period_us: 1,
-                    stride_um: 0,
-                    channels: core::array::from_fn(|j| j as u8),
-                },
-                &[[1500; JOINTS]],
-                Some(&[bad]),
-            ),
-            Err(EncodeError::BadRecord { frame: 0, .. })
-        ));
+        self.at += bytes.len();
     }
 }

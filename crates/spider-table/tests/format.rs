@@ -1,0 +1,412 @@
+//! The binary format: round trips, every field's error, every corruption
+//! of a real table (`fixtures/forward-small.bin`, written by `spider-gait
+//! export`; spider-kit's tests check that it still writes exactly these
+//! bytes).
+
+use proptest::prelude::*;
+use spider_table::{
+    BinaryError, CRC_SIZE, EncodeError, EncodeHeader, FRAME_RECORD_SIZE, FrameRecord, HEADER_SIZE,
+    JOINTS, MAX_NAME_BYTES, ValueUnit, crc32, decode, encode_into, encoded_len,
+};
+
+/// A real table: the shipped forward gait with 3 frames per swing, one
+/// push and one sway frame, in hundredths of a degree.
+const SMALL: &[u8] = include_bytes!("fixtures/forward-small.bin");
+
+fn records(n: usize) -> Vec<FrameRecord> {
+    (0..n)
+        .map(|k| match k % 3 {
+            0 => FrameRecord {
+                stance_mask: 0b1111,
+                phase: 5,
+                swing_leg: 0,
+                body_um: [k as i32 * 1000, -7, 0],
+            },
+            _ => FrameRecord {
+                stance_mask: 0b1110,
+                phase: 3,
+                swing_leg: 1,
+                body_um: [k as i32 * 1000, 0, 0],
+            },
+        })
+        .collect()
+}
+
+fn header(units: ValueUnit) -> EncodeHeader<'static> {
+    EncodeHeader {
+        gait_id: 1,
+        name: "forward",
+        units,
+        frame_period_us: 50_000,
+        stride_um: 129_228,
+        channels: core::array::from_fn(|j| j as u8),
+    }
+}
+
+fn encode(
+    h: &EncodeHeader<'_>,
+    frames: &[[i32; JOINTS]],
+    records: Option<&[FrameRecord]>,
+) -> Result<Vec<u8>, EncodeError> {
+    let mut out = vec![0; encoded_len(frames.len(), records.is_some())];
+    let n = encode_into(h, frames, records, &mut out)?;
+    assert_eq!(n, out.len());
+    Ok(out)
+}
+
+fn sample_version(units: ValueUnit, with_records: bool) -> Vec<u8> {
+    let frames: Vec<[i32; JOINTS]> = (0..3)
+        .map(|f| {
+            core::array::from_fn(|j| {
+                if units == ValueUnit::PwmMicroseconds {
+                    1500 + f * 10 + j as i32
+                } else {
+                    -300 + f * 7 + j as i32
+                }
+            })
+        })
+        .collect();
+    encode(
+        &header(units),
+        &frames,
+        with_records.then(|| records(3)).as_deref(),
+    )
+    .unwrap()
+}
+
+fn sample(units: ValueUnit) -> Vec<u8> {
+    sample_version(units, true)
+}
+
+/// Re-seals `b` with a fresh CRC, so that only the field check can fail.
+fn reseal(b: &mut [u8]) {
+    let n = b.len() - CRC_SIZE;
+    let crc = crc32(&b[..n]);
+    b[n..].copy_from_slice(&crc.to_le_bytes());
+}
+
+#[test]
+fn round_trips_in_every_unit_and_both_versions() {
+    for units in [
+        ValueUnit::PwmMicroseconds,
+        ValueUnit::CentiDegrees,
+        ValueUnit::TenThousandthRadians,
+    ] {
+        let bytes = sample(units);
+        assert_eq!(bytes.len(), HEADER_SIZE + 3 * 24 + 3 * 16 + 4);
+        let view = decode(&bytes).unwrap();
+        assert_eq!(view.header.version, 2);
+        assert_eq!(view.record(1), Some(records(3)[1]));
+        assert_eq!(view.record(3), None);
+        let old = sample_version(units, false);
+        assert_eq!(old.len(), HEADER_SIZE + 3 * 24 + 4);
+        let v1 = decode(&old).unwrap();
+        assert_eq!(v1.header.version, 1);
+        assert!(!v1.has_records());
+        assert_eq!(v1.record(0), None);
+        assert_eq!(v1.frame(2), view.frame(2));
+        assert_eq!(view.header.name_str(), "forward");
+        assert_eq!(view.header.frame_count, 3);
+        assert_eq!(view.header.units, units);
+        assert_eq!(view.header.stride_um, 129_228);
+        assert_eq!(view.header.frame_period_us, 50_000);
+        let first = view.frame(0).unwrap();
+        let want = if units == ValueUnit::PwmMicroseconds {
+            1511
+        } else {
+            -289
+        };
+        assert_eq!(first[11], want);
+        assert_eq!(view.value(3, 0), None);
+        assert_eq!(view.value(0, JOINTS), None);
+        match units {
+            ValueUnit::PwmMicroseconds => {
+                assert_eq!(view.pulses_us(2).unwrap()[0], 1520)
+            }
+            _ => assert_eq!(view.pulses_us(0), None),
+        }
+    }
+}
+
+#[test]
+fn the_fixture_is_a_valid_version_2_table() {
+    let view = decode(SMALL).unwrap();
+    assert_eq!(view.header.version, 2);
+    assert_eq!(view.header.name_str(), "forward");
+    assert_eq!(view.header.gait_id, 1);
+    assert_eq!(view.header.units, ValueUnit::CentiDegrees);
+    let n = view.header.frame_count as usize;
+    assert_eq!(SMALL.len(), encoded_len(n, true));
+    assert!(view.record(n - 1).unwrap().all_feet_down());
+}
+
+#[test]
+fn names_what_is_wrong() {
+    let good = sample(ValueUnit::CentiDegrees);
+    assert_eq!(decode(&good[..50]), Err(BinaryError::TooShort { len: 50 }));
+    let mut b = good.clone();
+    b[0] = b'X';
+    assert_eq!(decode(&b), Err(BinaryError::BadMagic));
+    let mut b = good.clone();
+    b[8] = 3;
+    assert_eq!(
+        decode(&b),
+        Err(BinaryError::UnsupportedVersion { version: 3 })
+    );
+    let mut b = good.clone();
+    b[10] = 95;
+    assert_eq!(decode(&b), Err(BinaryError::BadHeaderSize { size: 95 }));
+    assert!(matches!(
+        decode(&good[..good.len() - 1]),
+        Err(BinaryError::LengthMismatch { .. })
+    ));
+    let mut b = good.clone();
+    b[HEADER_SIZE + 5] ^= 0x10;
+    assert!(matches!(decode(&b), Err(BinaryError::BadChecksum { .. })));
+    assert!(decode(&good).is_ok());
+    assert!(
+        BinaryError::BadChecksum {
+            stored: 1,
+            computed: 2
+        }
+        .to_string()
+        .starts_with("corrupted: CRC-32 is 0x00000002")
+    );
+}
+
+#[test]
+fn every_header_field_is_validated() {
+    let good = sample(ValueUnit::PwmMicroseconds);
+    // (offset, new byte, the field the loader names)
+    for (at, value, field) in [
+        (24, 9, "units"),
+        (25, 2, "value type"),
+        (26, 0, "frame record size"),
+        (28, 1, "scale"),
+        (41, 0, "channel map (duplicate channel)"),
+        (53, 1, "reserved field"),
+        (56, 0, "gait name"),
+        (60, 0xff, "gait name"),
+        (90, 1, "reserved field"),
+    ] {
+        let mut b = good.clone();
+        b[at] = value;
+        reseal(&mut b);
+        match decode(&b) {
+            Err(BinaryError::BadField { field: f, .. }) => assert_eq!(f, field, "offset {at}"),
+            other => panic!("offset {at}: expected a field error, got {other:?}"),
+        }
+    }
+    let mut b = good.clone();
+    b[32..36].copy_from_slice(&0u32.to_le_bytes());
+    reseal(&mut b);
+    assert_eq!(
+        decode(&b),
+        Err(BinaryError::BadField {
+            offset: 32,
+            field: "frame period"
+        })
+    );
+    // A name without any NUL.
+    let mut b = good.clone();
+    b[56..88].fill(b'a');
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::BadField { offset: 56, .. })
+    ));
+    // A value out of range (and the range is inclusive).
+    let mut b = good.clone();
+    b[HEADER_SIZE..HEADER_SIZE + 2].copy_from_slice(&3001u16.to_le_bytes());
+    reseal(&mut b);
+    assert_eq!(
+        decode(&b),
+        Err(BinaryError::ValueOutOfRange {
+            frame: 0,
+            joint: 0,
+            value: 3001
+        })
+    );
+    b[HEADER_SIZE..HEADER_SIZE + 2].copy_from_slice(&3000u16.to_le_bytes());
+    reseal(&mut b);
+    assert!(decode(&b).is_ok());
+}
+
+#[test]
+fn rejects_inconsistent_records() {
+    let good = sample(ValueUnit::PwmMicroseconds);
+    let rec = |frame: usize| HEADER_SIZE + 3 * 24 + frame * FRAME_RECORD_SIZE;
+    // A push frame with a foot up; a carry frame naming no swing leg; a
+    // phase code out of range; a reserved byte set.
+    for (at, value, frame, field) in [
+        (rec(0), 0b0111, 0, "stance mask or swing leg"),
+        (rec(1) + 2, 0, 1, "swing leg"),
+        (rec(1) + 1, 9, 1, "phase code"),
+        (rec(1), 0b1111, 1, "stance mask (must be"),
+        (rec(2) + 3, 1, 2, "reserved byte"),
+    ] {
+        let mut b = good.clone();
+        b[at] = value;
+        reseal(&mut b);
+        match decode(&b) {
+            Err(BinaryError::BadRecord {
+                frame: f,
+                field: why,
+            }) => {
+                assert_eq!(f, frame);
+                assert!(why.starts_with(field), "{why}");
+            }
+            other => panic!("expected a record error, got {other:?}"),
+        }
+    }
+    // A version 2 table claiming version 1: its records do not fit.
+    let mut b = good.clone();
+    b[8] = 1;
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::PayloadMismatch { .. })
+    ));
+}
+
+#[test]
+fn the_encoder_refuses_what_the_loader_would() {
+    let frames = [[1500; JOINTS]];
+    let ok = FrameRecord {
+        stance_mask: 0b1111,
+        phase: 5,
+        swing_leg: 0,
+        body_um: [0; 3],
+    };
+    let bad = FrameRecord {
+        stance_mask: 0b1111,
+        phase: 2,
+        swing_leg: 3,
+        body_um: [0; 3],
+    };
+    let h = header(ValueUnit::PwmMicroseconds);
+    assert!(matches!(
+        encode(&h, &frames, Some(&[bad])),
+        Err(EncodeError::BadRecord { frame: 0, .. })
+    ));
+    assert_eq!(
+        encode(&h, &frames, Some(&[ok, ok])),
+        Err(EncodeError::RecordCount {
+            records: 2,
+            frames: 1
+        })
+    );
+    assert_eq!(encode(&h, &[], None), Err(EncodeError::Empty));
+    let long = "x".repeat(MAX_NAME_BYTES + 1);
+    for name in ["", "a\0b", long.as_str()] {
+        let h = EncodeHeader { name, ..h };
+        assert!(matches!(
+            encode(&h, &frames, None),
+            Err(EncodeError::BadName { .. })
+        ));
+    }
+    let h31 = EncodeHeader {
+        name: &long[..MAX_NAME_BYTES],
+        ..h
+    };
+    assert!(decode(&encode(&h31, &frames, None).unwrap()).is_ok());
+    assert!(matches!(
+        encode(&h, &[[99; JOINTS]], None),
+        Err(EncodeError::ValueRange { value: 99, .. })
+    ));
+    let mut small = [0u8; 10];
+    assert_eq!(
+        encode_into(&h, &frames, None, &mut small),
+        Err(EncodeError::BufferTooSmall {
+            needed: encoded_len(1, false),
+            given: 10
+        })
+    );
+}
+
+#[test]
+fn the_loader_rejects_every_single_byte_corruption_and_every_truncation() {
+    let table = SMALL;
+    assert!(decode(table).is_ok());
+    assert!(
+        table.len() < 1200,
+        "keep the exhaustive test small: {} bytes",
+        table.len()
+    );
+    let mut damaged = table.to_vec();
+    for at in 0..table.len() {
+        for delta in 1..=255u8 {
+            damaged[at] = table[at].wrapping_add(delta);
+            assert!(decode(&damaged).is_err(), "byte {at} + {delta} accepted");
+        }
+        damaged[at] = table[at];
+    }
+    for len in 0..table.len() {
+        assert!(
+            decode(&table[..len]).is_err(),
+            "truncated to {len} accepted"
+        );
+    }
+    let mut longer = table.to_vec();
+    longer.push(0);
+    assert!(matches!(
+        decode(&longer),
+        Err(BinaryError::LengthMismatch { .. })
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    #[test]
+    fn the_loader_never_panics_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        // Whatever the bytes, an answer (Ok or Err) and no panic.
+        let accepted = decode(&bytes).is_ok();
+        prop_assert!(!accepted || bytes.starts_with(b"SPKGAIT\0"));
+    }
+
+    #[test]
+    fn a_single_changed_byte_is_always_refused(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+        cut in any::<prop::sample::Index>(),
+        truncate in any::<bool>(),
+    ) {
+        let mut bytes = SMALL.to_vec();
+        for (at, v) in &edits {
+            let i = at.index(bytes.len());
+            bytes[i] = *v;
+        }
+        if truncate {
+            bytes.truncate(cut.index(bytes.len()));
+        }
+        let changed = bytes != SMALL;
+        let result = decode(&bytes);
+        if changed && (edits.len() == 1 || truncate) {
+            prop_assert!(result.is_err());
+        }
+        if !changed {
+            prop_assert!(result.is_ok());
+        }
+    }
+
+    #[test]
+    fn the_loader_never_panics_on_valid_headers_with_bad_bodies(
+        frames in 1u32..5, units in 0u8..5, body in prop::collection::vec(any::<u8>(), 0..200),
+    ) {
+        // A header that passes the cheap checks, then arbitrary bytes, with
+        // a correct CRC so the field validation runs.
+        let mut b = SMALL[..96].to_vec();
+        b[20..24].copy_from_slice(&frames.to_le_bytes());
+        b[24] = units;
+        b.extend_from_slice(&body);
+        let len = (b.len() + 4) as u32;
+        b[12..16].copy_from_slice(&len.to_le_bytes());
+        let crc = crc32(&b);
+        b.extend_from_slice(&crc.to_le_bytes());
+        if let Ok(view) = decode(&b) {
+            // Accepted only when the body is exactly frames × (24 + 16).
+            prop_assert_eq!(body.len(), frames as usize * 40);
+            prop_assert_eq!(view.header.frame_count, frames);
+        }
+    }
+}

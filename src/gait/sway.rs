@@ -1,0 +1,199 @@
+//! Body sway: where the body moves, with all four feet down, before a leg
+//! lifts, so that the centre of mass stands far enough inside the support
+//! triangle of the other three.
+
+use nalgebra::{Point2, Point3, Vector2, Vector3};
+
+use super::GaitSpec;
+use super::plan::{Pose, lerp};
+use super::stability::{incentre, stability_margin};
+use crate::kinematics::solve_leg;
+use crate::robot::{Knee, LegId, Robot};
+
+/// Largest body sway the planner tries (mm).
+pub const MAX_SWAY_MM: f64 = 150.0;
+/// Radial and arc step of the sway search (mm).
+pub const SWAY_STEP_MM: f64 = 1.0;
+/// Samples of the carry path checked for reach during the sway search.
+const CARRY_SAMPLES: usize = 8;
+/// Samples of the body's straight sway path checked for reach.
+const SWAY_PATH_SAMPLES: usize = 4;
+
+/// The sway found before a lift: the body shift, and why it falls short of
+/// the required margin when it does.
+pub(super) struct Sway {
+    pub(super) offset: Vector2<f64>,
+    pub(super) shortfall: Option<String>,
+}
+
+/// The smallest horizontal body shift (searched on rings of
+/// [`SWAY_STEP_MM`] up to [`MAX_SWAY_MM`]) that puts the CoM at least the
+/// required margin inside the support triangle of the three legs that stay
+/// down while `swing` swings, with every foot (and the swing path) inside
+/// reach and joint limits. On a ring, the candidate with the largest margin
+/// wins. When none exists, the reachable shift with the largest margin is
+/// used and the shortfall explained.
+pub(super) fn sway_offset(
+    robot: &Robot,
+    knee: Knee,
+    spec: &GaitSpec,
+    pose: &Pose,
+    swing: LegId,
+    landing: &Point3<f64>,
+) -> Sway {
+    let search = Search {
+        robot,
+        knee,
+        pose,
+        swing,
+        landing,
+        support: (0..4)
+            .filter(|&n| n != swing.index())
+            .map(|n| pose.feet[n].xy())
+            .collect(),
+        com0: pose.body.xy() + robot.body.com_body_mm.coords.xy(),
+        required: spec.min_stability_margin_mm,
+        lift: Vector3::new(0.0, 0.0, spec.lift_height_mm),
+    };
+    let zero = Vector2::zeros();
+    let m0 = search.margin(&zero);
+    let zero_reachable = search.reachable(&zero);
+    if m0 >= search.required && zero_reachable {
+        return Sway {
+            offset: zero,
+            shortfall: None,
+        };
+    }
+    let mut best_reachable = zero_reachable.then_some((m0, zero));
+    match search.rings(&mut best_reachable) {
+        Some(v) => Sway {
+            offset: v,
+            shortfall: None,
+        },
+        None => search.shortfall(best_reachable),
+    }
+}
+
+/// One sway search: the pose before the lift and what it must achieve.
+struct Search<'a> {
+    robot: &'a Robot,
+    knee: Knee,
+    pose: &'a Pose,
+    swing: LegId,
+    landing: &'a Point3<f64>,
+    /// The three feet that stay down (world x, y).
+    support: Vec<Point2<f64>>,
+    /// The CoM before the sway (world x, y).
+    com0: Point2<f64>,
+    required: f64,
+    lift: Vector3<f64>,
+}
+
+impl Search<'_> {
+    /// The margin with the body shifted by `v`.
+    fn margin(&self, v: &Vector2<f64>) -> f64 {
+        stability_margin(&self.support, &Point2::from(self.com0 + v))
+    }
+
+    /// True when every foot stays inside reach and limits on the way to
+    /// the shift `v`, and the swing foot on its way to the landing.
+    fn reachable(&self, v: &Vector2<f64>) -> bool {
+        let (robot, knee, pose) = (self.robot, self.knee, self.pose);
+        let i = self.swing.index();
+        let body = pose.body + Vector3::new(v.x, v.y, 0.0);
+        let ok = |leg: LegId, world: &Point3<f64>| {
+            let l = robot.leg(leg);
+            let p_body = Point3::from(world - body);
+            solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
+        };
+        // The way there (the sway frames; the last sample is the swayed
+        // pose itself), then the landing and the carry path. The swayed
+        // pose is tried first: it is the likeliest to fail.
+        (1..=SWAY_PATH_SAMPLES).rev().all(|k| {
+            let s = k as f64 / SWAY_PATH_SAMPLES as f64;
+            let on_the_way = pose.body + Vector3::new(v.x, v.y, 0.0) * s;
+            LegId::ALL.iter().all(|&leg| {
+                let l = robot.leg(leg);
+                let p_body = Point3::from(pose.feet[leg.index()] - on_the_way);
+                solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
+            })
+        }) && ok(self.swing, self.landing)
+            && (0..=CARRY_SAMPLES).all(|k| {
+                let s = k as f64 / CARRY_SAMPLES as f64;
+                ok(
+                    self.swing,
+                    &(lerp(&pose.feet[i], self.landing, s) + self.lift),
+                )
+            })
+    }
+
+    /// The first ring holding a reachable shift with the required margin
+    /// gives the answer (its best candidate); `best_reachable` tracks the
+    /// best reachable shift seen, for the shortfall.
+    fn rings(&self, best_reachable: &mut Option<(f64, Vector2<f64>)>) -> Option<Vector2<f64>> {
+        let rings = (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize;
+        for ring in 1..=rings {
+            let r = ring as f64 * SWAY_STEP_MM;
+            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
+            let mut found: Option<(f64, Vector2<f64>)> = None;
+            for j in 0..n {
+                let a = std::f64::consts::TAU * j as f64 / n as f64;
+                let v = Vector2::new(r * a.cos(), r * a.sin());
+                let m = self.margin(&v);
+                let better_than_best = best_reachable.is_none_or(|(bm, _)| m > bm);
+                if m < self.required && !better_than_best {
+                    continue;
+                }
+                if !self.reachable(&v) {
+                    continue;
+                }
+                if better_than_best {
+                    *best_reachable = Some((m, v));
+                }
+                if m >= self.required && found.is_none_or(|(fm, _)| m > fm) {
+                    found = Some((m, v));
+                }
+            }
+            if let Some((_, v)) = found {
+                return Some(v);
+            }
+        }
+        None
+    }
+
+    /// No shift keeps the margin: the best reachable one, and why.
+    fn shortfall(&self, best_reachable: Option<(f64, Vector2<f64>)>) -> Sway {
+        let (swing, required) = (self.swing, self.required);
+        let stance: Vec<String> = LegId::ALL
+            .iter()
+            .filter(|&&l| l != swing)
+            .map(|l| l.number().to_string())
+            .collect();
+        let triangle = [self.support[0], self.support[1], self.support[2]];
+        let (_, inradius) = incentre(&triangle);
+        let why = if inradius < required {
+            format!(
+                "the support triangle of legs {} has an inradius of {inradius:.1} mm, less than the required {required:.1} mm, so no body position can reach it",
+                stance.join(", ")
+            )
+        } else {
+            format!(
+                "every body shift up to {MAX_SWAY_MM:.0} mm that moves the CoM far enough takes a foot out of reach or a joint past its limit"
+            )
+        };
+        match best_reachable {
+            Some((m, v)) => Sway {
+                offset: v,
+                shortfall: Some(format!(
+                    "sway before lifting {swing}: best margin {m:.1} mm < required {required:.1} mm: {why}"
+                )),
+            },
+            None => Sway {
+                offset: Vector2::zeros(),
+                shortfall: Some(format!(
+                    "sway before lifting {swing}: no reachable body position found: {why}"
+                )),
+            },
+        }
+    }
+}

@@ -1,0 +1,107 @@
+//! The reach map of a leg (`spider-ik workspace --plot`): where the foot
+//! can go in the leg's vertical plane inside the joint limits.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+use super::chart::{Chart, DrawResult, cartesian, equal_aspect, err, legend, range_of, save_as};
+use super::{PlotError, PlotFormat};
+use crate::reach::WorkspaceMap;
+
+/// The reach map of a leg.
+struct WorkspaceChart<'a> {
+    map: &'a WorkspaceMap,
+}
+
+impl Chart for WorkspaceChart<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
+        let m = self.map;
+        let (fx, fz) = m.femur_joint;
+        let xs =
+            m.points
+                .iter()
+                .map(|p| p.0)
+                .chain([0.0, fx + m.max_reach_mm, fx - m.max_reach_mm]);
+        let zs = m
+            .points
+            .iter()
+            .map(|p| p.1)
+            .chain([fz + m.max_reach_mm, fz - m.max_reach_mm]);
+        let (x, y) = equal_aspect(
+            range_of(xs, 0.05, 50.0),
+            range_of(zs, 0.05, 50.0),
+            (
+                area.dim_in_pixel().0.saturating_sub(80),
+                area.dim_in_pixel().1.saturating_sub(100),
+            ),
+        );
+        let mut chart = cartesian(
+            area,
+            &format!("{}: reachable region in its vertical plane", m.leg),
+            (x.0, x.1),
+            (y.0, y.1),
+            (
+                "r: out along the coxa from its axis (mm)",
+                "z: up, leg frame (mm)",
+            ),
+        )?;
+        chart
+            .draw_series(
+                m.points
+                    .iter()
+                    .map(|p| Circle::new(*p, 1, BLUE.mix(0.25).filled())),
+            )
+            .map_err(err)?
+            .label("reachable inside the joint limits")
+            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLUE.mix(0.4).filled()));
+        let circle = |r: f64| -> Vec<(f64, f64)> {
+            (0..=180)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * f64::from(k) / 180.0;
+                    (fx + r * a.cos(), fz + r * a.sin())
+                })
+                .collect()
+        };
+        chart
+            .draw_series(LineSeries::new(circle(m.max_reach_mm), BLACK.mix(0.5)))
+            .map_err(err)?
+            .label(format!(
+                "L2 + L3 = {:.0} mm and |L2 - L3| = {:.0} mm",
+                m.max_reach_mm, m.min_reach_mm
+            ))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
+        chart
+            .draw_series(LineSeries::new(circle(m.min_reach_mm), BLACK.mix(0.5)))
+            .map_err(err)?;
+        let limit_colors = [RED, MAGENTA, GREEN, RGBColor(230, 140, 0)];
+        for ((label, points), color) in m.limit_curves.iter().zip(limit_colors) {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(format!("limit {label}"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new((fx, fz), 5, BLACK.filled())))
+            .map_err(err)?
+            .label("femur joint")
+            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        Ok(())
+    }
+}
+
+/// The reach map of one leg into `path` (`.png` or `.svg` by extension).
+pub fn workspace_plot(map: &WorkspaceMap, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+    let format = match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => PlotFormat::Svg,
+        _ => PlotFormat::Png,
+    };
+    save_as(&WorkspaceChart { map }, path, format, size)
+}
