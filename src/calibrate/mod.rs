@@ -387,106 +387,19 @@ fn calibrate_leg(leg: &Leg, data: &[&Measurement], set: ParamSet) -> LegReport {
     let p0 = nominal(leg, set);
     let (r0, _) = residuals(leg, set, &p0, data);
     let before = stats(&r0, data);
-
-    // Levenberg–Marquardt.
-    let mut p = DVector::from_vec(p0.clone());
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    for _ in 0..200 {
-        iterations += 1;
-        let (r, j) = residuals(leg, set, p.as_slice(), data);
-        let cost = r.norm_squared();
-        if cost < 1e-26 {
-            break;
-        }
-        let scale: Vec<f64> = (0..n).map(|c| j.column(c).norm().max(1e-12)).collect();
-        let mut improved = false;
-        while lambda < 1e12 {
-            let step = lm_step(&j, &r, &scale, lambda);
-            let trial = &p + &step;
-            let (rt, _) = residuals(leg, set, trial.as_slice(), data);
-            if rt.norm_squared() < cost {
-                let scaled: f64 = (0..n)
-                    .map(|c| (step[c] * scale[c]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                p = trial;
-                lambda = (lambda / 10.0).max(1e-12);
-                improved = scaled > 1e-13 * (1.0 + cost.sqrt());
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-
+    let (p, iterations) = levenberg_marquardt(leg, set, &p0, data);
     let (r, j) = residuals(leg, set, p.as_slice(), data);
     let after = stats(&r, data);
-    let scale: Vec<f64> = (0..n).map(|c| j.column(c).norm().max(1e-12)).collect();
-    let js = DMatrix::from_fn(m, n, |i, c| j[(i, c)] / scale[c]);
+    let scale = column_scale(&j);
     let mut warnings = Vec::new();
-    let (singular_values, v) = match view(&js).thin_svd() {
-        Ok(svd) => {
-            let s: Vec<f64> = (0..svd.S().dim()).map(|k| svd.S()[k]).collect();
-            let vm = svd.V();
-            let v = DMatrix::from_fn(vm.nrows(), vm.ncols(), |i, k| vm[(i, k)]);
-            (s, Some(v))
-        }
-        Err(e) => {
-            warnings.push(format!("the SVD of the Jacobian failed ({e:?})"));
-            (Vec::new(), None)
-        }
-    };
-    let s_max = singular_values.first().copied().unwrap_or(0.0);
-    let rank = singular_values
-        .iter()
-        .filter(|&&s| s > s_max * RANK_TOLERANCE)
-        .count();
-    let condition_number = match singular_values.last() {
-        Some(&s_min) if singular_values.len() == n && s_min > s_max * RANK_TOLERANCE => {
-            s_max / s_min
-        }
-        _ => f64::INFINITY,
-    };
+    let svd = ScaledSvd::of(&j, &scale, &mut warnings);
     let param_names = names(leg.id, set);
-    let mut identifiable = v.is_some();
-    if rank < n || condition_number > MAX_CONDITION {
+    let mut identifiable = svd.v.is_some();
+    if svd.rank < n || svd.condition_number > MAX_CONDITION {
         identifiable = false;
-        // The parameters that the weakest direction mixes.
-        let mixed: Vec<String> = v
-            .as_ref()
-            .map(|v| {
-                let k = v.ncols().saturating_sub(1);
-                (0..n)
-                    .filter(|&i| v.ncols() > 0 && v[(i, k)].abs() >= 0.2)
-                    .map(|i| param_names[i].0.clone())
-                    .collect()
-            })
-            .unwrap_or_default();
-        warnings.push(format!(
-            "not identifiable from these measurements: {} equations for {n} parameters, rank {rank}, condition number {}; the data cannot separate {}",
-            m,
-            if condition_number.is_finite() {
-                format!("{condition_number:.3e}")
-            } else {
-                "infinite".to_string()
-            },
-            if mixed.is_empty() {
-                "the parameters".to_string()
-            } else {
-                mixed.join(", ")
-            }
-        ));
+        warnings.push(svd.not_identifiable(&param_names, m));
     }
-    let mut poses: Vec<[u64; 3]> = data
-        .iter()
-        .map(|d| d.q_cmd_deg.map(|q| ((q * 1e9).round() as i64) as u64))
-        .collect();
-    poses.sort();
-    poses.dedup();
-    let distinct_poses = poses.len();
+    let distinct_poses = distinct_poses(data);
     let needed = n.div_ceil(3) + 1;
     if distinct_poses < needed {
         identifiable = false;
@@ -495,19 +408,10 @@ fn calibrate_leg(leg: &Leg, data: &[&Measurement], set: ParamSet) -> LegReport {
             if distinct_poses == 1 { "" } else { "s" }
         ));
     }
-    let dof = m.saturating_sub(n);
-    let sigma2 = (dof > 0).then(|| r.norm_squared() / dof as f64);
-    let std_errors: Vec<Option<f64>> = match (&v, sigma2, identifiable) {
-        (Some(v), Some(s2), true) => (0..n)
-            .map(|i| {
-                let var: f64 = (0..n)
-                    .map(|k| (v[(i, k)] / singular_values[k]).powi(2))
-                    .sum::<f64>()
-                    * s2;
-                Some(var.sqrt() / scale[i])
-            })
-            .collect(),
-        _ => vec![None; n],
+    let std_errors = if identifiable {
+        svd.standard_errors(&r, &scale, m)
+    } else {
+        vec![None; n]
     };
     let params = param_names
         .into_iter()
@@ -531,12 +435,173 @@ fn calibrate_leg(leg: &Leg, data: &[&Measurement], set: ParamSet) -> LegReport {
         before,
         after,
         params,
-        singular_values,
-        condition_number,
+        singular_values: svd.singular_values,
+        condition_number: svd.condition_number,
         identifiable,
         warnings,
         iterations,
         estimate: p.as_slice().to_vec(),
+    }
+}
+
+/// Levenberg–Marquardt from `p0`: the parameters and the iterations used.
+fn levenberg_marquardt(
+    leg: &Leg,
+    set: ParamSet,
+    p0: &[f64],
+    data: &[&Measurement],
+) -> (DVector<f64>, usize) {
+    let n = set.count();
+    let mut p = DVector::from_vec(p0.to_vec());
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    for _ in 0..200 {
+        iterations += 1;
+        let (r, j) = residuals(leg, set, p.as_slice(), data);
+        let cost = r.norm_squared();
+        if cost < 1e-26 {
+            break;
+        }
+        let scale = column_scale(&j);
+        let mut improved = false;
+        while lambda < 1e12 {
+            let step = lm_step(&j, &r, &scale, lambda);
+            let trial = &p + &step;
+            let (rt, _) = residuals(leg, set, trial.as_slice(), data);
+            if rt.norm_squared() < cost {
+                let scaled: f64 = (0..n)
+                    .map(|c| (step[c] * scale[c]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                p = trial;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = scaled > 1e-13 * (1.0 + cost.sqrt());
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (p, iterations)
+}
+
+/// The norm of each Jacobian column (at least 1e-12): the scaling that
+/// makes the parameters' units comparable.
+fn column_scale(j: &DMatrix<f64>) -> Vec<f64> {
+    (0..j.ncols())
+        .map(|c| j.column(c).norm().max(1e-12))
+        .collect()
+}
+
+/// Distinct commanded poses among the measurements (to 1e-9°).
+fn distinct_poses(data: &[&Measurement]) -> usize {
+    let mut poses: Vec<[u64; 3]> = data
+        .iter()
+        .map(|d| d.q_cmd_deg.map(|q| ((q * 1e9).round() as i64) as u64))
+        .collect();
+    poses.sort();
+    poses.dedup();
+    poses.len()
+}
+
+/// faer's SVD of the column-scaled Jacobian at the solution.
+struct ScaledSvd {
+    singular_values: Vec<f64>,
+    /// The right singular vectors (`None` when the SVD failed).
+    v: Option<DMatrix<f64>>,
+    rank: usize,
+    /// Largest over smallest singular value (infinite when rank-deficient).
+    condition_number: f64,
+    n: usize,
+}
+
+impl ScaledSvd {
+    fn of(j: &DMatrix<f64>, scale: &[f64], warnings: &mut Vec<String>) -> ScaledSvd {
+        let (m, n) = j.shape();
+        let js = DMatrix::from_fn(m, n, |i, c| j[(i, c)] / scale[c]);
+        let (singular_values, v) = match view(&js).thin_svd() {
+            Ok(svd) => {
+                let s: Vec<f64> = (0..svd.S().dim()).map(|k| svd.S()[k]).collect();
+                let vm = svd.V();
+                let v = DMatrix::from_fn(vm.nrows(), vm.ncols(), |i, k| vm[(i, k)]);
+                (s, Some(v))
+            }
+            Err(e) => {
+                warnings.push(format!("the SVD of the Jacobian failed ({e:?})"));
+                (Vec::new(), None)
+            }
+        };
+        let s_max = singular_values.first().copied().unwrap_or(0.0);
+        let rank = singular_values
+            .iter()
+            .filter(|&&s| s > s_max * RANK_TOLERANCE)
+            .count();
+        let condition_number = match singular_values.last() {
+            Some(&s_min) if singular_values.len() == n && s_min > s_max * RANK_TOLERANCE => {
+                s_max / s_min
+            }
+            _ => f64::INFINITY,
+        };
+        ScaledSvd {
+            singular_values,
+            v,
+            rank,
+            condition_number,
+            n,
+        }
+    }
+
+    /// The warning for parameters the data cannot determine, naming those
+    /// the weakest direction mixes.
+    fn not_identifiable(&self, param_names: &[(String, &'static str)], m: usize) -> String {
+        let n = self.n;
+        let mixed: Vec<String> = self
+            .v
+            .as_ref()
+            .map(|v| {
+                let k = v.ncols().saturating_sub(1);
+                (0..n)
+                    .filter(|&i| v.ncols() > 0 && v[(i, k)].abs() >= 0.2)
+                    .map(|i| param_names[i].0.clone())
+                    .collect()
+            })
+            .unwrap_or_default();
+        format!(
+            "not identifiable from these measurements: {m} equations for {n} parameters, rank {}, condition number {}; the data cannot separate {}",
+            self.rank,
+            if self.condition_number.is_finite() {
+                format!("{:.3e}", self.condition_number)
+            } else {
+                "infinite".to_string()
+            },
+            if mixed.is_empty() {
+                "the parameters".to_string()
+            } else {
+                mixed.join(", ")
+            }
+        )
+    }
+
+    /// Standard errors from `σ² D⁻¹ V S⁻² Vᵀ D⁻¹` with `σ² = RSS / (m − n)`;
+    /// `None` without more equations than parameters.
+    fn standard_errors(&self, r: &DVector<f64>, scale: &[f64], m: usize) -> Vec<Option<f64>> {
+        let n = self.n;
+        let dof = m.saturating_sub(n);
+        let sigma2 = (dof > 0).then(|| r.norm_squared() / dof as f64);
+        match (&self.v, sigma2) {
+            (Some(v), Some(s2)) => (0..n)
+                .map(|i| {
+                    let var: f64 = (0..n)
+                        .map(|k| (v[(i, k)] / self.singular_values[k]).powi(2))
+                        .sum::<f64>()
+                        * s2;
+                    Some(var.sqrt() / scale[i])
+                })
+                .collect(),
+            _ => vec![None; n],
+        }
     }
 }
 

@@ -210,6 +210,15 @@ enum DirectionArg {
     Right,
 }
 
+impl From<FrameArg> for FootFrame {
+    fn from(f: FrameArg) -> Self {
+        match f {
+            FrameArg::Leg => FootFrame::Leg,
+            FrameArg::Body => FootFrame::Body,
+        }
+    }
+}
+
 impl From<DirectionArg> for Direction {
     fn from(d: DirectionArg) -> Self {
         match d {
@@ -305,10 +314,7 @@ fn solve_one(robot: &Robot, a: &SolveArgs, out: &mut String) -> Result<Exit, Cli
     let leg_id = need_leg(a.leg)?;
     let leg = robot.leg(leg_id);
     let (x, y, z) = (a.x.unwrap_or(0.0), a.y.unwrap_or(0.0), a.z.unwrap_or(0.0));
-    let frame = match a.frame {
-        FrameArg::Leg => FootFrame::Leg,
-        FrameArg::Body => FootFrame::Body,
-    };
+    let frame = FootFrame::from(a.frame);
     let knee: Knee = a.knee.map(Knee::from).unwrap_or(robot.default_knee);
     let sol = solve_target(robot, leg_id, [x, y, z], frame, knee)?;
     let target = Point3::new(x, y, z);
@@ -495,12 +501,16 @@ fn run_batch(
     };
     let (reader, len) = open_input(input)?;
     let mut out = Output::open(output)?;
+    let out_name = out.name();
     let bar = progress_bar(len);
     let result = stream(robot, reader, &mut out, &opts, &mut |b| bar.set_position(b));
     bar.finish_and_clear();
     let summary = match result {
         Ok(s) => s,
-        Err(BatchError::Io(e)) if is_broken_pipe(&e) => return Ok(Exit::Success),
+        Err(BatchError::Write(e) | BatchError::Io(e)) if is_broken_pipe(&e) => {
+            return Ok(Exit::Success);
+        }
+        Err(BatchError::Write(e)) => return Err(super::write_error(&out_name, e)),
         Err(BatchError::Row(f)) => {
             let exit = if f.status == "malformed" || f.status == "non_finite" {
                 Exit::Usage
@@ -532,10 +542,7 @@ fn run_batch(
 
 fn solve_batch(robot: &Robot, a: &SolveArgs) -> Result<Exit, CliError> {
     let opts = BatchOptions {
-        frame: match a.frame {
-            FrameArg::Leg => FootFrame::Leg,
-            FrameArg::Body => FootFrame::Body,
-        },
+        frame: a.frame.into(),
         knee: a.knee.map(Knee::from),
         unit: a.units.into(),
         format: batch_format(a.format)?,

@@ -105,9 +105,12 @@ impl BatchSummary {
 /// Why a batch stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
-    /// Reading or writing failed.
+    /// Reading the input failed.
     #[error("{0}")]
     Io(#[from] io::Error),
+    /// Writing the output failed (a closed pipe, a full disk).
+    #[error("{0}")]
+    Write(io::Error),
     /// The CSV could not be parsed.
     #[error("line {line}: malformed CSV: {message}")]
     Csv {
@@ -591,7 +594,7 @@ fn stream<R: Read + Send, W: Write + Send, const N: usize>(
         // A write error (a closed pipe, a full disk) explains a stopped
         // consumer better than the consumer's own "output closed".
         match (solved, written) {
-            (_, Err(e)) => Err(BatchError::Io(e)),
+            (_, Err(e)) => Err(BatchError::Write(e)),
             (solved, Ok(())) => solved,
         }
     })

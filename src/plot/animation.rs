@@ -143,7 +143,19 @@ fn draw_animation_frame<DB: DrawingBackend>(
         )
         .map_err(err)?;
     let (top, side) = body.split_horizontally(body.dim_in_pixel().0 * 11 / 20);
-    // From above, body frame.
+    draw_from_above(robot, f, &top, (xs, ys))?;
+    draw_from_the_side(robot, table, f, &side, zs, d)?;
+    Ok(())
+}
+
+/// The robot from above (body frame): body, support polygon, legs, feet
+/// (filled in stance), centre of mass; axes fixed by `xs`, `ys`.
+fn draw_from_above<DB: DrawingBackend>(
+    robot: &Robot,
+    f: &TableFrame,
+    top: &DrawingArea<DB, Shift>,
+    (xs, ys): (&[f64], &[f64]),
+) -> DrawResult {
     let (x, y) = equal_aspect(
         range_of(xs.iter().copied(), 0.06, 50.0),
         range_of(ys.iter().copied(), 0.06, 50.0),
@@ -152,7 +164,7 @@ fn draw_animation_frame<DB: DrawingBackend>(
             top.dim_in_pixel().1.saturating_sub(60),
         ),
     );
-    let mut chart = ChartBuilder::on(&top)
+    let mut chart = ChartBuilder::on(top)
         .caption("from above (body frame)", ("sans-serif", 15))
         .margin(8)
         .x_label_area_size(28)
@@ -226,7 +238,21 @@ fn draw_animation_frame<DB: DrawingBackend>(
             BLACK.stroke_width(2),
         )))
         .map_err(err)?;
-    // From the side: along the walking direction against height.
+    Ok(())
+}
+
+/// The robot from the side: along the walking direction `d` against
+/// height, with the ground line; heights fixed by `zs`.
+fn draw_from_the_side<DB: DrawingBackend>(
+    robot: &Robot,
+    table: &GaitTable,
+    f: &TableFrame,
+    side: &DrawingArea<DB, Shift>,
+    zs: &[f64],
+    d: &nalgebra::Vector3<f64>,
+) -> DrawResult {
+    let b = &robot.body;
+    let hl = b.length_mm / 2.0;
     let along = |p: &nalgebra::Point3<f64>| p.coords.dot(d);
     let all_along: Vec<f64> = table
         .frames
@@ -241,7 +267,7 @@ fn draw_animation_frame<DB: DrawingBackend>(
             side.dim_in_pixel().1.saturating_sub(60),
         ),
     );
-    let mut chart = ChartBuilder::on(&side)
+    let mut chart = ChartBuilder::on(side)
         .caption(
             "from the side (along the walking direction)",
             ("sans-serif", 15),

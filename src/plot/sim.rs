@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{Chart, DrawResult, cartesian, equal_aspect, err, legend, save};
+use super::chart::{Chart, Chart2d, DrawResult, cartesian, equal_aspect, err, legend, save};
 use super::{PlotError, PlotFormat, PlotOptions};
 use crate::runtime::sim::{SimReport, World};
 use crate::runtime::{Event, Gait, TableId};
@@ -69,135 +69,159 @@ impl Chart for SimChart<'_> {
             r.run.end_us as f64 / 1e6
         );
         let mut chart = cartesian(area, &title, x, y, ("world x (mm)", "world y (mm)"))?;
-        let rect = |rc: &crate::geometry::Rect| [(rc.min.x, rc.min.y), (rc.max.x, rc.max.y)];
-        if let Some(g) = &w.goal {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    rect(g),
-                    GREEN.mix(0.15).filled(),
-                )))
-                .map_err(err)?
-                .label("goal")
-                .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREEN.mix(0.3).filled())
-                });
-        }
-        if !w.smoke.is_empty() {
-            chart
-                .draw_series(w.smoke.iter().map(|a| {
-                    Rectangle::new(rect(&a.rect), RGBColor(255, 160, 60).mix(0.2).filled())
-                }))
-                .map_err(err)?
-                .label("smoke")
-                .legend(|(x, y)| {
-                    Rectangle::new(
-                        [(x, y - 5), (x + 20, y + 5)],
-                        RGBColor(255, 160, 60).mix(0.4).filled(),
-                    )
-                });
-        }
-        chart
-            .draw_series(
-                w.obstacles
-                    .iter()
-                    .map(|a| Rectangle::new(rect(&a.rect), BLACK.mix(0.45).filled())),
-            )
-            .map_err(err)?
-            .label("obstacle")
-            .legend(|(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.45).filled())
-            });
-        // Footprints at the start and the end.
-        let hull = |at: nalgebra::Point2<f64>| -> Vec<(f64, f64)> {
-            let rot = nalgebra::Rotation2::new(w.heading_rad);
-            let mut v: Vec<(f64, f64)> = r
-                .footprint_body_mm
-                .iter()
-                .map(|p| {
-                    let q = at + rot * p.coords;
-                    (q.x, q.y)
-                })
-                .collect();
-            if let Some(&first) = v.first() {
-                v.push(first);
-            }
-            v
-        };
-        let end = r.path.last().map_or(w.start_mm, |p| p.body_mm);
-        chart
-            .draw_series(LineSeries::new(hull(w.start_mm), BLACK.mix(0.5)))
-            .map_err(err)?
-            .label("footprint (start, end)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
-        chart
-            .draw_series(LineSeries::new(hull(end), BLACK.mix(0.8)))
-            .map_err(err)?;
-        // The path, one polyline per stretch of one table.
-        let mut runs: Vec<(RGBColor, Vec<(f64, f64)>)> = Vec::new();
-        let mut last: Option<TableId> = None;
-        for p in &r.path {
-            let color = match p.table {
-                TableId::Gait(g) => gait_color(g),
-                TableId::Transition(..) => TRANSITION,
-            };
-            let point = (p.body_mm.x, p.body_mm.y);
-            if last != Some(p.table) {
-                let start = runs.last().and_then(|(_, v)| v.last().copied());
-                runs.push((color, start.into_iter().collect()));
-                last = Some(p.table);
-            }
-            if let Some((_, v)) = runs.last_mut() {
-                v.push(point);
-            }
-        }
-        for (color, points) in runs {
-            chart
-                .draw_series(LineSeries::new(points, color.stroke_width(3)))
-                .map_err(err)?;
-        }
-        for g in Gait::ALL {
-            if r.gaits_used.contains(&g) {
-                let c = gait_color(g);
-                chart
-                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                    .map_err(err)?
-                    .label(g.name())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
-                    });
-            }
-        }
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(err)?
-            .label("transition")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], TRANSITION.stroke_width(3))
-            });
-        // Where the gait changes began.
-        let changes: Vec<(f64, f64)> = r
-            .events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Gait { time_ms, .. } => {
-                    let t = (time_ms * 1000.0).round() as u64;
-                    r.path
-                        .iter()
-                        .rev()
-                        .find(|p| p.t_us <= t)
-                        .map(|p| (p.body_mm.x, p.body_mm.y))
-                }
-                _ => None,
-            })
-            .collect();
-        chart
-            .draw_series(changes.iter().map(|&p| Circle::new(p, 5, BLACK.filled())))
-            .map_err(err)?
-            .label("gait change")
-            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
+        draw_areas(&mut chart, w)?;
+        draw_footprints(&mut chart, w, r)?;
+        draw_path(&mut chart, r)?;
+        draw_gait_changes(&mut chart, r)?;
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
         Ok(())
     }
+}
+
+/// Goal, smoke areas and obstacles.
+fn draw_areas<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, w: &World) -> DrawResult {
+    let rect = |rc: &crate::geometry::Rect| [(rc.min.x, rc.min.y), (rc.max.x, rc.max.y)];
+    if let Some(g) = &w.goal {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                rect(g),
+                GREEN.mix(0.15).filled(),
+            )))
+            .map_err(err)?
+            .label("goal")
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREEN.mix(0.3).filled())
+            });
+    }
+    if !w.smoke.is_empty() {
+        chart
+            .draw_series(
+                w.smoke.iter().map(|a| {
+                    Rectangle::new(rect(&a.rect), RGBColor(255, 160, 60).mix(0.2).filled())
+                }),
+            )
+            .map_err(err)?
+            .label("smoke")
+            .legend(|(x, y)| {
+                Rectangle::new(
+                    [(x, y - 5), (x + 20, y + 5)],
+                    RGBColor(255, 160, 60).mix(0.4).filled(),
+                )
+            });
+    }
+    chart
+        .draw_series(
+            w.obstacles
+                .iter()
+                .map(|a| Rectangle::new(rect(&a.rect), BLACK.mix(0.45).filled())),
+        )
+        .map_err(err)?
+        .label("obstacle")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.45).filled()));
+    Ok(())
+}
+
+/// The footprint at the start and at the end.
+fn draw_footprints<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    w: &World,
+    r: &SimReport,
+) -> DrawResult {
+    let hull = |at: nalgebra::Point2<f64>| -> Vec<(f64, f64)> {
+        let rot = nalgebra::Rotation2::new(w.heading_rad);
+        let mut v: Vec<(f64, f64)> = r
+            .footprint_body_mm
+            .iter()
+            .map(|p| {
+                let q = at + rot * p.coords;
+                (q.x, q.y)
+            })
+            .collect();
+        if let Some(&first) = v.first() {
+            v.push(first);
+        }
+        v
+    };
+    let end = r.path.last().map_or(w.start_mm, |p| p.body_mm);
+    chart
+        .draw_series(LineSeries::new(hull(w.start_mm), BLACK.mix(0.5)))
+        .map_err(err)?
+        .label("footprint (start, end)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
+    chart
+        .draw_series(LineSeries::new(hull(end), BLACK.mix(0.8)))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The body path, one polyline per stretch of one table, coloured by gait
+/// (transitions grey), with a legend entry per gait used.
+fn draw_path<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimReport) -> DrawResult {
+    let mut runs: Vec<(RGBColor, Vec<(f64, f64)>)> = Vec::new();
+    let mut last: Option<TableId> = None;
+    for p in &r.path {
+        let color = match p.table {
+            TableId::Gait(g) => gait_color(g),
+            TableId::Transition(..) => TRANSITION,
+        };
+        let point = (p.body_mm.x, p.body_mm.y);
+        if last != Some(p.table) {
+            let start = runs.last().and_then(|(_, v)| v.last().copied());
+            runs.push((color, start.into_iter().collect()));
+            last = Some(p.table);
+        }
+        if let Some((_, v)) = runs.last_mut() {
+            v.push(point);
+        }
+    }
+    for (color, points) in runs {
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(3)))
+            .map_err(err)?;
+    }
+    for g in Gait::ALL {
+        if r.gaits_used.contains(&g) {
+            let c = gait_color(g);
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(err)?
+                .label(g.name())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
+        }
+    }
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(err)?
+        .label("transition")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], TRANSITION.stroke_width(3)));
+    Ok(())
+}
+
+/// A dot where each gait change began.
+fn draw_gait_changes<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimReport) -> DrawResult {
+    let changes: Vec<(f64, f64)> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Gait { time_ms, .. } => {
+                let t = (time_ms * 1000.0).round() as u64;
+                r.path
+                    .iter()
+                    .rev()
+                    .find(|p| p.t_us <= t)
+                    .map(|p| (p.body_mm.x, p.body_mm.y))
+            }
+            _ => None,
+        })
+        .collect();
+    chart
+        .draw_series(changes.iter().map(|&p| Circle::new(p, 5, BLACK.filled())))
+        .map_err(err)?
+        .label("gait change")
+        .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
+    Ok(())
 }
 
 /// Draws `DIR/path.png` and `DIR/path.svg` for a simulation.

@@ -317,6 +317,72 @@ impl Validator<'_> {
         })
     }
 
+    /// The three joints' `[min, max]` limits: finite, not inverted, within
+    /// ±180°.
+    fn limits(
+        &self,
+        raw: &Spanned<[Spanned<[f64; 2]>; 3]>,
+        label: &str,
+    ) -> Result<[JointLimits; 3], RobotError> {
+        let mut limits = [JointLimits {
+            min_rad: 0.0,
+            max_rad: 0.0,
+        }; 3];
+        for (j, pair) in raw.value.iter().enumerate() {
+            let [lo, hi] = pair.value;
+            let name = format!("{label} {} limits_deg", JOINT_NAMES[j]);
+            if !lo.is_finite() || !hi.is_finite() {
+                return self.f.fail(
+                    position(pair),
+                    format!("{name} must be finite [min, max], got [{lo}, {hi}]"),
+                );
+            }
+            if lo >= hi {
+                return self.f.fail(
+                    position(pair),
+                    format!("{name} are inverted or empty: min {lo} must be below max {hi}"),
+                );
+            }
+            if lo < -180.0 || hi > 180.0 {
+                return self.f.fail(
+                    position(pair),
+                    format!("{name} must lie within [-180, 180], got [{lo}, {hi}]"),
+                );
+            }
+            limits[j] = JointLimits {
+                min_rad: deg_to_rad(lo),
+                max_rad: deg_to_rad(hi),
+            };
+        }
+        Ok(limits)
+    }
+
+    /// Every angle the limits allow must map to a pulse the servo takes,
+    /// or exports would fail (or worse, a controller would clamp).
+    fn servo_covers_limits(
+        &self,
+        servo: &[ServoCalibration; 3],
+        limits: &Spanned<[Spanned<[f64; 2]>; 3]>,
+        label: &str,
+    ) -> Result<(), RobotError> {
+        for (j, (s, pair)) in servo.iter().zip(&limits.value).enumerate() {
+            // The degrees as written (exact), not converted back.
+            let [lo, hi] = pair.value;
+            let pulses = [lo, hi].map(|q| s.centre_us + f64::from(s.direction) * s.us_per_deg * q);
+            let (p_lo, p_hi) = (pulses[0].min(pulses[1]), pulses[0].max(pulses[1]));
+            if p_lo < s.min_us - 1e-9 || p_hi > s.max_us + 1e-9 {
+                return self.f.fail(
+                    position(pair),
+                    format!(
+                        "{label} {} limits_deg [{lo}, {hi}] need pulses {p_lo:.1}..{p_hi:.1} us, outside the servo range [{}, {}] us; narrow the limits or recalibrate the servo",
+                        JOINT_NAMES[j], s.min_us, s.max_us
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
     fn servo_position(
         &self,
         leg: &Spanned<RawLeg>,
@@ -389,36 +455,7 @@ impl Validator<'_> {
         else {
             return missing("limits_deg");
         };
-        let mut limits = [JointLimits {
-            min_rad: 0.0,
-            max_rad: 0.0,
-        }; 3];
-        for (j, pair) in lim_raw.value.iter().enumerate() {
-            let [lo, hi] = pair.value;
-            let name = format!("{label} {} limits_deg", JOINT_NAMES[j]);
-            if !lo.is_finite() || !hi.is_finite() {
-                return self.f.fail(
-                    position(pair),
-                    format!("{name} must be finite [min, max], got [{lo}, {hi}]"),
-                );
-            }
-            if lo >= hi {
-                return self.f.fail(
-                    position(pair),
-                    format!("{name} are inverted or empty: min {lo} must be below max {hi}"),
-                );
-            }
-            if lo < -180.0 || hi > 180.0 {
-                return self.f.fail(
-                    position(pair),
-                    format!("{name} must lie within [-180, 180], got [{lo}, {hi}]"),
-                );
-            }
-            limits[j] = JointLimits {
-                min_rad: deg_to_rad(lo),
-                max_rad: deg_to_rad(hi),
-            };
-        }
+        let limits = self.limits(lim_raw, &label)?;
 
         let Some(speed_raw) = r
             .max_speed_deg_s
@@ -455,23 +492,7 @@ impl Validator<'_> {
             leg_at,
         )?;
 
-        // Every angle the limits allow must map to a pulse the servo takes,
-        // or exports would fail (or worse, a controller would clamp).
-        for (j, (s, pair)) in servo.iter().zip(&lim_raw.value).enumerate() {
-            // The degrees as written (exact), not converted back.
-            let [lo, hi] = pair.value;
-            let pulses = [lo, hi].map(|q| s.centre_us + f64::from(s.direction) * s.us_per_deg * q);
-            let (p_lo, p_hi) = (pulses[0].min(pulses[1]), pulses[0].max(pulses[1]));
-            if p_lo < s.min_us - 1e-9 || p_hi > s.max_us + 1e-9 {
-                return self.f.fail(
-                    position(pair),
-                    format!(
-                        "{label} {} limits_deg [{lo}, {hi}] need pulses {p_lo:.1}..{p_hi:.1} us, outside the servo range [{}, {}] us; narrow the limits or recalibrate the servo",
-                        JOINT_NAMES[j], s.min_us, s.max_us
-                    ),
-                );
-            }
-        }
+        self.servo_covers_limits(&servo, lim_raw, &label)?;
 
         Ok(Leg::new(
             id,

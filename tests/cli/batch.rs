@@ -346,3 +346,33 @@ fn ik_then_fk_round_trips_through_files() {
         }
     }
 }
+
+/// A full disk under stdout is named as stdout (not as the input), with the
+/// status of an output that cannot be written.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_stdout_is_an_output_error_naming_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows: String = (0..20_000).map(|_| "1,130,0,-110\n").collect();
+    let input = write(dir.path(), "targets.csv", &format!("leg,x,y,z\n{rows}"));
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spider-ik"))
+        .current_dir(crate::common::root())
+        .args(["solve", "--input"])
+        .arg(&input)
+        .stdout(full)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("cannot write stdout: No space left on device"),
+        "{err}"
+    );
+    assert!(!err.contains("targets.csv"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

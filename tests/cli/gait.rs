@@ -64,6 +64,23 @@ fn generate_prints_a_table_csv_and_json() {
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(first.len(), 16);
     assert_eq!(first[0], "0");
+    // One CSV writer: `generate --format csv` is the exported CSV in
+    // hundredths of a degree, byte for byte (time with three decimals, leg
+    // 0 when no leg swings).
+    assert_eq!(first[1], "0.000");
+    assert_eq!(first[3], "0");
+    let dir = tempfile::tempdir().unwrap();
+    let export = spider_gait()
+        .args(["export", "--gaits", "gaits/forward.yaml", "--units", "deg"])
+        .args(["--format", "csv", "--no-plots", "--no-transitions", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(export.status.code(), Some(0), "{}", stderr(&export));
+    assert_eq!(
+        csv.stdout,
+        std::fs::read(dir.path().join("forward.csv")).unwrap()
+    );
 
     let json = spider_gait()
         .args(["generate", "gaits/left.yaml", "--format", "json"])
@@ -194,4 +211,35 @@ fn plot_draws_the_charts_of_a_gait() {
         stderr(&bad)
     );
     assert_eq!(stderr(&bad).lines().count(), 1);
+}
+
+/// A gait with a foot out of reach has no angles to write as CSV: the error
+/// names the frame and the leg (the text table shows `n/a` instead).
+#[test]
+fn generate_csv_of_a_gait_with_a_foot_out_of_reach_names_frame_and_leg() {
+    let dir = tempfile::tempdir().unwrap();
+    let forward =
+        std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml")).unwrap();
+    assert_eq!(forward.matches("lift_height_mm: 40").count(), 1);
+    let high = write(
+        dir.path(),
+        "high.yaml",
+        &forward.replace("lift_height_mm: 40", "lift_height_mm: 300"),
+    );
+    let csv = spider_gait()
+        .args(["generate", "--format", "csv"])
+        .arg(&high)
+        .output()
+        .unwrap();
+    assert_eq!(csv.status.code(), Some(1), "{}", stderr(&csv));
+    assert!(csv.stdout.is_empty());
+    let err = stderr(&csv);
+    assert!(
+        err.contains("gait 'forward' frame ")
+            && err.contains("has no joint angles (foot out of reach)"),
+        "{err}"
+    );
+    let table = spider_gait().arg("generate").arg(&high).output().unwrap();
+    assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
+    assert!(stdout(&table).contains("n/a"));
 }
