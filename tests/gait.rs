@@ -461,7 +461,7 @@ fn bad_gait_files_name_file_line_and_problem() {
             "neutral: robot",
             "neutral: {reach_mm: -3}",
             "neutral:",
-            "neutral reach_mm must be a positive finite number, got -3",
+            "neutral reach_mm must be a positive finite number up to 10000 mm, got -3",
         ),
         (
             "reach_clearance_mm: 30",

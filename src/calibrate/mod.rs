@@ -105,6 +105,23 @@ pub fn parse_measurements(
         let mut v = [0.0; 6];
         for (k, slot) in v.iter_mut().enumerate() {
             *slot = row.number(k + 1).map_err(to_err)?;
+            // Angles within a turn either way, feet within 10 m: anything a
+            // measured robot gives, and no overflow in the fit.
+            let (limit, unit) = if k < 3 {
+                (360.0, "deg")
+            } else {
+                (10_000.0, "mm")
+            };
+            if slot.abs() > limit {
+                return Err(err(
+                    line,
+                    format!(
+                        "{} {} must lie within [-{limit}, {limit}] {unit}",
+                        COLUMNS[k + 1],
+                        slot
+                    ),
+                ));
+            }
         }
         out.push(Measurement {
             line,
@@ -399,6 +416,14 @@ fn calibrate_leg(leg: &Leg, data: &[&Measurement], set: ParamSet) -> LegReport {
         identifiable = false;
         warnings.push(svd.not_identifiable(&param_names, m));
     }
+    let finite = p.iter().chain(r.iter()).all(|v| v.is_finite());
+    if !finite {
+        identifiable = false;
+        warnings.push(
+            "the fit did not converge to finite values; check the measurements for outliers"
+                .to_string(),
+        );
+    }
     let distinct_poses = distinct_poses(data);
     let needed = n.div_ceil(3) + 1;
     if distinct_poses < needed {
@@ -495,15 +520,29 @@ fn column_scale(j: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
-/// Distinct commanded poses among the measurements (to 1e-9°).
+/// Two commanded poses closer than this in every joint (°) count as one:
+/// a hobby servo resolves about 0.1° (1 µs at 10 µs per degree), so they
+/// give the fit no new direction.
+pub const POSE_TOLERANCE_DEG: f64 = 0.1;
+
+/// Distinct commanded poses among the measurements: poses within
+/// [`POSE_TOLERANCE_DEG`] of an earlier one in every joint are the same.
 fn distinct_poses(data: &[&Measurement]) -> usize {
-    let mut poses: Vec<[u64; 3]> = data
-        .iter()
-        .map(|d| d.q_cmd_deg.map(|q| ((q * 1e9).round() as i64) as u64))
-        .collect();
-    poses.sort();
-    poses.dedup();
-    poses.len()
+    let mut poses: Vec<[f64; 3]> = data.iter().map(|d| d.q_cmd_deg).collect();
+    poses.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut kept: Vec<[f64; 3]> = Vec::new();
+    for p in poses {
+        // `kept` is sorted by q1: only the tail can be within the tolerance.
+        let same = kept
+            .iter()
+            .rev()
+            .take_while(|k| p[0] - k[0] < POSE_TOLERANCE_DEG)
+            .any(|k| (0..3).all(|j| (p[j] - k[j]).abs() < POSE_TOLERANCE_DEG));
+        if !same {
+            kept.push(p);
+        }
+    }
+    kept.len()
 }
 
 /// faer's SVD of the column-scaled Jacobian at the solution.

@@ -72,7 +72,13 @@ pub fn run(
         }
         ReportFormat::Text => text_report(&report, robot_path, &a.measurements, out),
     }
-    if let Some(path) = &a.write {
+    if let (Some(path), false) = (&a.write, report.identifiable()) {
+        // A fit that cannot be trusted is never saved, not even in part.
+        super::warn(&format!(
+            "nothing written to '{}': the measurements do not determine every leg's parameters (see the warnings above)",
+            path.display()
+        ));
+    } else if let Some(path) = &a.write {
         let (fixed, changes) = calibrate::corrected_robot(robot, &report);
         let mut text = String::new();
         let _ = writeln!(

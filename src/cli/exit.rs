@@ -94,9 +94,10 @@ impl From<CsvFileError> for CliError {
 
 impl From<IkError> for CliError {
     fn from(e: IkError) -> Self {
-        match e {
-            IkError::NonFinite { .. } => CliError::usage(e.to_string()),
-            IkError::Unreachable { .. } => CliError::failure(e.to_string()),
+        if e.is_bad_input() {
+            CliError::usage(e.to_string())
+        } else {
+            CliError::failure(e.to_string())
         }
     }
 }
@@ -132,6 +133,15 @@ impl From<JobError> for CliError {
     }
 }
 
+impl From<crate::export::SetError> for CliError {
+    fn from(e: crate::export::SetError) -> Self {
+        match e {
+            crate::export::SetError::Read { .. } => CliError::usage(e.to_string()),
+            _ => CliError::failure(e.to_string()),
+        }
+    }
+}
+
 impl From<PlotError> for CliError {
     fn from(e: PlotError) -> Self {
         CliError::output(e.to_string())
@@ -144,7 +154,8 @@ impl From<TableError> for CliError {
             TableError::Read { .. } => CliError::usage(e.to_string()),
             TableError::Invalid { .. }
             | TableError::Unplayable { .. }
-            | TableError::ChannelMap { .. } => CliError::failure(e.to_string()),
+            | TableError::ChannelMap { .. }
+            | TableError::Set(_) => CliError::failure(e.to_string()),
         }
     }
 }

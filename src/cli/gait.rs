@@ -79,8 +79,8 @@ struct ExportArgs {
     /// CSV delimiter.
     #[arg(long, value_enum, default_value_t = Delimiter::Comma)]
     delimiter: Delimiter,
-    /// Frames per swing for every gait (overrides the gait files; at least 3).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(3..))]
+    /// Frames per swing for every gait (overrides the gait files; 3 to 1000).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(3..=1000))]
     frames_per_swing: Option<u32>,
     /// Export gaits that fail their check, recording the failures in the manifest.
     #[arg(long)]

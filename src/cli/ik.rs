@@ -120,11 +120,11 @@ struct SolveArgs {
     /// Batch input: CSV with header `leg,x,y,z`, or `-` for stdin.
     #[arg(long, value_name = "FILE|-", conflicts_with_all = ["x", "y", "z"])]
     input: Option<PathBuf>,
-    /// Batch output file (default stdout); written only when complete.
-    #[arg(long, value_name = "FILE", requires = "input")]
+    /// Output file (default stdout); written only when complete.
+    #[arg(long, value_name = "FILE")]
     output: Option<PathBuf>,
     /// Batch: stop at the first malformed or unreachable row.
-    #[arg(long, requires = "input")]
+    #[arg(long)]
     strict: bool,
     /// Target x (mm).
     #[arg(required_unless_present = "input", allow_hyphen_values = true)]
@@ -151,11 +151,11 @@ struct FkArgs {
     /// Batch input: CSV with header `leg,q1,q2,q3`, or `-` for stdin.
     #[arg(long, value_name = "FILE|-", conflicts_with_all = ["q1", "q2", "q3"])]
     input: Option<PathBuf>,
-    /// Batch output file (default stdout); written only when complete.
-    #[arg(long, value_name = "FILE", requires = "input")]
+    /// Output file (default stdout); written only when complete.
+    #[arg(long, value_name = "FILE")]
     output: Option<PathBuf>,
     /// Batch: stop at the first malformed row or angle outside the limits.
-    #[arg(long, requires = "input")]
+    #[arg(long)]
     strict: bool,
     /// Coxa angle q1.
     #[arg(required_unless_present = "input", allow_hyphen_values = true)]
@@ -241,8 +241,16 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     let exit = match &cli.command {
         Command::Solve(a) if a.input.is_some() => return solve_batch(&robot, a),
         Command::Fk(a) if a.input.is_some() => return fk_batch(&robot, a),
-        Command::Solve(a) => solve_one(&robot, a, &mut text)?,
-        Command::Fk(a) => fk_one(&robot, a, &mut text)?,
+        Command::Solve(a) => {
+            no_strict_without_input(a.strict)?;
+            let exit = solve_one(&robot, a, &mut text)?;
+            return print_to(a.output.as_deref(), &text).map(|_| exit);
+        }
+        Command::Fk(a) => {
+            no_strict_without_input(a.strict)?;
+            let exit = fk_one(&robot, a, &mut text)?;
+            return print_to(a.output.as_deref(), &text).map(|_| exit);
+        }
         Command::Reach(a) => reach(&robot, a, &mut text)?,
         Command::CheckRobot(a) => check_robot(&robot, &cli.robot.robot, a, &mut text)?,
         Command::Workspace(a) => workspace(&robot, a, &mut text)?,
@@ -252,6 +260,29 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     };
     print_stdout(&text)?;
     Ok(exit)
+}
+
+/// `--strict` stops a batch at its first bad row; a single target has no
+/// rows.
+fn no_strict_without_input(strict: bool) -> Result<(), CliError> {
+    if strict {
+        return Err(CliError::usage(
+            "--strict is for a batch: give --input FILE (a single target's failure already ends the command)",
+        ));
+    }
+    Ok(())
+}
+
+/// The result of a single target: to stdout, or to `--output FILE`
+/// (written only when complete).
+fn print_to(output: Option<&std::path::Path>, text: &str) -> Result<(), CliError> {
+    let Some(path) = output else {
+        return print_stdout(text);
+    };
+    let mut out = Output::open(Some(path))?;
+    out.write_all(text.as_bytes())
+        .map_err(|e| super::write_error(&out.name(), e))?;
+    out.commit()
 }
 
 /// `urdf`: to stdout, or a file written only when complete.
@@ -512,7 +543,10 @@ fn run_batch(
         }
         Err(BatchError::Write(e)) => return Err(super::write_error(&out_name, e)),
         Err(BatchError::Row(f)) => {
-            let exit = if f.status == "malformed" || f.status == "non_finite" {
+            let exit = if matches!(
+                f.status.as_str(),
+                "malformed" | "non_finite" | "out_of_range"
+            ) {
                 Exit::Usage
             } else {
                 Exit::Failure

@@ -13,7 +13,10 @@ use spider_table::ValueUnit;
 
 use super::{ExportError, Format, Quantisation, encode, exporter, quantisation};
 use crate::gait::{self, CheckReport, GaitSpec, PlanError};
-use crate::io::{sha256_hex, write_atomic};
+use std::io::Write as _;
+
+use crate::io::atomic::Prepared;
+use crate::io::{AtomicFile, Durability, sha256_hex};
 use crate::robot::{Robot, RobotSource};
 use crate::table::GaitTable;
 
@@ -472,7 +475,11 @@ fn manifest(
     }
 }
 
-/// Writes every table atomically, then the manifest.
+/// Writes the set: every table and the manifest complete on disk in
+/// temporary files first (any failure there removes them and leaves the old
+/// set as it was), then renamed into place, the manifest last. A set torn by
+/// an interruption during the renames is told by its manifest: the files
+/// it lists do not all have their digests (see docs/table-format.md).
 fn write_set(
     pending: &[Pending],
     manifest: &Manifest,
@@ -483,22 +490,66 @@ fn write_set(
     dirs.push(out_dir);
     dirs.sort();
     dirs.dedup();
-    for dir in dirs {
+    for dir in &dirs {
         std::fs::create_dir_all(dir).map_err(|source| JobError::Write {
             path: dir.to_path_buf(),
-            source,
-        })?;
-    }
-    for (path, bytes) in pending {
-        progress(&format!("writing {}", path.display()));
-        write_atomic(path, bytes).map_err(|source| JobError::Write {
-            path: path.clone(),
             source,
         })?;
     }
     // Serialising a struct of strings and numbers into memory cannot fail.
     let mut json = serde_json::to_vec_pretty(manifest).unwrap_or_default();
     json.push(b'\n');
-    let path = out_dir.join(MANIFEST);
-    write_atomic(&path, &json).map_err(|source| JobError::Write { path, source })
+    let manifest_path = out_dir.join(MANIFEST);
+    let mut prepared = Vec::with_capacity(pending.len() + 1);
+    for (path, bytes) in pending
+        .iter()
+        .map(|(p, b)| (p, b.as_slice()))
+        .chain(std::iter::once((&manifest_path, json.as_slice())))
+    {
+        progress(&format!("writing {}", path.display()));
+        prepared.push(prepare(path, bytes)?);
+    }
+    // The commit: renames only, the manifest last.
+    for (path, file) in pending
+        .iter()
+        .map(|(p, _)| p)
+        .chain(std::iter::once(&manifest_path))
+        .zip(prepared)
+    {
+        file.rename().map_err(|source| JobError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    for dir in dirs {
+        sync_dir(dir);
+    }
+    Ok(())
+}
+
+/// One file of the set, complete and on disk beside its target.
+fn prepare(path: &Path, bytes: &[u8]) -> Result<Prepared, JobError> {
+    let write = |source| JobError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = AtomicFile::create(path).map_err(write)?;
+    if file.is_in_place() {
+        return Err(write(std::io::Error::other(
+            "it is not a regular file; a table set is written only into regular files",
+        )));
+    }
+    file.write_all(bytes).map_err(write)?;
+    file.prepare(Durability::Synced).map_err(write)
+}
+
+/// Flushes a folder's entries (the renames) to disk, where the system
+/// allows it.
+fn sync_dir(dir: &Path) {
+    #[cfg(unix)]
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
 }

@@ -11,6 +11,7 @@ pub mod c_header;
 pub mod csv;
 pub mod job;
 pub mod json;
+pub mod set;
 
 use nalgebra::Point3;
 
@@ -23,6 +24,7 @@ use crate::table::GaitTable;
 use crate::units::{deg_to_rad, rad_to_deg};
 
 pub use job::{ExportOptions, Exported, GaitSource, JobError, Manifest, export};
+pub use set::{SetError, SetManifest};
 
 /// Why a table cannot be exported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

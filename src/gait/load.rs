@@ -20,6 +20,29 @@ use spider_table::MAX_NAME_BYTES;
 /// Why a gait file could not be loaded (file, line, column, message).
 pub type GaitFileError = FileError;
 
+/// The bounds of the gait file's numbers (docs/gait-format.md#bounds), so
+/// that a table's size and every time and position in it stay finite and
+/// fit the exported fields.
+pub mod bounds {
+    use crate::io::validate::Bound;
+
+    /// Clearances, margins and neutral reaches.
+    pub const DISTANCE_MM: Bound = Bound::closed(0.0, 10_000.0, "mm");
+    /// The lift of a swinging foot.
+    pub const LIFT_MM: Bound = Bound::above(0.0, 10_000.0, "mm");
+    /// Positions in the body frame: the stance height, neutral feet.
+    pub const POSITION_MM: Bound = Bound::closed(-10_000.0, 10_000.0, "mm");
+    /// One cycle: at most an hour.
+    pub const CYCLE_TIME_MS: Bound = Bound::above(0.0, 3_600_000.0, "ms");
+    /// The largest joint step between frames.
+    pub const JOINT_STEP_DEG: Bound = Bound::above(0.0, 360.0, "deg");
+    /// Frames of one swing, push or sway: at most this many, so that a
+    /// cycle has at most 4 × 3 × 1000 frames.
+    pub const MAX_PHASE_FRAMES: u32 = 1000;
+}
+
+use bounds::*;
+
 /// Loads and validates a gait file.
 pub fn load(path: &Path) -> Result<GaitSpec, GaitFileError> {
     load_str(&yaml::read(path, "gait file")?, path)
@@ -168,11 +191,13 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
             x
         }
     };
-    let reach_clearance_mm = match &raw.reach_clearance_mm {
-        None => 0.0,
-        Some(v) => f.non_negative(v, "reach_clearance_mm")?,
-    };
-    let stance_height_mm = f.finite(&raw.stance_height_mm, "stance_height_mm")?;
+    let reach_clearance_mm = f.within_or(
+        raw.reach_clearance_mm.as_ref(),
+        "reach_clearance_mm",
+        DISTANCE_MM,
+        0.0,
+    )?;
+    let stance_height_mm = f.within(&raw.stance_height_mm, "stance_height_mm", POSITION_MM)?;
     if stance_height_mm >= 0.0 {
         return f.fail(
             position(&raw.stance_height_mm),
@@ -181,13 +206,13 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
             ),
         );
     }
-    let lift_height_mm = f.positive(&raw.lift_height_mm, "lift_height_mm")?;
+    let lift_height_mm = f.within(&raw.lift_height_mm, "lift_height_mm", LIFT_MM)?;
     let neutral = match &raw.neutral {
         None => NeutralRule::Robot,
         Some(n) => neutral(&f, n)?,
     };
     let frames = frame_counts(&f, &raw.frames.value)?;
-    let cycle_time_ms = f.positive(&raw.cycle_time_ms, "cycle_time_ms")?;
+    let cycle_time_ms = f.within(&raw.cycle_time_ms, "cycle_time_ms", CYCLE_TIME_MS)?;
     let min_stability_margin_mm =
         f.finite(&raw.min_stability_margin_mm, "min_stability_margin_mm")?;
     if min_stability_margin_mm < 0.0 {
@@ -198,10 +223,17 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
             ),
         );
     }
-    let max_joint_step_deg = match &raw.max_joint_step_deg {
-        None => 15.0,
-        Some(v) => f.positive(v, "max_joint_step_deg")?,
-    };
+    f.within(
+        &raw.min_stability_margin_mm,
+        "min_stability_margin_mm",
+        DISTANCE_MM,
+    )?;
+    let max_joint_step_deg = f.within_or(
+        raw.max_joint_step_deg.as_ref(),
+        "max_joint_step_deg",
+        JOINT_STEP_DEG,
+        15.0,
+    )?;
     Ok(GaitSpec {
         name: raw.name.value,
         description: raw.description,
@@ -327,19 +359,25 @@ fn neutral(f: &Fields<'_>, n: &Spanned<RawNeutral>) -> Result<NeutralRule, GaitF
     match &n.value {
         RawNeutral::Robot => Ok(NeutralRule::Robot),
         RawNeutral::ReachMm(r) => {
-            if !(r.is_finite() && *r > 0.0) {
+            if !(r.is_finite() && *r > 0.0 && *r <= DISTANCE_MM.max) {
                 return f.fail(
                     position(n),
-                    format!("neutral reach_mm must be a positive finite number, got {r}"),
+                    format!(
+                        "neutral reach_mm must be a positive finite number up to {} mm, got {r}",
+                        DISTANCE_MM.max
+                    ),
                 );
             }
             Ok(NeutralRule::ReachMm(*r))
         }
         RawNeutral::FeetBodyMm(feet) => {
-            if feet.iter().flatten().any(|v| !v.is_finite()) {
+            if feet.iter().flatten().any(|&v| !POSITION_MM.contains(v)) {
                 return f.fail(
                     position(n),
-                    "neutral feet_body_mm must hold four finite [x, y] pairs".to_string(),
+                    format!(
+                        "neutral feet_body_mm must hold four [x, y] pairs, each within {}",
+                        POSITION_MM.describe()
+                    ),
                 );
             }
             Ok(NeutralRule::FeetBody(feet.map(|[x, y]| Point2::new(x, y))))
@@ -357,6 +395,22 @@ fn frame_counts(f: &Fields<'_>, raw: &RawFrames) -> Result<FrameCounts, GaitFile
                 raw.swing.value
             ),
         );
+    }
+    let counts = [(&raw.swing, "frames.swing"), (&raw.push, "frames.push")];
+    for (count, what) in counts
+        .into_iter()
+        .chain(raw.sway.as_ref().map(|s| (s, "frames.sway")))
+    {
+        if count.value > MAX_PHASE_FRAMES {
+            return f.fail(
+                position(count),
+                format!(
+                    "{what} must be at most {MAX_PHASE_FRAMES} (a cycle of at most {} frames), got {}",
+                    12 * MAX_PHASE_FRAMES,
+                    count.value
+                ),
+            );
+        }
     }
     if raw.push.value < 1 {
         return f.fail(

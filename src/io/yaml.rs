@@ -28,7 +28,12 @@ pub struct YamlError {
 /// The error message is one line without the backend's source snippet (which
 /// would name the input `<input>`); callers put the file path in front.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, YamlError> {
-    serde_saphyr::from_str::<T>(text).map_err(|err| {
+    // Strict: YAML 1.2 booleans only (`true`/`false`, not `yes`/`on`), and no
+    // tags the files do not use (`!custom 2.2` is an error, not a number).
+    let mut options = serde_saphyr::Options::default();
+    options.strict_booleans = true;
+    options.reject_unsupported_tags = true;
+    serde_saphyr::from_str_with_options::<T>(text, options).map_err(|err| {
         let (line, column) = err
             .location()
             .map(|l| (l.line(), l.column()))
@@ -41,8 +46,26 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, YamlError> {
             .strip_suffix(suffix.as_str())
             .unwrap_or(&plain)
             .replace(['\n', '\r'], " ")
-            // A hint about the backend's options means nothing to a user.
-            .replace(", set DuplicateKeyPolicy in Options if acceptable", "");
+            // A hint about the backend's API means nothing to a user.
+            .replace(", set DuplicateKeyPolicy in Options if acceptable", "")
+            .replace(
+                "cannot deserialize null into string; use Option<String>",
+                "a text value is required here, not null (~ or nothing)",
+            )
+            .replace(
+                "invalid boolean (strict mode expects true/false)",
+                "not a boolean: write true or false (yes, no, on and off are not booleans here)",
+            );
+        let message = if message.starts_with("unsupported tag") {
+            format!("{message}: these files use no YAML tags")
+        } else {
+            message
+        };
+        let message = if message.contains("from_str_multiple") {
+            "the file holds more than one YAML document (a second `---` line); keep one".to_string()
+        } else {
+            message
+        };
         YamlError {
             line,
             column,

@@ -16,7 +16,6 @@
 //! (trimmed); computed numbers are written in the shortest form that reads
 //! back to the same `f64` (zmij), so nothing is lost in the file.
 
-use std::borrow::Cow;
 use std::io::{self, Read, Write};
 use std::ops::Range;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -457,28 +456,73 @@ struct Failures {
 }
 
 impl Failures {
-    fn record(&mut self, line: u64, status: &str, message: String) -> Result<(), BatchError> {
+    /// Counts a failed row; `message` is called only when the row is kept
+    /// for the report or stops a strict run.
+    fn record(
+        &mut self,
+        line: u64,
+        status: &str,
+        message: impl FnOnce() -> String,
+    ) -> Result<(), BatchError> {
+        let kept = self.summary.first_failures.len() < BatchSummary::KEPT_FAILURES;
+        if !self.strict && !kept {
+            self.summary.failed += 1;
+            return Ok(());
+        }
         let failure = RowFailure {
             line,
             status: status.to_string(),
-            message,
+            message: message(),
         };
         if self.strict {
             return Err(BatchError::Row(failure));
         }
         self.summary.failed += 1;
-        if self.summary.first_failures.len() < BatchSummary::KEPT_FAILURES {
-            self.summary.first_failures.push(failure);
-        }
+        self.summary.first_failures.push(failure);
         Ok(())
     }
 }
 
 /// What one input row became: status, and output values (None = blank).
+/// A failure keeps its error, not its message: the message is written only
+/// for the rows that are reported, so a failed row costs what a good one
+/// does.
 struct Outcome<const N: usize> {
     values: [Option<f64>; N],
-    status: Cow<'static, str>,
-    failure: Option<String>,
+    status: &'static str,
+    failure: Option<Failure>,
+}
+
+/// Why a row failed, formatted only when it is reported.
+#[derive(Debug, Clone, Copy)]
+enum Failure {
+    Ik(IkError),
+    FkNonFinite(FkNonFinite),
+    FkLimit {
+        leg: LegId,
+        joint: usize,
+        value: f64,
+        unit: AngleUnit,
+    },
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Ik(e) => e.fmt(f),
+            Failure::FkNonFinite(e) => e.fmt(f),
+            Failure::FkLimit {
+                leg,
+                joint,
+                value,
+                unit,
+            } => write!(
+                f,
+                "{leg}: q{joint} = {value} {} is outside the joint limits",
+                unit.name()
+            ),
+        }
+    }
 }
 
 /// The solving side: takes chunks in order, computes, writes.
@@ -509,7 +553,7 @@ fn consume<const N: usize>(
             fails.summary.rows += 1;
             match &input.parsed {
                 Err(message) => {
-                    fails.record(input.line, "malformed", message.clone())?;
+                    fails.record(input.line, "malformed", || message.clone())?;
                     let row = Row {
                         names: layout.header_out,
                         leg: None,
@@ -520,8 +564,8 @@ fn consume<const N: usize>(
                 }
                 Ok((leg, given)) => {
                     let out = compute(*leg, *given);
-                    if let Some(message) = out.failure {
-                        fails.record(input.line, &out.status, message)?;
+                    if let Some(failure) = out.failure {
+                        fails.record(input.line, out.status, || failure.to_string())?;
                     }
                     let mut values = [None; 12];
                     values[..3].copy_from_slice(&given.map(Some));
@@ -530,7 +574,7 @@ fn consume<const N: usize>(
                         names: layout.header_out,
                         leg: Some(*leg),
                         values: &values[..3 + N],
-                        status: &out.status,
+                        status: out.status,
                     };
                     sink.row(&chunk, input, &row)?;
                 }
@@ -629,16 +673,13 @@ pub fn solve_stream<R: Read + Send, W: Write + Send>(
         |leg_id, p| match solve_target(robot, leg_id, p, frame, knee) {
             Ok(sol) => Outcome {
                 values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
-                status: Cow::Borrowed("ok"),
+                status: "ok",
                 failure: None,
             },
             Err(e) => Outcome {
                 values: [None; 3],
-                status: match &e {
-                    IkError::NonFinite { .. } => Cow::Borrowed("non_finite"),
-                    IkError::Unreachable { reason, .. } => Cow::Owned(reason.code(leg_id)),
-                },
-                failure: Some(e.to_string()),
+                status: e.code(),
+                failure: Some(Failure::Ik(e)),
             },
         },
     )
@@ -751,8 +792,8 @@ pub fn fk_stream<R: Read + Send, W: Write + Send>(
             Err(e) => {
                 return Outcome {
                     values: [None; 6],
-                    status: Cow::Borrowed("non_finite"),
-                    failure: Some(e.to_string()),
+                    status: "non_finite",
+                    failure: Some(Failure::FkNonFinite(e)),
                 };
             }
         };
@@ -761,17 +802,18 @@ pub fn fk_stream<R: Read + Send, W: Write + Send>(
         match a.first_outside() {
             None => Outcome {
                 values,
-                status: Cow::Borrowed("ok"),
+                status: "ok",
                 failure: None,
             },
             Some(j) => Outcome {
                 values,
-                status: Cow::Owned(format!("limit_{}", leg_id.joint_name(j))),
-                failure: Some(format!(
-                    "{leg_id}: q{j} = {} {} is outside the joint limits",
-                    q_in[j - 1],
-                    unit.name()
-                )),
+                status: super::ik::limit_code(leg_id, j),
+                failure: Some(Failure::FkLimit {
+                    leg: leg_id,
+                    joint: j,
+                    value: q_in[j - 1],
+                    unit,
+                }),
             },
         }
     })

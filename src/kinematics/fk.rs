@@ -22,6 +22,28 @@ pub fn foot_leg(leg: &Leg, q_rad: &JointAngles) -> Point3<f64> {
     Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)])
 }
 
+/// Foot position (mm) in the leg frame for joint angles `q_rad`: the
+/// product of [`foot_leg`] written out for the paper's leg family (α =
+/// ±90°, 0, 0 and d2 = d3 = 0, which the robot loader enforces), three
+/// `sin_cos` instead of six and two 4×4 products. With θi = qi + θ_offset,i
+/// the femur and tibia put the foot at
+/// `(X, Y) = (a2 cos θ2 + a3 cos(θ2 + θ3), a2 sin θ2 + a3 sin(θ2 + θ3))` in
+/// the coxa's frame, which `Rz(θ1) · Tz(d1) · Tx(a1) · Rx(α1)` carries into
+/// the leg frame. This is the FK that checks every IK answer.
+pub fn foot_leg_planar(leg: &Leg, q_rad: &JointAngles) -> Point3<f64> {
+    let [j1, j2, j3] = &leg.dh;
+    let th1 = q_rad[0] + j1.theta_offset_rad;
+    let th2 = q_rad[1] + j2.theta_offset_rad;
+    let th23 = th2 + q_rad[2] + j3.theta_offset_rad;
+    let (s1, c1) = th1.sin_cos();
+    let (s2, c2) = th2.sin_cos();
+    let (s23, c23) = th23.sin_cos();
+    let (sa, ca) = j1.alpha_rad.sin_cos();
+    let x = j1.a_mm + j2.a_mm * c2 + j3.a_mm * c23;
+    let y = j2.a_mm * s2 + j3.a_mm * s23;
+    Point3::new(c1 * x - s1 * ca * y, s1 * x + c1 * ca * y, j1.d_mm + sa * y)
+}
+
 /// Foot position (mm) in the body frame for joint angles `q_rad`.
 pub fn foot_body(robot: &Robot, leg: LegId, q_rad: &JointAngles) -> Point3<f64> {
     let leg = robot.leg(leg);

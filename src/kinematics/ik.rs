@@ -18,6 +18,7 @@ use std::fmt;
 use nalgebra::Point3;
 
 use super::JointAngles;
+use super::fk::foot_leg_planar;
 use crate::robot::{JointLimits, Knee, Leg, LegId, Robot};
 use crate::units::{Millimetres, Radians, rad_to_deg, wrap_pi};
 
@@ -65,12 +66,12 @@ pub enum Reason {
 
 impl Reason {
     /// A short machine-readable code for batch status columns:
-    /// `too_far`, `too_close`, or `limit_L{i}{j}`.
-    pub fn code(&self, leg: LegId) -> String {
+    /// `too_far`, `too_close`, or `limit_L{i}{j}` (no allocation).
+    pub fn code(&self, leg: LegId) -> &'static str {
         match self {
-            Reason::TooFar { .. } => "too_far".to_string(),
-            Reason::TooClose { .. } => "too_close".to_string(),
-            Reason::JointLimit { joint, .. } => format!("limit_{}", leg.joint_name(*joint)),
+            Reason::TooFar { .. } => "too_far",
+            Reason::TooClose { .. } => "too_close",
+            Reason::JointLimit { joint, .. } => limit_code(leg, *joint),
         }
     }
 
@@ -132,6 +133,31 @@ pub enum IkError {
         /// The value given.
         value: f64,
     },
+    /// A target coordinate is finite but farther than any leg could be
+    /// asked to reach (beyond ±[`MAX_TARGET_MM`]).
+    #[error(
+        "{leg}: target {axis} = {value} mm is out of range (at most {MAX_TARGET_MM} mm from the leg frame's origin)"
+    )]
+    OutOfRange {
+        /// The leg.
+        leg: LegId,
+        /// `x`, `y` or `z`.
+        axis: char,
+        /// The value given.
+        value: f64,
+    },
+    /// The closed form gave angles whose forward kinematics miss the target
+    /// by more than [`FK_TOLERANCE_MM`] (it happens only when the robot's
+    /// numbers defeat double precision): no answer rather than a wrong one.
+    #[error("{leg}: the angles found for target ({:.3}, {:.3}, {:.3}) mm (leg frame) miss it by {residual_mm:.3e} mm by forward kinematics (more than {FK_TOLERANCE_MM:e} mm); check the robot's DH parameters", target_leg_mm[0], target_leg_mm[1], target_leg_mm[2])]
+    FkMismatch {
+        /// The leg.
+        leg: LegId,
+        /// The target in the leg frame (mm).
+        target_leg_mm: [f64; 3],
+        /// How far FK of the angles is from it (mm).
+        residual_mm: f64,
+    },
     /// The target is out of reach for the chosen knee branch.
     #[error("{leg}: target ({:.3}, {:.3}, {:.3}) mm (leg frame) unreachable with knee {knee}: {reason}", target_leg_mm[0], target_leg_mm[1], target_leg_mm[2])]
     Unreachable {
@@ -145,6 +171,46 @@ pub enum IkError {
         reason: Reason,
     },
 }
+
+/// The batch status of a joint outside its limits: `limit_L{i}{j}` for
+/// joint `joint` (1..=3) of `leg`.
+pub fn limit_code(leg: LegId, joint: usize) -> &'static str {
+    const LIMITS: [[&str; 3]; 4] = [
+        ["limit_L11", "limit_L12", "limit_L13"],
+        ["limit_L21", "limit_L22", "limit_L23"],
+        ["limit_L31", "limit_L32", "limit_L33"],
+        ["limit_L41", "limit_L42", "limit_L43"],
+    ];
+    LIMITS[leg.index()][joint.clamp(1, 3) - 1]
+}
+
+impl IkError {
+    /// The batch status code: `non_finite`, `out_of_range`, `fk_mismatch`,
+    /// or the [`Reason::code`] of an unreachable target.
+    pub fn code(&self) -> &'static str {
+        match self {
+            IkError::NonFinite { .. } => "non_finite",
+            IkError::OutOfRange { .. } => "out_of_range",
+            IkError::FkMismatch { .. } => "fk_mismatch",
+            IkError::Unreachable { leg, reason, .. } => reason.code(*leg),
+        }
+    }
+
+    /// True for a bad input (non-finite or out of range), false for a
+    /// target that has no answer.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, IkError::NonFinite { .. } | IkError::OutOfRange { .. })
+    }
+}
+
+/// An IK answer must put the foot this close to its target by forward
+/// kinematics ([`crate::kinematics::fk::foot_leg_planar`]), or it is an
+/// error (mm).
+pub const FK_TOLERANCE_MM: f64 = 1e-6;
+
+/// Targets farther than this from the leg frame's origin in any axis (mm)
+/// are out of range: 1 km, far beyond any leg, and far from overflow.
+pub const MAX_TARGET_MM: f64 = 1e6;
 
 /// Relative slack at the workspace boundary, so that a target computed by FK
 /// of a fully stretched or folded leg is not rejected for rounding.
@@ -220,13 +286,37 @@ fn check_limits(leg: LegId, limits: &[JointLimits; 3], q: &JointAngles) -> Resul
 
 /// IK of one leg for a foot position in the leg frame (mm).
 ///
-/// Returns joint angles inside the limits for the requested knee branch, or
-/// the reason none exists. Never returns NaN: non-finite input is
-/// [`IkError::NonFinite`].
+/// Returns joint angles inside the limits for the requested knee branch
+/// whose forward kinematics reach the target within [`FK_TOLERANCE_MM`],
+/// or the reason none exists. Never returns NaN: non-finite input is
+/// [`IkError::NonFinite`], input beyond ±[`MAX_TARGET_MM`] is
+/// [`IkError::OutOfRange`].
 pub fn solve_leg(leg: &Leg, foot_leg: &Point3<f64>, knee: Knee) -> Result<IkSolution, IkError> {
+    let solution = solve_closed_form(leg, foot_leg, knee)?;
+    let residual_mm = (foot_leg_planar(leg, &solution.q_rad) - foot_leg).norm();
+    // `!(<=)` also refuses a NaN residual.
+    if !(residual_mm <= FK_TOLERANCE_MM) {
+        return Err(IkError::FkMismatch {
+            leg: leg.id,
+            target_leg_mm: [foot_leg.x, foot_leg.y, foot_leg.z],
+            residual_mm,
+        });
+    }
+    Ok(solution)
+}
+
+/// The closed form of [`solve_leg`], before its FK check.
+fn solve_closed_form(leg: &Leg, foot_leg: &Point3<f64>, knee: Knee) -> Result<IkSolution, IkError> {
     for (axis, value) in ['x', 'y', 'z'].into_iter().zip(foot_leg.iter()) {
         if !value.is_finite() {
             return Err(IkError::NonFinite {
+                leg: leg.id,
+                axis,
+                value: *value,
+            });
+        }
+        if value.abs() > MAX_TARGET_MM {
+            return Err(IkError::OutOfRange {
                 leg: leg.id,
                 axis,
                 value: *value,

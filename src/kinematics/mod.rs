@@ -15,8 +15,8 @@ pub mod fk;
 pub mod ik;
 pub mod jacobian;
 
-pub use fk::{foot_body, foot_leg, joint_frames_leg};
-pub use ik::{IkError, IkSolution, Reason, solve_body, solve_leg};
+pub use fk::{foot_body, foot_leg, foot_leg_planar, joint_frames_leg};
+pub use ik::{FK_TOLERANCE_MM, IkError, IkSolution, MAX_TARGET_MM, Reason, solve_body, solve_leg};
 pub use jacobian::jacobian_leg;
 
 /// The three joint angles q1 (coxa), q2 (femur), q3 (tibia) in radians.

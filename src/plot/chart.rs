@@ -179,6 +179,13 @@ pub(super) fn save_as(
             // plotters writes the PNG by path, choosing the encoder by the
             // extension: draw into a temporary .png beside the target.
             let tmp = AtomicFile::create_with_suffix(path, ".png").map_err(write_err)?;
+            if tmp.is_in_place() {
+                // The PNG encoder writes by path and names the format by the
+                // extension: it cannot stream into a device or a FIFO.
+                return Err(write_err(std::io::Error::other(
+                    "a PNG can only be written into a regular file (SVG can go anywhere)",
+                )));
+            }
             {
                 let root = BitMapBackend::new(tmp.temp_path(), size).into_drawing_area();
                 root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;

@@ -23,6 +23,38 @@ use crate::units::deg_to_rad;
 /// Why a robot file could not be loaded (file, line, column, message).
 pub type RobotError = FileError;
 
+/// The bounds of the robot file's numbers (docs/robot-format.md#bounds):
+/// anything a real leg-and-servo robot can have, and small enough that
+/// every quantity derived from them (FK, reach, margins, inertias) stays
+/// finite.
+pub mod bounds {
+    use crate::io::validate::Bound;
+
+    /// Link lengths L2, L3, body length and width, neutral reach.
+    pub const LENGTH_MM: Bound = Bound::above(0.0, 10_000.0, "mm");
+    /// The coxa length L1 (may be 0).
+    pub const COXA_MM: Bound = Bound::closed(0.0, 10_000.0, "mm");
+    /// Positions in the body frame: mounts, the centre of mass, the coxa
+    /// offset d1, the sensor.
+    pub const POSITION_MM: Bound = Bound::closed(-10_000.0, 10_000.0, "mm");
+    /// The robot's mass.
+    pub const MASS_KG: Bound = Bound::above(0.0, 1_000.0, "kg");
+    /// DH θ offsets.
+    pub const OFFSET_DEG: Bound = Bound::closed(-360.0, 360.0, "deg");
+    /// Yaw angles (mount, sensor) and joint limits.
+    pub const ANGLE_DEG: Bound = Bound::closed(-180.0, 180.0, "deg");
+    /// Joint speed limits.
+    pub const SPEED_DEG_S: Bound = Bound::above(0.0, 36_000.0, "deg/s");
+    /// Servo pulse widths.
+    pub const PULSE_US: Bound = Bound::above(0.0, 100_000.0, "us");
+    /// Servo gain.
+    pub const US_PER_DEG: Bound = Bound::above(0.0, 1_000.0, "us/deg");
+    /// Ultrasonic ranges.
+    pub const RANGE_CM: Bound = Bound::closed(0.0, 100_000.0, "cm");
+}
+
+use bounds::*;
+
 /// Loads and validates a robot file.
 pub fn load(path: &Path) -> Result<Robot, RobotError> {
     load_file(path).map(|(robot, _)| robot)
@@ -269,25 +301,18 @@ impl Validator<'_> {
 
     fn ultrasonic(&self, raw: &Spanned<RawUltrasonic>) -> Result<Ultrasonic, RobotError> {
         let u = &raw.value;
-        let p = u.position_mm.value;
-        if p.iter().any(|v| !v.is_finite()) {
-            return self.f.fail(
-                position(&u.position_mm),
-                format!(
-                    "sensors.ultrasonic.position_mm must be three finite numbers [x, y, z], got {p:?}"
-                ),
-            );
-        }
-        let yaw = match &u.yaw_deg {
-            Some(v) => self.f.finite(v, "sensors.ultrasonic.yaw_deg")?,
-            None => 0.0,
-        };
-        if !(-180.0..=180.0).contains(&yaw) {
-            return self.f.fail(
-                position(u.yaw_deg.as_ref().unwrap_or(&u.beam_width_deg)),
-                format!("sensors.ultrasonic.yaw_deg must lie within [-180, 180], got {yaw}"),
-            );
-        }
+        let p = self.f.each_within(
+            u.position_mm.value,
+            position(&u.position_mm),
+            "sensors.ultrasonic.position_mm",
+            POSITION_MM,
+        )?;
+        let yaw = self.f.within_or(
+            u.yaw_deg.as_ref(),
+            "sensors.ultrasonic.yaw_deg",
+            ANGLE_DEG,
+            0.0,
+        )?;
         let beam = self
             .f
             .positive(&u.beam_width_deg, "sensors.ultrasonic.beam_width_deg")?;
@@ -300,11 +325,12 @@ impl Validator<'_> {
             );
         }
         let [lo, hi] = u.range_cm.value;
-        if !lo.is_finite() || !hi.is_finite() || lo < 0.0 || lo >= hi {
+        if !RANGE_CM.contains(lo) || !RANGE_CM.contains(hi) || lo >= hi {
             return self.f.fail(
                 position(&u.range_cm),
                 format!(
-                    "sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max, got [{lo}, {hi}]"
+                    "sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max <= {}, got [{lo}, {hi}]",
+                    RANGE_CM.max
                 ),
             );
         }
@@ -402,16 +428,15 @@ impl Validator<'_> {
 
     fn body(&self, raw: &Spanned<RawBody>) -> Result<Body, RobotError> {
         let b = &raw.value;
-        let length_mm = self.f.positive(&b.length_mm, "body.length_mm")?;
-        let width_mm = self.f.positive(&b.width_mm, "body.width_mm")?;
-        let mass_kg = self.f.positive(&b.mass_kg, "body.mass_kg")?;
-        let com = b.com_mm.value;
-        if com.iter().any(|v| !v.is_finite()) {
-            return self.f.fail(
-                position(&b.com_mm),
-                format!("body.com_mm must be three finite numbers [x, y, z], got {com:?}"),
-            );
-        }
+        let length_mm = self.f.within(&b.length_mm, "body.length_mm", LENGTH_MM)?;
+        let width_mm = self.f.within(&b.width_mm, "body.width_mm", LENGTH_MM)?;
+        let mass_kg = self.f.within(&b.mass_kg, "body.mass_kg", MASS_KG)?;
+        let com = self.f.each_within(
+            b.com_mm.value,
+            position(&b.com_mm),
+            "body.com_mm",
+            POSITION_MM,
+        )?;
         Ok(Body {
             length_mm,
             width_mm,
@@ -465,11 +490,12 @@ impl Validator<'_> {
             return missing("max_speed_deg_s");
         };
         let max_speed_deg_s = speed_raw.value;
-        if max_speed_deg_s.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+        if max_speed_deg_s.iter().any(|&v| !SPEED_DEG_S.contains(v)) {
             return self.f.fail(
                 position(speed_raw),
                 format!(
-                    "{label} max_speed_deg_s must be three positive finite numbers, got {max_speed_deg_s:?}"
+                    "{label} max_speed_deg_s must be three numbers within {}, got {max_speed_deg_s:?}",
+                    SPEED_DEG_S.describe()
                 ),
             );
         }
@@ -481,9 +507,9 @@ impl Validator<'_> {
         else {
             return missing("neutral_reach_mm");
         };
-        let neutral_reach_mm = self
-            .f
-            .positive(reach_raw, &format!("{label} neutral_reach_mm"))?;
+        let neutral_reach_mm =
+            self.f
+                .within(reach_raw, &format!("{label} neutral_reach_mm"), LENGTH_MM)?;
 
         let servo = self.servos(
             r.servo.as_ref(),
@@ -518,12 +544,18 @@ impl Validator<'_> {
         mirror_for: Option<LegId>,
     ) -> Result<Mount, RobotError> {
         let v = &m.value;
-        let x = self.f.finite(&v.x_mm, &format!("{label} mount x_mm"))?;
-        let y = self.f.finite(&v.y_mm, &format!("{label} mount y_mm"))?;
-        let z = match &v.z_mm {
-            Some(z) => self.f.finite(z, &format!("{label} mount z_mm"))?,
-            None => 0.0,
-        };
+        let x = self
+            .f
+            .within(&v.x_mm, &format!("{label} mount x_mm"), POSITION_MM)?;
+        let y = self
+            .f
+            .within(&v.y_mm, &format!("{label} mount y_mm"), POSITION_MM)?;
+        let z = self.f.within_or(
+            v.z_mm.as_ref(),
+            &format!("{label} mount z_mm"),
+            POSITION_MM,
+            0.0,
+        )?;
         let yaw = self
             .f
             .finite(&v.yaw_deg, &format!("{label} mount yaw_deg"))?;
@@ -578,27 +610,25 @@ impl Validator<'_> {
             let name = format!("{label} {} (joint {})", JOINT_NAMES[j], j + 1);
             let a = &jr.value;
             let a_mm = if j == 0 {
-                let v = self.f.finite(&a.a_mm, &format!("{name} a_mm"))?;
-                if v < 0.0 {
-                    return self.f.fail(
-                        position(&a.a_mm),
-                        format!("{name} a_mm (coxa length L1) must be >= 0, got {v}"),
-                    );
-                }
-                v
-            } else {
                 self.f
-                    .positive(&a.a_mm, &format!("{name} a_mm (link length L{})", j + 1))?
+                    .within(&a.a_mm, &format!("{name} a_mm (coxa length L1)"), COXA_MM)?
+            } else {
+                self.f.within(
+                    &a.a_mm,
+                    &format!("{name} a_mm (link length L{})", j + 1),
+                    LENGTH_MM,
+                )?
             };
             let alpha = self.f.finite(&a.alpha_deg, &format!("{name} alpha_deg"))?;
-            let d = match &a.d_mm {
-                Some(d) => self.f.finite(d, &format!("{name} d_mm"))?,
-                None => 0.0,
-            };
-            let offset = match &a.theta_offset_deg {
-                Some(o) => self.f.finite(o, &format!("{name} theta_offset_deg"))?,
-                None => 0.0,
-            };
+            let d = self
+                .f
+                .within_or(a.d_mm.as_ref(), &format!("{name} d_mm"), POSITION_MM, 0.0)?;
+            let offset = self.f.within_or(
+                a.theta_offset_deg.as_ref(),
+                &format!("{name} theta_offset_deg"),
+                OFFSET_DEG,
+                0.0,
+            )?;
             // The closed-form IK (eqs. 3–5) holds for the paper's leg
             // family: α = (±90°, 0, 0) and no lateral offsets d2, d3.
             let alpha_ok = if j == 0 {
@@ -679,10 +709,12 @@ impl Validator<'_> {
             }
             let channel = pick!(channel).value;
             let centre = pick!(centre_us);
-            let centre_us = self.f.positive(centre, &format!("{name} centre_us"))?;
-            let us_per_deg = self
+            let centre_us = self
                 .f
-                .positive(pick!(us_per_deg), &format!("{name} us_per_deg"))?;
+                .within(centre, &format!("{name} centre_us"), PULSE_US)?;
+            let us_per_deg =
+                self.f
+                    .within(pick!(us_per_deg), &format!("{name} us_per_deg"), US_PER_DEG)?;
             let dir = pick!(direction);
             if dir.value != 1 && dir.value != -1 {
                 return self.f.fail(
@@ -691,9 +723,9 @@ impl Validator<'_> {
                 );
             }
             let min = pick!(min_us);
-            let min_us = self.f.positive(min, &format!("{name} min_us"))?;
+            let min_us = self.f.within(min, &format!("{name} min_us"), PULSE_US)?;
             let max = pick!(max_us);
-            let max_us = self.f.positive(max, &format!("{name} max_us"))?;
+            let max_us = self.f.within(max, &format!("{name} max_us"), PULSE_US)?;
             if min_us >= max_us {
                 return self.f.fail(
                     position(max),

@@ -42,6 +42,9 @@ pub enum TableError {
         /// Why.
         source: PlayableError,
     },
+    /// The set's manifest says its files are not all from one export.
+    #[error(transparent)]
+    Set(#[from] crate::export::SetError),
     /// A table made for another robot than the rest of the set.
     #[error(
         "table '{path}' cannot be played: its channel map differs from that of '{first}'; export every table from the same robot file"
@@ -78,11 +81,7 @@ pub struct LoadedTable {
 impl LoadedTable {
     /// Reads and validates one file, expecting the binary gait id `id`.
     pub fn load(path: &Path, id: u16) -> Result<LoadedTable, TableError> {
-        let bytes = std::fs::read(path).map_err(|source| TableError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_bytes(&bytes, path, id)
+        Self::from_bytes(&read(path)?, path, id)
     }
 
     /// Validates `bytes` (read from `path`) as a playable table with gait id
@@ -125,6 +124,14 @@ impl LoadedTable {
     }
 }
 
+/// The bytes of a table file.
+fn read(path: &Path) -> Result<Vec<u8>, TableError> {
+    std::fs::read(path).map_err(|source| TableError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl spider_table::Table for LoadedTable {
     fn frame_count(&self) -> usize {
         self.pulses_us.len()
@@ -153,8 +160,19 @@ pub struct TableSet {
 impl TableSet {
     /// Loads `forward` and every gait in `needed` with the transitions
     /// between all of them from `dir`. Any missing or invalid file is an
-    /// error: the controller must not discover it while walking.
+    /// error: the controller must not discover it while walking. When the
+    /// folder has the `manifest.json` of an export, every file must be the
+    /// one it records (a torn set is refused, naming the file).
     pub fn load(dir: &Path, needed: &[Gait]) -> Result<TableSet, TableError> {
+        let manifest = crate::export::SetManifest::read(dir)?;
+        let load = |rel: String, id: u16| -> Result<LoadedTable, TableError> {
+            let path = dir.join(&rel);
+            let bytes = read(&path)?;
+            if let Some(m) = &manifest {
+                m.check(&rel, &bytes)?;
+            }
+            LoadedTable::from_bytes(&bytes, &path, id)
+        };
         let mut gaits: Vec<Gait> = vec![Gait::Forward];
         for g in needed {
             if !gaits.contains(g) {
@@ -180,7 +198,7 @@ impl TableSet {
             Some(_) => Ok(()),
         };
         for &g in &gaits {
-            let t = LoadedTable::load(&dir.join(format!("{}.bin", g.name())), g.id())?;
+            let t = load(format!("{}.bin", g.name()), g.id())?;
             check_channels(&t, &mut set)?;
             set.gaits[g.index()] = Some(t);
         }
@@ -189,11 +207,9 @@ impl TableSet {
                 if a == b {
                     continue;
                 }
-                let path =
-                    dir.join("transitions")
-                        .join(format!("{}-to-{}.bin", a.name(), b.name()));
+                let rel = format!("transitions/{}-to-{}.bin", a.name(), b.name());
                 let id = spider_table::transition_id(a.id(), b.id());
-                let t = LoadedTable::load(&path, id)?;
+                let t = load(rel, id)?;
                 check_channels(&t, &mut set)?;
                 set.transitions[a.index()][b.index()] = Some(t);
             }

@@ -3,7 +3,8 @@
 //! Columns, in any order, with a header line:
 //! `time_ms,distance_cm,smoke,temperature_c` (docs/controller.md).
 //!
-//! - `time_ms`: time of the sample (ms, ≥ 0, decimals allowed); never
+//! - `time_ms`: time of the sample (ms, 0 to 86 400 000, one day;
+//!   decimals allowed); never
 //!   decreasing (time going backwards is an error; equal times: the later
 //!   line wins);
 //! - `distance_cm`: ultrasonic distance (cm, ≥ 0); empty, `none` or `inf`
@@ -23,6 +24,11 @@ use crate::io::columns::{LineError, NamedCsv};
 
 /// A bad trace file (unreadable, or a bad line with its number).
 pub type TraceError = crate::io::CsvFileError;
+
+/// The latest sample time (ms): one day, as the simulator's longest run.
+pub const MAX_TIME_MS: f64 = 86_400_000.0;
+/// The farthest distance a sample may report (cm).
+pub const MAX_DISTANCE_CM: f64 = 100_000.0;
 
 /// The columns a trace must have.
 pub const COLUMNS: [&str; 4] = ["time_ms", "distance_cm", "smoke", "temperature_c"];
@@ -55,10 +61,12 @@ impl Trace {
             let field = |k: usize| row.text(k);
             let number = |k: usize| row.number(k).map_err(to_err);
             let t_ms = number(0)?;
-            if !(0.0..=1e12).contains(&t_ms) {
+            if !(0.0..=MAX_TIME_MS).contains(&t_ms) {
                 return Err(err(
                     line,
-                    format!("time_ms must be between 0 and 1e12, got {t_ms}"),
+                    format!(
+                        "time_ms must be between 0 and {MAX_TIME_MS} (one day, the longest replay), got {t_ms}"
+                    ),
                 ));
             }
             let t_us = (t_ms * 1000.0).round() as u64;
@@ -80,6 +88,14 @@ impl Trace {
                     if d < 0.0 {
                         return Err(err(line, format!("distance_cm must be >= 0, got {d}")));
                     }
+                    if d > MAX_DISTANCE_CM {
+                        return Err(err(
+                            line,
+                            format!(
+                                "distance_cm must be at most {MAX_DISTANCE_CM} (1 km; empty for no echo), got {d}"
+                            ),
+                        ));
+                    }
                     Some(d)
                 }
             };
@@ -96,6 +112,12 @@ impl Trace {
                 }
             };
             let temperature_c = number(3)?;
+            if !(-273.15..=1000.0).contains(&temperature_c) {
+                return Err(err(
+                    line,
+                    format!("temperature_c must lie within [-273.15, 1000], got {temperature_c}"),
+                ));
+            }
             times_us.push(t_us);
             readings.push(Reading {
                 distance_cm,

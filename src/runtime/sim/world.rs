@@ -8,12 +8,19 @@ use nalgebra::Point2;
 use serde::Deserialize;
 
 use crate::geometry::Rect;
-use crate::io::validate::{Fields, Num};
+use crate::io::validate::{Bound, Fields, Num};
 use crate::io::yaml::{self, FileError, Spanned, position};
 use crate::units::deg_to_rad;
 
 /// Why a world file could not be loaded (file, line, column, message).
 pub type WorldError = FileError;
+
+/// Positions in a world: within 10 km of its origin.
+pub const WORLD_POSITION_MM: Bound = Bound::closed(-1e7, 1e7, "mm");
+/// The start heading.
+pub const HEADING_DEG: Bound = Bound::closed(-360.0, 360.0, "deg");
+/// The air temperature.
+pub const TEMPERATURE_C: Bound = Bound::closed(-273.15, 1000.0, "degC");
 
 /// A named rectangle of the world (mm, world frame).
 #[derive(Debug, Clone, PartialEq)]
@@ -102,11 +109,18 @@ pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
     let f = Fields::new(path);
     let invalid = |at: (u64, u64), msg: String| f.error(at, msg);
     let rect = |min: [f64; 2], max: [f64; 2], at: (u64, u64), what: &str| {
-        if min.iter().chain(&max).any(|v| !v.is_finite()) || min[0] >= max[0] || min[1] >= max[1] {
+        if min
+            .iter()
+            .chain(&max)
+            .any(|&v| !WORLD_POSITION_MM.contains(v))
+            || min[0] >= max[0]
+            || min[1] >= max[1]
+        {
             Err(invalid(
                 at,
                 format!(
-                    "{what}: min_mm must be below max_mm in x and y (finite numbers), got min {min:?}, max {max:?}"
+                    "{what}: min_mm must be below max_mm in x and y (numbers within {}), got min {min:?}, max {max:?}",
+                    WORLD_POSITION_MM.describe()
                 ),
             ))
         } else {
@@ -133,10 +147,15 @@ pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
             .collect()
     };
     let start_mm = Point2::new(
-        f.finite(&raw.start.x_mm, "start.x_mm")?,
-        f.finite(&raw.start.y_mm, "start.y_mm")?,
+        f.within(&raw.start.x_mm, "start.x_mm", WORLD_POSITION_MM)?,
+        f.within(&raw.start.y_mm, "start.y_mm", WORLD_POSITION_MM)?,
     );
-    let heading_deg = f.finite_or(raw.start.heading_deg.as_ref(), "start.heading_deg", 0.0)?;
+    let heading_deg = f.within_or(
+        raw.start.heading_deg.as_ref(),
+        "start.heading_deg",
+        HEADING_DEG,
+        0.0,
+    )?;
     let time_limit_s = f.finite(&raw.time_limit_s, "time_limit_s")?;
     if time_limit_s <= 0.0 || time_limit_s > 86_400.0 {
         return Err(invalid(
@@ -148,7 +167,12 @@ pub fn load_str(text: &str, path: &Path) -> Result<World, WorldError> {
         Some(g) => Some(rect(g.value.min_mm, g.value.max_mm, position(g), "goal")?),
         None => None,
     };
-    let temperature_c = f.finite_or(raw.temperature_c.as_ref(), "temperature_c", 20.0)?;
+    let temperature_c = f.within_or(
+        raw.temperature_c.as_ref(),
+        "temperature_c",
+        TEMPERATURE_C,
+        20.0,
+    )?;
     Ok(World {
         name: raw.name,
         description: raw.description,
