@@ -11,7 +11,10 @@
 //! - `batch/binary_end_to_end`: the release binary,
 //!   `spider-ik solve --input FILE --output OUT`, on the same rows written to
 //!   a temporary file (process start, robot load, file I/O and the atomic
-//!   rename of the output included; each run writes a new output file).
+//!   rename of the output included; each run writes a new output file);
+//! - `batch/binary_end_to_end_mixed`: the same with 27 % of the rows
+//!   outside the joint limits, which must cost what good rows cost (their
+//!   messages are built only for the rows reported).
 
 use std::hint::black_box;
 use std::io::Write;
@@ -46,17 +49,26 @@ impl Lcg {
 /// joint angles drawn 5% inside the joint limits of that leg (so that the
 /// rounding to 3 decimals cannot push a target out of the limits).
 fn input_csv(robot: &Robot) -> Vec<u8> {
+    input_csv_with(robot, 0.0)
+}
+
+/// As [`input_csv`], with a share `bad` of the rows made from angles of
+/// which one lies 10–30° beyond its limit.
+fn input_csv_with(robot: &Robot, bad: f64) -> Vec<u8> {
     let mut rng = Lcg(0x5EED_0002);
     let mut csv = Vec::with_capacity(ROWS * 32);
     csv.extend_from_slice(b"leg,x,y,z\n");
     for i in 0..ROWS {
         let id = LegId::ALL[i % 4];
         let leg = robot.leg(id);
-        let q: [f64; 3] = std::array::from_fn(|j| {
+        let mut q: [f64; 3] = std::array::from_fn(|j| {
             let l = leg.limits[j];
             let m = 0.05 * (l.max_rad - l.min_rad);
             rng.uniform(l.min_rad + m, l.max_rad - m)
         });
+        if rng.uniform(0.0, 1.0) < bad {
+            q[2] = leg.limits[2].max_rad + rng.uniform(10.0, 30.0).to_radians();
+        }
         let p = foot_leg(leg, &q);
         writeln!(csv, "{},{:.3},{:.3},{:.3}", id.number(), p.x, p.y, p.z)
             .expect("writing to a Vec cannot fail");
@@ -160,6 +172,36 @@ fn benches(c: &mut Criterion) {
         });
         let written = std::fs::metadata(&out_path).map(|m| m.len()).unwrap_or(0);
         assert_eq!(written, capacity as u64, "binary output differs in size");
+
+        let mixed = input_csv_with(&robot, 0.27);
+        let summary = solve_stream(&robot, &mixed[..], std::io::sink(), &opts, &mut |_| {})
+            .expect("batch runs");
+        let share = summary.failed as f64 / summary.rows as f64;
+        println!("mixed input: {:.1} % of the rows fail", 100.0 * share);
+        assert!((0.2..0.3).contains(&share), "{share}");
+        let mixed_path = dir.path().join("mixed.csv");
+        std::fs::write(&mixed_path, &mixed).expect("write the mixed input");
+        g.bench_function("binary_end_to_end_mixed", |b| {
+            b.iter_batched(
+                || {
+                    let _ = std::fs::remove_file(&out_path);
+                },
+                |()| {
+                    let status = Command::new(&bin)
+                        .current_dir(manifest)
+                        .arg("--quiet")
+                        .arg("solve")
+                        .arg("--input")
+                        .arg(&mixed_path)
+                        .arg("--output")
+                        .arg(&out_path)
+                        .status()
+                        .expect("run spider-ik");
+                    assert_eq!(status.code(), Some(1), "failed rows give status 1");
+                },
+                criterion::BatchSize::PerIteration,
+            )
+        });
     } else {
         println!(
             "skipping batch/binary_end_to_end: {} does not exist (run `cargo build --release`)",

@@ -449,7 +449,7 @@ fn bad_gait_files_name_file_line_and_problem() {
             "cycle_time_ms: 10000",
             "cycle_time_ms: 0",
             "cycle_time_ms",
-            "cycle_time_ms must be positive, got 0",
+            "cycle_time_ms must lie within [1, 3600000] ms, got 0",
         ),
         (
             "cycle_time_ms: 10000",

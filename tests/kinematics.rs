@@ -156,6 +156,21 @@ proptest! {
         prop_assert!((iso.inverse_transform_point(&iso.transform_point(&p)) - p).norm() < 1e-9);
     }
 
+    /// The FK that checks every IK answer (written out for the paper's leg
+    /// family) equals the DH matrix product of eq. (2), for any angles,
+    /// inside the limits or not, on all three robots.
+    #[test]
+    fn planar_fk_equals_the_dh_product(
+        robot_ix in 0usize..3,
+        leg in leg_strategy(),
+        q in prop::array::uniform3(-7.0f64..7.0),
+    ) {
+        let l = robots()[robot_ix].leg(leg);
+        let dh = foot_leg(l, &q);
+        let planar = spider_kit::kinematics::foot_leg_planar(l, &q);
+        prop_assert!((dh - planar).norm() < 1e-9, "{dh} vs {planar}");
+    }
+
     /// The analytic Jacobian equals central finite differences of FK.
     #[test]
     fn jacobian_matches_finite_differences(robot_ix in 0usize..3, leg in leg_strategy(), f in fractions()) {
@@ -369,4 +384,41 @@ fn boundary_targets_round_trip() {
             assert!(err < 1e-9, "stretched leg off by {err} mm at θ2 = {th2}");
         }
     }
+}
+
+/// An IK answer is always FK-verified: a leg built without the loader's
+/// bounds (a θ offset of 1e17 rad, which defeats double precision in the
+/// wrap to (−π, π]) gets no answer rather than a wrong one. Before the
+/// check, the same leg answered with an FK miss of about 10 mm.
+#[test]
+fn an_answer_that_fk_does_not_confirm_is_an_error() {
+    let robot = shipped();
+    let l = robot.leg(LegId::FrontRight);
+    let mut dh = l.dh;
+    dh[1].theta_offset_rad = 1e17;
+    let leg = spider_kit::robot::Leg::new(
+        l.id,
+        l.name.clone(),
+        l.mount,
+        dh,
+        [spider_kit::robot::JointLimits {
+            min_rad: -std::f64::consts::PI,
+            max_rad: std::f64::consts::PI,
+        }; 3],
+        l.max_speed_deg_s,
+        l.neutral_reach_mm,
+        l.servo,
+    );
+    let target = nalgebra::Point3::new(190.0, 0.0, -110.0);
+    match solve_leg(&leg, &target, Knee::Up) {
+        Err(e @ IkError::FkMismatch { residual_mm, .. }) => {
+            assert!(residual_mm > 1e-6, "{residual_mm}");
+            assert_eq!(e.code(), "fk_mismatch");
+            assert!(e.to_string().contains("by forward kinematics"), "{e}");
+        }
+        other => panic!("expected an FK mismatch, got {other:?}"),
+    }
+    // The shipped leg answers, and its answer is within the tolerance.
+    let sol = solve_leg(l, &target, Knee::Up).unwrap();
+    assert!((foot_leg(l, &sol.q_rad) - target).norm() <= spider_kit::kinematics::FK_TOLERANCE_MM);
 }

@@ -118,7 +118,7 @@ pub fn parse_measurements(
                     format!(
                         "{} {} must lie within [-{limit}, {limit}] {unit}",
                         COLUMNS[k + 1],
-                        slot
+                        crate::io::validate::number(*slot)
                     ),
                 ));
             }

@@ -55,8 +55,10 @@ enum Command {
         after_help = "Examples:\n  spider-gait plot                          # every gait into out/plots/\n  spider-gait plot forward --format svg --size 1200x800 --out report/"
     )]
     Plot(PlotArgs),
-    /// Print a binary table's header and validate it (non-zero exit if invalid).
-    #[command(after_help = "Example:\n  spider-gait inspect out/forward.bin")]
+    /// Print a binary table's header and validate it, or check a whole exported set against its manifest (non-zero exit if invalid).
+    #[command(
+        after_help = "Examples:\n  spider-gait inspect out/forward.bin\n  spider-gait inspect out/            # every file against manifest.json"
+    )]
     Inspect(InspectArgs),
     #[command(flatten)]
     Shell(ShellCommand),
@@ -152,7 +154,7 @@ impl PlotStyleArgs {
 
 #[derive(Debug, clap::Args)]
 struct InspectArgs {
-    /// A binary table written by `spider-gait export`.
+    /// A binary table written by `spider-gait export`, or the folder of an exported set.
     file: PathBuf,
 }
 
@@ -532,7 +534,37 @@ fn plot(robot: &Robot, a: &PlotArgs, out: &mut String) -> Result<Exit, CliError>
     Ok(Exit::Success)
 }
 
+/// `inspect DIR`: every file of the set against the manifest, and every
+/// binary table through the validating loader.
+fn inspect_set(dir: &Path) -> Result<Exit, CliError> {
+    let Some(manifest) = crate::export::SetManifest::read(dir)? else {
+        return Err(CliError::usage(format!(
+            "'{}' has no {}: inspect one table file, or a folder that spider-gait export wrote",
+            dir.display(),
+            crate::export::job::MANIFEST
+        )));
+    };
+    let files = manifest.check_all()?;
+    let mut tables = 0;
+    for rel in manifest.files().filter(|f| f.ends_with(".bin")) {
+        let path = dir.join(rel);
+        let bytes = std::fs::read(&path)
+            .map_err(|e| CliError::usage(format!("cannot read '{}': {e}", path.display())))?;
+        spider_table::decode(&bytes)
+            .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
+        tables += 1;
+    }
+    print_stdout(&format!(
+        "{}: a complete table set: {files} files, each with the SHA-256 its manifest records; {tables} binary tables valid\n",
+        dir.display()
+    ))?;
+    Ok(Exit::Success)
+}
+
 fn inspect(path: &Path) -> Result<Exit, CliError> {
+    if path.is_dir() {
+        return inspect_set(path);
+    }
     let mut text = String::new();
     let out = &mut text;
     let bytes = std::fs::read(path)

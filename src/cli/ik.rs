@@ -629,6 +629,13 @@ fn reach(robot: &Robot, a: &ReachArgs, out: &mut String) -> Result<Exit, CliErro
             a.height
         )));
     }
+    if a.height.abs() > crate::kinematics::MAX_TARGET_MM {
+        return Err(CliError::usage(format!(
+            "--height {:e} mm is out of range (at most {} mm either way)",
+            a.height,
+            crate::kinematics::MAX_TARGET_MM
+        )));
+    }
     let knee = a.knee.map(Knee::from).unwrap_or(robot.default_knee);
     let dir: Direction = a.direction.into();
     let seg = reach_along(robot, a.leg, dir, a.height, Some(knee))

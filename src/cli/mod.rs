@@ -40,11 +40,30 @@ pub fn main<T: clap::Parser>(
     run: impl FnOnce(&T) -> Result<Exit, CliError>,
 ) -> ExitCode {
     let args: T = parse(program);
+    clean_up_on_signals();
     match run(&args) {
         Ok(exit) => exit.into(),
         Err(e) => {
             console::error(&e.message);
             e.exit.into()
+        }
+    }
+}
+
+/// On Ctrl-C, SIGTERM or SIGHUP: remove the temporary files being written
+/// (so an interrupted command leaves no `.spider-kit-*` behind and no
+/// half-written output), then exit with 128 + the signal's number.
+fn clean_up_on_signals() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+            std::thread::spawn(move || {
+                if let Some(signal) = signals.forever().next() {
+                    crate::io::atomic::remove_live_temps();
+                    std::process::exit(128 + signal);
+                }
+            });
         }
     }
 }

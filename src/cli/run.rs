@@ -121,9 +121,11 @@ fn create_dir(dir: &Path) -> Result<(), CliError> {
 }
 
 fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
+    // Inputs first (the trace is checked whole, its times against the
+    // longest replay), then the tables.
     let policy = policy::load(&a.tables.controller)?;
-    let tables = load_tables(&a.tables.tables, &policy)?;
     let mut trace = Trace::load(&a.sensors)?;
+    let tables = load_tables(&a.tables.tables, &policy)?;
     let mut controller =
         crate::runtime::Controller::new(&tables, policy).map_err(CliError::failure)?;
     create_dir(&a.out)?;

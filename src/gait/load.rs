@@ -32,8 +32,9 @@ pub mod bounds {
     pub const LIFT_MM: Bound = Bound::above(0.0, 10_000.0, "mm");
     /// Positions in the body frame: the stance height, neutral feet.
     pub const POSITION_MM: Bound = Bound::closed(-10_000.0, 10_000.0, "mm");
-    /// One cycle: at most an hour.
-    pub const CYCLE_TIME_MS: Bound = Bound::above(0.0, 3_600_000.0, "ms");
+    /// One cycle: from a millisecond (frame periods of at least a
+    /// microsecond stay meaningful) to an hour.
+    pub const CYCLE_TIME_MS: Bound = Bound::closed(1.0, 3_600_000.0, "ms");
     /// The largest joint step between frames.
     pub const JOINT_STEP_DEG: Bound = Bound::above(0.0, 360.0, "deg");
     /// Frames of one swing, push or sway: at most this many, so that a

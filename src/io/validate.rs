@@ -70,6 +70,17 @@ impl<'a> Fields<'a> {
     }
 }
 
+/// A number for a message: as written for ordinary magnitudes, in
+/// scientific notation for huge or tiny ones (`1e308`, not 309 digits).
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-4..1e9).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// The closed range a number read from a file must lie in, with its unit
 /// for messages. Every number of every input file has one, documented with
 /// the format, so that every quantity derived from the file stays finite.
@@ -159,10 +170,11 @@ impl Fields<'_> {
         if bound.contains(value) {
             return Ok(value);
         }
+        let v = number(value);
         let message = match (bound.min == 0.0, bound.min_exclusive) {
-            (true, true) if value <= 0.0 => format!("{what} must be positive, got {value}"),
-            (true, false) if value < 0.0 => format!("{what} must be >= 0, got {value}"),
-            _ => format!("{what} must lie within {}, got {value}", bound.describe()),
+            (true, true) if value <= 0.0 => format!("{what} must be positive, got {v}"),
+            (true, false) if value < 0.0 => format!("{what} must be >= 0, got {v}"),
+            _ => format!("{what} must lie within {}, got {v}", bound.describe()),
         };
         self.fail(at, message)
     }

@@ -703,6 +703,14 @@ pub fn solve_target(
             value: p[i],
         });
     }
+    // Before any frame change, which could overflow.
+    if let Some(i) = p.iter().position(|v| v.abs() > super::MAX_TARGET_MM) {
+        return Err(IkError::OutOfRange {
+            leg: leg_id,
+            axis: ['x', 'y', 'z'][i],
+            value: p[i],
+        });
+    }
     let target = Point3::new(p[0], p[1], p[2]);
     let target_leg = match frame {
         FootFrame::Leg => target,

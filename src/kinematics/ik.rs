@@ -136,7 +136,7 @@ pub enum IkError {
     /// A target coordinate is finite but farther than any leg could be
     /// asked to reach (beyond ±[`MAX_TARGET_MM`]).
     #[error(
-        "{leg}: target {axis} = {value} mm is out of range (at most {MAX_TARGET_MM} mm from the leg frame's origin)"
+        "{leg}: target {axis} = {value:e} mm is out of range (at most {MAX_TARGET_MM} mm from the leg frame's origin)"
     )]
     OutOfRange {
         /// The leg.
@@ -294,8 +294,8 @@ fn check_limits(leg: LegId, limits: &[JointLimits; 3], q: &JointAngles) -> Resul
 pub fn solve_leg(leg: &Leg, foot_leg: &Point3<f64>, knee: Knee) -> Result<IkSolution, IkError> {
     let solution = solve_closed_form(leg, foot_leg, knee)?;
     let residual_mm = (foot_leg_planar(leg, &solution.q_rad) - foot_leg).norm();
-    // `!(<=)` also refuses a NaN residual.
-    if !(residual_mm <= FK_TOLERANCE_MM) {
+    // A NaN residual is refused too.
+    if residual_mm.is_nan() || residual_mm > FK_TOLERANCE_MM {
         return Err(IkError::FkMismatch {
             leg: leg.id,
             target_leg_mm: [foot_leg.x, foot_leg.y, foot_leg.z],
@@ -392,6 +392,14 @@ pub fn solve_body(
     for (axis, value) in ['x', 'y', 'z'].into_iter().zip(foot_body.iter()) {
         if !value.is_finite() {
             return Err(IkError::NonFinite {
+                leg: leg.id,
+                axis,
+                value: *value,
+            });
+        }
+        // Before the frame change, which could overflow.
+        if value.abs() > MAX_TARGET_MM {
+            return Err(IkError::OutOfRange {
                 leg: leg.id,
                 axis,
                 value: *value,

@@ -47,8 +47,8 @@ pub mod bounds {
     pub const SPEED_DEG_S: Bound = Bound::above(0.0, 36_000.0, "deg/s");
     /// Servo pulse widths.
     pub const PULSE_US: Bound = Bound::above(0.0, 100_000.0, "us");
-    /// Servo gain.
-    pub const US_PER_DEG: Bound = Bound::above(0.0, 1_000.0, "us/deg");
+    /// Servo gain (a pulse turned back into an angle divides by it).
+    pub const US_PER_DEG: Bound = Bound::closed(0.01, 1_000.0, "us/deg");
     /// Ultrasonic ranges.
     pub const RANGE_CM: Bound = Bound::closed(0.0, 100_000.0, "cm");
 }

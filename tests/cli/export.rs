@@ -280,3 +280,225 @@ fn an_unwritable_output_folder_is_named() {
     assert_eq!(out.status.code(), Some(3));
     assert!(stderr(&out).contains("cannot write"), "{}", stderr(&out));
 }
+
+/// Every file of a set folder (temporaries aside), by path inside it.
+fn set_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    fn walk(
+        base: &std::path::Path,
+        d: &std::path::Path,
+        out: &mut std::collections::BTreeMap<String, Vec<u8>>,
+    ) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if p.is_dir() {
+                walk(base, &p, out);
+            } else if !name.starts_with(".spider-kit-") {
+                let rel = p.strip_prefix(base).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    let mut out = std::collections::BTreeMap::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// `.spider-kit-*` temporaries under `dir`.
+fn temporaries(dir: &std::path::Path) -> usize {
+    walkdir_count(dir, &|name| name.starts_with(".spider-kit-"))
+}
+
+fn walkdir_count(dir: &std::path::Path, pred: &dyn Fn(&str) -> bool) -> usize {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            n += walkdir_count(&p, pred);
+        } else if pred(&e.file_name().to_string_lossy()) {
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Puts exactly `files` into `dir`.
+fn restore(dir: &std::path::Path, files: &std::collections::BTreeMap<String, Vec<u8>>) {
+    let _ = std::fs::remove_dir_all(dir);
+    for (rel, bytes) in files {
+        let p = dir.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, bytes).unwrap();
+    }
+}
+
+/// `kill -9` at random moments of an export over an existing set (in other
+/// units, so every file differs): afterwards the folder holds the old set
+/// byte for byte, or the new one, or a torn set that every consumer
+/// refuses naming the file. The next export then succeeds and removes the
+/// killed one's temporaries.
+#[test]
+fn an_export_killed_at_any_moment_leaves_the_old_set_the_new_one_or_a_refused_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let export = |units: &str, to: &std::path::Path| {
+        spider_gait()
+            .args([
+                "export",
+                "--no-plots",
+                "--format",
+                "bin,csv,c",
+                "--units",
+                units,
+                "--out",
+            ])
+            .arg(to)
+            .output()
+            .unwrap()
+    };
+    let started = std::time::Instant::now();
+    assert_eq!(
+        export("pwm", &dir.path().join("new")).status.code(),
+        Some(0)
+    );
+    let duration = started.elapsed();
+    let new = set_files(&dir.path().join("new"));
+    assert_eq!(export("deg", &out).status.code(), Some(0));
+    let old = set_files(&out);
+    assert_eq!(old.len(), new.len());
+    assert!(old.iter().zip(&new).all(|(a, b)| a.0 == b.0 && a.1 != b.1));
+    // Deterministic "random" moments: half anywhere in the run, half in its
+    // last fifth, where the files are written.
+    let mut seed: u64 = 0x5eed_1234;
+    let mut outcomes = std::collections::BTreeMap::<&str, usize>::new();
+    for k in 0..12 {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+        let at = if k % 2 == 0 { u } else { 0.8 + 0.25 * u };
+        restore(&out, &old);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_spider-gait"))
+            .current_dir(crate::common::root())
+            .args(["export", "--no-plots", "--format", "bin,csv,c", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(duration.mul_f64(at));
+        let _ = child.kill();
+        let _ = child.wait();
+        let now = set_files(&out);
+        let outcome = if now == old {
+            "old"
+        } else if now == new {
+            "new"
+        } else {
+            let inspect = spider_gait().arg("inspect").arg(&out).output().unwrap();
+            assert_eq!(inspect.status.code(), Some(1), "{}", stdout(&inspect));
+            assert!(stderr(&inspect).contains("is torn"), "{}", stderr(&inspect));
+            let gaits = spider_kit::runtime::Policy::default().gaits();
+            let e = spider_kit::runtime::TableSet::load(&out, &gaits).unwrap_err();
+            assert!(e.to_string().contains("is torn"), "{e}");
+            "torn"
+        };
+        *outcomes.entry(outcome).or_default() += 1;
+    }
+    eprintln!("kill outcomes: {outcomes:?}");
+    // A torn set for certain: the new set with one table of the old one,
+    // as an interruption in the middle of the renames would leave it.
+    restore(&out, &new);
+    std::fs::write(out.join("left.bin"), &old["left.bin"]).unwrap();
+    let inspect = spider_gait().arg("inspect").arg(&out).output().unwrap();
+    assert_eq!(inspect.status.code(), Some(1));
+    let err = stderr(&inspect);
+    assert!(
+        err.contains("is torn: '") && err.contains("left.bin' does not have the SHA-256"),
+        "{err}"
+    );
+    let single = spider_gait()
+        .arg("inspect")
+        .arg(out.join("forward.bin"))
+        .output()
+        .unwrap();
+    assert_eq!(single.status.code(), Some(0), "one file alone is valid");
+    let replay = crate::common::spider_run()
+        .args([
+            "replay",
+            "--sensors",
+            "docs/examples/trace-obstacle.csv",
+            "--tables",
+        ])
+        .arg(&out)
+        .arg("--out")
+        .arg(dir.path().join("replay"))
+        .output()
+        .unwrap();
+    assert_eq!(replay.status.code(), Some(1));
+    assert!(
+        stderr(&replay).contains("left.bin' does not have the SHA-256"),
+        "{}",
+        stderr(&replay)
+    );
+    assert!(!dir.path().join("replay/pwm.csv").exists());
+    let out_again = export("pwm", &out);
+    assert_eq!(out_again.status.code(), Some(0), "{}", stderr(&out_again));
+    assert_eq!(set_files(&out), new);
+    assert_eq!(temporaries(&out), 0);
+}
+
+/// A full disk during an export leaves the old set byte for byte, and no
+/// temporary file. With mount rights (CI runs as root) on a real 2 MB
+/// tmpfs, as a user would meet it; otherwise a per-file size limit makes
+/// the writes fail the same way.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_during_an_export_leaves_the_old_set_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let mount = dir.path().join("disk");
+    std::fs::create_dir(&mount).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
+        .arg(&mount)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    let out = mount.join("out");
+    let old = spider_gait()
+        .args(["export", "--no-plots", "--format", "bin", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(old.status.code(), Some(0), "{}", stderr(&old));
+    let before = set_files(&out);
+    // Every format: about 4 MB, twice the disk (or over the size limit).
+    let mut cmd = if mounted {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_spider-gait"));
+        c.args(["export", "--no-plots", "--out"]).arg(&out);
+        c
+    } else {
+        let mut c = std::process::Command::new("sh");
+        c.arg("-c").arg(format!(
+            "trap '' XFSZ; ulimit -f 200; exec '{}' export --no-plots --out '{}'",
+            env!("CARGO_BIN_EXE_spider-gait"),
+            out.display()
+        ));
+        c
+    };
+    let full = cmd.current_dir(crate::common::root()).output().unwrap();
+    let after = set_files(&out);
+    let left = temporaries(&out);
+    if mounted {
+        let _ = std::process::Command::new("umount").arg(&mount).status();
+    }
+    assert_eq!(full.status.code(), Some(3), "{}", stderr(&full));
+    let err = stderr(&full);
+    assert!(err.contains("cannot write '"), "{err}");
+    assert!(
+        err.contains("No space left on device") || err.contains("File too large"),
+        "{err}"
+    );
+    assert!(after == before, "the old set changed");
+    assert_eq!(left, 0, "temporary files left");
+}

@@ -13,6 +13,7 @@ mod common;
 mod conventions;
 mod export;
 mod gait;
+mod hostile;
 mod ik;
 mod robot_file;
 mod run;
