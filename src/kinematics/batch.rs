@@ -1,10 +1,13 @@
 //! Streaming batch IK and FK over CSV.
 //!
 //! Three stages on three threads: one reads and parses the CSV, the calling
-//! thread solves and formats, one writes. Chunks of [`CHUNK_ROWS`] rows and
-//! output buffers pass through channels holding at most [`CHANNEL_CHUNKS`]
-//! of each, so memory stays flat whatever the input size, and rows come out
-//! in input order. Formats (documented in README):
+//! thread solves (IK and its FK check, or FK), one formats and writes.
+//! Chunks of [`CHUNK_ROWS`] rows pass through channels holding at most
+//! [`CHANNEL_CHUNKS`] of them and come back to the reader for reuse, so
+//! memory stays flat whatever the input size, and rows come out in input
+//! order. A failed row keeps its error and its message is written only for
+//! the rows reported, so it costs what a good row costs. Formats
+//! (documented in README):
 //!
 //! - IK input `leg,x,y,z` → output `leg,x,y,z,q1,q2,q3,status`;
 //! - FK input `leg,q1,q2,q3` → output
@@ -174,20 +177,30 @@ struct InRow {
     parsed: Result<(LegId, [f64; 3]), String>,
 }
 
-/// Rows read and parsed, ready to be solved.
-struct Chunk {
+/// Rows read and parsed, then solved (`outcomes`, one per row; `None` for
+/// a malformed row), then formatted and written.
+struct Chunk<const N: usize> {
     rows: Vec<InRow>,
     raw: Vec<u8>,
     end_byte: u64,
+    outcomes: Vec<Option<Outcome<N>>>,
 }
 
-impl Chunk {
-    fn new() -> Chunk {
+impl<const N: usize> Chunk<N> {
+    fn new() -> Chunk<N> {
         Chunk {
             rows: Vec::with_capacity(CHUNK_ROWS),
             raw: Vec::with_capacity(CHUNK_ROWS * 32),
             end_byte: 0,
+            outcomes: Vec::with_capacity(CHUNK_ROWS),
         }
+    }
+
+    /// Empties the chunk for reuse, keeping its allocations.
+    fn clear(&mut self) {
+        self.rows.clear();
+        self.raw.clear();
+        self.outcomes.clear();
     }
 
     fn field(&self, row: &InRow, i: usize) -> &[u8] {
@@ -254,11 +267,11 @@ fn check_header(
 
 /// The reading thread: header check, then chunks of parsed rows until the
 /// end of the input, an error, or the consumer hanging up.
-fn read_chunks<R: Read>(
+fn read_chunks<R: Read, const N: usize>(
     input: R,
     layout: &Layout,
-    tx: SyncSender<Result<Chunk, BatchError>>,
-    recycled: Receiver<Chunk>,
+    tx: SyncSender<Result<Chunk<N>, BatchError>>,
+    recycled: Receiver<Chunk<N>>,
 ) {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -274,8 +287,7 @@ fn read_chunks<R: Read>(
         // Reuse the chunks the solver is done with: no fresh pages per chunk.
         let mut chunk = match recycled.try_recv() {
             Ok(mut c) => {
-                c.rows.clear();
-                c.raw.clear();
+                c.clear();
                 c
             }
             Err(_) => Chunk::new(),
@@ -363,43 +375,66 @@ fn leg_text(leg: LegId) -> &'static [u8] {
     [b"1", b"2", b"3", b"4"][leg.index()]
 }
 
-/// Formats rows into buffers of [`WRITE_BUFFER_BYTES`] and hands full ones
-/// to the writing thread.
-struct Sink {
-    tx: SyncSender<Vec<u8>>,
-    free: Receiver<Vec<u8>>,
+/// The writing thread's side: formats solved chunks into a buffer and
+/// writes it out every [`WRITE_BUFFER_BYTES`]. Formatting here, solving on
+/// the consumer's thread and parsing on the reader's spreads a row's work
+/// over the two cores.
+struct Sink<W: Write> {
+    out: W,
     buf: Vec<u8>,
     format: BatchFormat,
     float: zmij::Buffer,
 }
 
-/// The writing thread hung up (its own error is reported instead).
-fn writer_gone() -> BatchError {
-    BatchError::Io(io::Error::new(io::ErrorKind::BrokenPipe, "output closed"))
-}
-
-impl Sink {
-    fn new(
-        (tx, free): (SyncSender<Vec<u8>>, Receiver<Vec<u8>>),
-        format: BatchFormat,
-        names: &[&str],
-    ) -> Sink {
+impl<W: Write> Sink<W> {
+    fn new(out: W, format: BatchFormat, names: &[&str]) -> Sink<W> {
         let mut buf = Vec::with_capacity(WRITE_BUFFER_BYTES + 4096);
         if format == BatchFormat::Csv {
             buf.extend_from_slice(names.join(",").as_bytes());
             buf.push(b'\n');
         }
         Sink {
-            tx,
-            free,
+            out,
             buf,
             format,
             float: zmij::Buffer::new(),
         }
     }
 
-    /// Writes one row. In CSV the input columns are echoed from `chunk`.
-    fn row(&mut self, chunk: &Chunk, input: &InRow, row: &Row<'_>) -> Result<(), BatchError> {
+    /// Formats and writes every row of a solved chunk.
+    fn chunk<const N: usize>(&mut self, chunk: &Chunk<N>, layout: &Layout) -> io::Result<()> {
+        for (input, outcome) in chunk.rows.iter().zip(&chunk.outcomes) {
+            let mut values = [None; 12];
+            let row = match (&input.parsed, outcome) {
+                (Ok((leg, given)), Some(out)) => {
+                    values[..3].copy_from_slice(&given.map(Some));
+                    values[3..3 + N].copy_from_slice(&out.values);
+                    Row {
+                        names: layout.header_out,
+                        leg: Some(*leg),
+                        values: &values[..3 + N],
+                        status: out.status,
+                    }
+                }
+                _ => Row {
+                    names: layout.header_out,
+                    leg: None,
+                    values: &[],
+                    status: "malformed",
+                },
+            };
+            self.row(chunk, input, &row)?;
+        }
+        Ok(())
+    }
+
+    /// Formats one row. In CSV the input columns are echoed from `chunk`.
+    fn row<const N: usize>(
+        &mut self,
+        chunk: &Chunk<N>,
+        input: &InRow,
+        row: &Row<'_>,
+    ) -> io::Result<()> {
         match self.format {
             BatchFormat::Csv => {
                 let echoed = input.field_count.min(4);
@@ -425,26 +460,21 @@ impl Sink {
                 self.buf.push(b'\n');
             }
             BatchFormat::JsonLines => {
-                serde_json::to_writer(&mut self.buf, row).map_err(io::Error::from)?;
+                serde_json::to_writer(&mut self.buf, row)?;
                 self.buf.push(b'\n');
             }
         }
         if self.buf.len() >= WRITE_BUFFER_BYTES {
-            let empty = match self.free.try_recv() {
-                Ok(mut b) => {
-                    b.clear();
-                    b
-                }
-                Err(_) => Vec::with_capacity(WRITE_BUFFER_BYTES + 4096),
-            };
-            let full = std::mem::replace(&mut self.buf, empty);
-            self.tx.send(full).map_err(|_| writer_gone())?;
+            self.out.write_all(&self.buf)?;
+            self.buf.clear();
         }
         Ok(())
     }
 
-    fn finish(self) -> Result<(), BatchError> {
-        self.tx.send(self.buf).map_err(|_| writer_gone())
+    /// Writes what is left and flushes.
+    fn finish(mut self) -> io::Result<()> {
+        self.out.write_all(&self.buf)?;
+        self.out.flush()
     }
 }
 
@@ -487,6 +517,7 @@ impl Failures {
 /// A failure keeps its error, not its message: the message is written only
 /// for the rows that are reported, so a failed row costs what a good one
 /// does.
+#[derive(Clone, Copy)]
 struct Outcome<const N: usize> {
     values: [Option<f64>; N],
     status: &'static str,
@@ -525,113 +556,99 @@ impl std::fmt::Display for Failure {
     }
 }
 
-/// The solving side: takes chunks in order, computes, writes.
-#[allow(clippy::too_many_arguments)]
+/// The solving side: takes chunks in order, solves every row, counts the
+/// failures, and hands the chunk on to be written.
 fn consume<const N: usize>(
-    rx: Receiver<Result<Chunk, BatchError>>,
-    recycle: SyncSender<Chunk>,
-    output: (SyncSender<Vec<u8>>, Receiver<Vec<u8>>),
+    rx: Receiver<Result<Chunk<N>, BatchError>>,
+    to_writer: SyncSender<Chunk<N>>,
     opts: &BatchOptions,
     progress: &mut dyn FnMut(u64),
-    layout: &Layout,
-    compute: &mut impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
+    compute: &impl Fn(LegId, [f64; 3]) -> Outcome<N>,
 ) -> Result<BatchSummary, BatchError> {
-    let mut sink: Option<Sink> = None;
-    let mut output = Some(output);
     let mut fails = Failures {
         summary: BatchSummary::default(),
         strict: opts.strict,
     };
+    let mut any = false;
     for message in rx {
-        let chunk = message?;
-        // The header is written once the input's header is known good.
-        if let Some(out) = output.take() {
-            sink = Some(Sink::new(out, opts.format, layout.header_out));
-        }
-        let Some(sink) = sink.as_mut() else { continue };
+        let mut chunk = message?;
+        any = true;
+        chunk.outcomes.clear();
         for input in &chunk.rows {
             fails.summary.rows += 1;
-            match &input.parsed {
+            let outcome = match &input.parsed {
                 Err(message) => {
                     fails.record(input.line, "malformed", || message.clone())?;
-                    let row = Row {
-                        names: layout.header_out,
-                        leg: None,
-                        values: &[],
-                        status: "malformed",
-                    };
-                    sink.row(&chunk, input, &row)?;
+                    None
                 }
                 Ok((leg, given)) => {
                     let out = compute(*leg, *given);
                     if let Some(failure) = out.failure {
                         fails.record(input.line, out.status, || failure.to_string())?;
                     }
-                    let mut values = [None; 12];
-                    values[..3].copy_from_slice(&given.map(Some));
-                    values[3..3 + N].copy_from_slice(&out.values);
-                    let row = Row {
-                        names: layout.header_out,
-                        leg: Some(*leg),
-                        values: &values[..3 + N],
-                        status: out.status,
-                    };
-                    sink.row(&chunk, input, &row)?;
+                    Some(out)
                 }
-            }
+            };
+            chunk.outcomes.push(outcome);
         }
         progress(chunk.end_byte);
-        // Hand the chunk back for reuse; if the reader is gone or has
-        // enough spare chunks, drop it.
-        let _ = recycle.try_send(chunk);
+        to_writer.send(chunk).map_err(|_| writer_gone())?;
     }
-    match sink {
-        Some(s) => s.finish()?,
+    if !any {
         // The reader ended without sending anything (it reports every
         // error it meets, so this is an input without even a header).
-        None => {
-            return Err(BatchError::Csv {
-                line: 1,
-                message: "the input is empty: a header line is needed".to_string(),
-            });
-        }
+        return Err(BatchError::Csv {
+            line: 1,
+            message: "the input is empty: a header line is needed".to_string(),
+        });
     }
     Ok(fails.summary)
 }
 
-/// Runs the three stages: the reading thread, the solving stage on the
-/// calling thread, the writing thread.
+/// The writing thread hung up (its own error is reported instead).
+fn writer_gone() -> BatchError {
+    BatchError::Io(io::Error::new(io::ErrorKind::BrokenPipe, "output closed"))
+}
+
+/// Runs the three stages: the reading thread (parse), the solving stage on
+/// the calling thread, the writing thread (format and write); solved chunks
+/// go back to the reader for reuse.
 fn stream<R: Read + Send, W: Write + Send, const N: usize>(
     input: R,
     output: W,
     opts: &BatchOptions,
     progress: &mut dyn FnMut(u64),
     layout: &Layout,
-    mut compute: impl FnMut(LegId, [f64; 3]) -> Outcome<N>,
+    compute: impl Fn(LegId, [f64; 3]) -> Outcome<N>,
 ) -> Result<BatchSummary, BatchError> {
+    let format = opts.format;
     std::thread::scope(|scope| {
         let (tx, rx) = sync_channel(CHANNEL_CHUNKS);
-        let (recycle, recycled) = sync_channel::<Chunk>(CHANNEL_CHUNKS);
+        let (recycle, recycled) = sync_channel::<Chunk<N>>(CHANNEL_CHUNKS);
         scope.spawn(move || read_chunks(input, layout, tx, recycled));
-        let (wtx, wrx) = sync_channel::<Vec<u8>>(CHANNEL_CHUNKS);
-        let (free_tx, free_rx) = sync_channel::<Vec<u8>>(CHANNEL_CHUNKS);
+        let (to_writer, solved_chunks) = sync_channel::<Chunk<N>>(CHANNEL_CHUNKS);
         let writer = scope.spawn(move || -> io::Result<()> {
-            let mut out = output;
-            for buf in wrx {
-                out.write_all(&buf)?;
-                let _ = free_tx.try_send(buf);
+            let mut sink: Option<Sink<W>> = None;
+            let mut output = Some(output);
+            for chunk in solved_chunks {
+                // The header is written once the input's header is known
+                // good (a chunk came).
+                if let Some(out) = output.take() {
+                    sink = Some(Sink::new(out, format, layout.header_out));
+                }
+                if let Some(sink) = sink.as_mut() {
+                    sink.chunk(&chunk, layout)?;
+                }
+                // Hand the chunk back for reuse; if the reader is gone or
+                // has enough spare chunks, drop it.
+                let _ = recycle.try_send(chunk);
             }
-            out.flush()
+            match sink {
+                Some(s) => s.finish(),
+                None => Ok(()),
+            }
         });
-        let solved = consume(
-            rx,
-            recycle,
-            (wtx, free_rx),
-            opts,
-            progress,
-            layout,
-            &mut compute,
-        );
+        let solved = consume(rx, to_writer, opts, progress, &compute);
         let written = writer
             .join()
             .unwrap_or_else(|_| Err(io::Error::other("the writing thread failed")));

@@ -376,3 +376,60 @@ fn a_full_stdout_is_an_output_error_naming_stdout() {
     assert!(!err.contains("targets.csv"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// SIGINT or SIGTERM in the middle of a large batch into a file: the
+/// command exits with 128 + the signal and leaves neither the output nor
+/// its temporary file.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interrupted_batch_leaves_no_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows: String = (0..400_000).map(|_| "1,130,0,-110\n").collect();
+    let input = write(dir.path(), "big.csv", &format!("leg,x,y,z\n{rows}"));
+    let mut interrupted = 0;
+    for (signal, status) in [("INT", 130), ("TERM", 143)] {
+        let out = dir.path().join(format!("angles-{signal}.csv"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_spider-ik"))
+            .current_dir(crate::common::root())
+            .args(["solve", "--input"])
+            .arg(&input)
+            .arg("--output")
+            .arg(&out)
+            .spawn()
+            .unwrap();
+        // Wait until the temporary output exists: the batch is running.
+        let started = std::time::Instant::now();
+        while std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .all(|e| !e.file_name().to_string_lossy().starts_with(".spider-kit-"))
+        {
+            assert!(started.elapsed().as_secs() < 20, "the batch never started");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let killed = std::process::Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let code = child.wait().unwrap().code();
+        if code == Some(0) {
+            // Finished before the signal landed: the output is complete.
+            assert!(out.exists());
+            continue;
+        }
+        assert_eq!(code, Some(status), "SIG{signal}");
+        interrupted += 1;
+        assert!(!out.exists());
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(".spider-kit-"))
+            .collect();
+        assert!(left.is_empty(), "SIG{signal}: {left:?}");
+    }
+    // 400 000 rows take far longer than a signal to land.
+    assert!(interrupted > 0, "every batch finished before its signal");
+}
