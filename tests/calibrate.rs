@@ -334,3 +334,38 @@ fn malformed_measurement_files_are_errors_with_their_line() {
     assert_eq!(ok[0].q_cmd_deg, [1.5, -2.0, 3.0]);
     assert_eq!(ok[1].line, 3);
 }
+
+/// Poses all within a hair of full stretch (θ3 = 0, where the femur and
+/// tibia offsets move the foot the same way): the Jacobian keeps full rank
+/// but its condition number is far above 1e6, so the fit is not trusted
+/// (the condition-number branch, apart from rank deficiency).
+#[test]
+fn an_ill_conditioned_fit_is_not_trusted_though_full_rank() {
+    let robot = shipped();
+    let stretch_q3 = 90.0 - 1e-6; // the tibia's θ offset is −90°
+    let data: Vec<Measurement> = [(0.0, 10.0), (12.0, 25.0), (-15.0, 40.0), (20.0, -20.0)]
+        .iter()
+        .enumerate()
+        .map(|(k, &(q1, q2))| {
+            let q = [q1, q2, stretch_q3];
+            Measurement {
+                line: k as u64 + 2,
+                leg: LegId::FrontRight,
+                q_cmd_deg: q,
+                foot_body_mm: foot_body(&robot, LegId::FrontRight, &q.map(deg_to_rad)),
+            }
+        })
+        .collect();
+    let report = calibrate::calibrate(&robot, &data, ParamSet::Offsets);
+    let leg = &report.legs[0];
+    assert!(!leg.identifiable);
+    assert!(leg.condition_number > calibrate::MAX_CONDITION && leg.condition_number.is_finite());
+    assert_eq!(leg.distinct_poses, 4);
+    let warning = leg.warnings.join(" ");
+    assert!(warning.contains("rank 3, condition number"), "{warning}");
+    assert!(
+        warning.contains("not identifiable from these measurements"),
+        "{warning}"
+    );
+    assert!(leg.params.iter().all(|p| p.std_error.is_none()));
+}

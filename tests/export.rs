@@ -449,6 +449,65 @@ int main(void) {{
     }
 }
 
+/// On AVR (the Arduino Uno's ATmega328P) the headers put the tables in
+/// flash: compiled with avr-gcc, the table's address is in the program
+/// space (below 0x800000, where avr-gcc maps the data space), and read
+/// back with `pgm_read_word`. Without `PROGMEM` the same table would land
+/// in the 2 KB of SRAM. `.ci/run` installs gcc-avr and avr-libc.
+#[test]
+fn c_headers_put_the_tables_in_flash_on_avr() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), Units::PwmMicroseconds, &shipped()[1..2]).unwrap();
+    let program = r#"#include <avr/pgmspace.h>
+#include "forward.h"
+volatile uint16_t sink;
+int main(void) {
+    unsigned f, j;
+    for (f = 0; f < SPIDER_FORWARD_FRAME_COUNT; ++f)
+        for (j = 0; j < SPIDER_FORWARD_JOINTS_PER_FRAME; ++j)
+            sink = pgm_read_word(&spider_forward_table[f][j]);
+    return 0;
+}
+"#;
+    std::fs::write(dir.path().join("main.c"), program).unwrap();
+    let address = |extra: &[&str]| -> Option<u64> {
+        let elf = dir.path().join("main.elf");
+        let cc = Command::new("avr-gcc")
+            .args([
+                "-mmcu=atmega328p",
+                "-std=c99",
+                "-Os",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+            ])
+            .args(extra)
+            .arg("-o")
+            .arg(&elf)
+            .arg("main.c")
+            .current_dir(dir.path())
+            .output()
+            .expect("avr-gcc is needed for this test (.ci/run installs gcc-avr and avr-libc)");
+        assert!(
+            cc.status.success(),
+            "{}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+        let nm = Command::new("avr-nm").arg(&elf).output().unwrap();
+        String::from_utf8_lossy(&nm.stdout)
+            .lines()
+            .find(|l| l.ends_with(" spider_forward_table"))
+            .and_then(|l| u64::from_str_radix(l.split(' ').next().unwrap(), 16).ok())
+    };
+    let flash = address(&[]).expect("the table is linked");
+    assert!(flash < 0x80_0000, "PROGMEM table at {flash:#x}");
+    // The control: with the storage macro emptied, the table is data.
+    // (`--noinhibit-exec` links it although 3.4 KB overflow the SRAM.)
+    let sram = address(&["-DSPIDER_TABLE_STORAGE=", "-Wl,--noinhibit-exec"]).expect("linked");
+    assert!(sram >= 0x80_0000, "a plain const table at {sram:#x}");
+}
+
 /// Snapshots of what users parse: the CSV and the C header of a small
 /// table (integers only, so no floating-point last digits are involved).
 #[test]
@@ -466,8 +525,9 @@ fn exporter_outputs_are_stable() {
     }];
     let mut opts = options(dir.path(), Units::PwmMicroseconds);
     opts.formats = vec![Format::Csv, Format::CHeader];
-    opts.force = true;
-    export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
+    // Not forced: the snapshot holds a table that passes every check.
+    let exported = export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
+    assert!(exported.manifest.gaits[0].check.passed);
     let csv = std::fs::read_to_string(dir.path().join("tiny.csv")).unwrap();
     insta::assert_snapshot!("tiny_csv", csv);
     let header = std::fs::read_to_string(dir.path().join("tiny.h")).unwrap();

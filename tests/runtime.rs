@@ -446,22 +446,29 @@ fn the_dead_end_policy_steps_left_right_back_and_stops() {
     assert_eq!(last_temperature, 400_000.0);
 }
 
+/// Sensor readings around the policy's 30 cm threshold (and no echo).
+const DISTANCES: [&str; 9] = ["", "5", "25", "29.9", "30", "30.1", "31", "100", "400"];
+
+/// The shipped policy's rule: blocked at 30 cm or closer.
+fn blocked(d: &str) -> bool {
+    d.parse::<f64>().is_ok_and(|d| d <= 30.0)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Whatever the trace, every pulse equals the tables' value, frames are
     /// one period apart and every switch happens at a cycle end with all
     /// feet down, within one cycle of a blocked reading.
     #[test]
     fn any_trace_plays_the_tables_exactly(
-        segments in proptest::collection::vec((1u64..30, 0u32..3, any::<bool>()), 1..8)
+        segments in proptest::collection::vec((1u64..30, 0usize..DISTANCES.len(), any::<bool>()), 1..8)
     ) {
         let mut rows = vec![];
         let mut t = 0;
         for (secs, kind, smoke) in &segments {
             for _ in 0..(secs * 4) {
-                let d = match kind { 0 => "100", 1 => "25", _ => "" };
-                rows.push((t, d, u8::from(*smoke)));
+                rows.push((t, DISTANCES[*kind], u8::from(*smoke)));
                 t += 250;
             }
         }
@@ -486,7 +493,7 @@ proptest! {
         // switch (or a stop) within one cycle.
         for (rt, d, _) in &rows {
             let t_b = rt * 1000;
-            if *d != "25" || t_b + cycle > end {
+            if !blocked(d) || t_b + cycle > end {
                 continue;
             }
             let Some(now) = played.iter().rev().find(|p| p.0 <= t_b) else { continue };
@@ -502,7 +509,7 @@ proptest! {
         // cycle (and transition) before it.
         for &t_s in &leaves_forward {
             let reason = rows.iter().any(|(rt, d, _)| {
-                *d == "25" && rt * 1000 <= t_s && rt * 1000 + 2 * cycle >= t_s
+                blocked(d) && rt * 1000 <= t_s && rt * 1000 + 2 * cycle >= t_s
             });
             prop_assert!(reason, "left forward at {} us without a blocked reading", t_s);
         }
@@ -775,10 +782,23 @@ fn in_the_corridor_the_robot_reaches_the_goal_without_touching_an_obstacle() {
     let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
     assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
     assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
-    let (clearance, _) = r.min_clearance_mm.clone().unwrap();
-    assert!(clearance > 20.0, "{clearance}");
-    // It had to go around the box.
-    assert!(r.gaits_used.contains(&Gait::Left));
+    // README and docs/controller.md: the goal after 297.6 s, 4287 frames,
+    // 7475 mm walked, the box seen at 25.1 cm and passed at 77.2 mm.
+    let (clearance, name) = r.min_clearance_mm.clone().unwrap();
+    assert!((clearance - 77.2).abs() < 0.05, "{clearance}");
+    assert_eq!(name, "box");
+    assert_eq!(
+        (r.run.end_us as f64 / 1e5).round(),
+        2976.0,
+        "{} us",
+        r.run.end_us
+    );
+    assert_eq!(r.run.frames, 4287);
+    assert!((r.distance_mm - 7475.0).abs() < 0.5, "{}", r.distance_mm);
+    assert!((r.min_sensor_distance_cm.unwrap() - 25.1).abs() < 0.05);
+    // It had to go around the box, to the left only.
+    let used: Vec<Gait> = r.gaits_used.iter().copied().collect();
+    assert_eq!(used, [Gait::Forward, Gait::Left]);
     let goal = w.goal.unwrap();
     assert!(goal.contains(&r.path.last().unwrap().body_mm));
 }
@@ -797,6 +817,19 @@ fn in_the_dead_end_the_robot_backs_away_and_keeps_its_distance() {
         "closest {closest} cm, stride {stride_cm} cm"
     );
     assert_eq!(r.outcome, Outcome::Stopped);
+    // docs/controller.md: stopped after 211.6 s, 2992 frames, the sensor's
+    // closest 20.9 cm, the footprint's 35.2 mm from the end wall.
+    assert_eq!(
+        (r.run.end_us as f64 / 1e5).round(),
+        2116.0,
+        "{} us",
+        r.run.end_us
+    );
+    assert_eq!(r.run.frames, 2992);
+    assert!((closest - 20.9).abs() < 0.05, "{closest}");
+    let (clearance, name) = r.min_clearance_mm.clone().unwrap();
+    assert!((clearance - 35.2).abs() < 0.05, "{clearance}");
+    assert_eq!(name, "end wall");
 }
 
 #[test]
@@ -906,4 +939,94 @@ fn the_c_loop_in_the_controller_docs_compiles_and_plays_the_transitions() {
     );
     expected.truncate(1500);
     assert_eq!(got, expected);
+}
+
+/// Duration of a table of the shipped set (µs).
+fn table_us(t: &spider_kit::runtime::LoadedTable) -> u64 {
+    u64::from(t.frame_period_us) * t.frame_count() as u64
+}
+
+/// The times (µs) of the gait changes and the stop, with their gaits.
+fn changes(events: &[Event]) -> Vec<(u64, &'static str)> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Gait { time_ms, to, .. } => Some(((time_ms * 1000.0).round() as u64, *to)),
+            Event::Stop { time_ms, .. } => Some(((time_ms * 1000.0).round() as u64, "stop")),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Always blocked: the policy's steps walk exactly their cycles (left 3,
+/// right 6, backward 2), each after its transition, then the controller
+/// stops.
+#[test]
+fn each_avoidance_step_walks_exactly_its_cycles() {
+    let set = tables();
+    let p = Policy::default();
+    assert_eq!(
+        p.avoid
+            .iter()
+            .map(|s| (s.gait, s.cycles))
+            .collect::<Vec<_>>(),
+        [(Gait::Left, 3), (Gait::Right, 6), (Gait::Backward, 2)]
+    );
+    let cycle = |g: Gait| table_us(set.gait(g).unwrap());
+    let via = |a: Gait, b: Gait| table_us(set.transition(a, b).unwrap());
+    let end_ms = 400_000;
+    let trace = format!("time_ms,distance_cm,smoke,temperature_c\n0,10,0,20\n{end_ms},10,0,20\n");
+    let r = replay(&trace, p);
+    let c = changes(&r.events);
+    let t1 = cycle(Gait::Forward);
+    let t2 = t1 + via(Gait::Forward, Gait::Left) + 3 * cycle(Gait::Left);
+    let t3 = t2 + via(Gait::Left, Gait::Right) + 6 * cycle(Gait::Right);
+    let t4 = t3 + via(Gait::Right, Gait::Backward) + 2 * cycle(Gait::Backward);
+    assert_eq!(
+        c,
+        [(t1, "left"), (t2, "right"), (t3, "backward"), (t4, "stop")],
+        "{:#?}",
+        r.events
+    );
+    assert!(r.summary.stopped);
+}
+
+/// Clear from the start of the second left cycle: the cycle that saw the
+/// obstacle does not count, then the clear one and `after_clear_cycles` (2)
+/// more, and forward resumes after four left cycles.
+#[test]
+fn an_avoidance_step_ends_after_clear_and_after_clear_cycles_more() {
+    let set = tables();
+    let p = Policy::default();
+    assert_eq!(p.after_clear_cycles, 2);
+    let left = table_us(set.gait(Gait::Left).unwrap());
+    let t1 = table_us(set.gait(Gait::Forward).unwrap());
+    let enter = table_us(set.transition(Gait::Forward, Gait::Left).unwrap());
+    let clear_at = t1 + enter + left;
+    let trace = format!(
+        "time_ms,distance_cm,smoke,temperature_c\n0,10,0,20\n{}.{:03},,0,20\n{},,0,20\n",
+        clear_at / 1000,
+        clear_at % 1000,
+        (clear_at + 10 * left) / 1000
+    );
+    let r = replay(&trace, p);
+    let c = changes(&r.events);
+    assert_eq!(c[0], (t1, "left"));
+    assert_eq!(c[1], (t1 + enter + 4 * left, "forward"), "{:#?}", r.events);
+    let reason = r
+        .events
+        .iter()
+        .find_map(|e| match e {
+            Event::Gait {
+                to: "forward",
+                reason,
+                ..
+            } => Some(reason.clone()),
+            _ => None,
+        })
+        .unwrap();
+    assert_eq!(
+        reason,
+        "path clear; walked 2 more cycles of left after it cleared"
+    );
 }

@@ -39,7 +39,7 @@ enum Command {
     Generate(GenerateArgs),
     /// Run every check on gaits (default: all in gaits/); non-zero exit on any failure.
     #[command(
-        after_help = "Examples:\n  spider-gait check\n  spider-gait check forward --no-sway   # what sway buys\n  spider-gait check docs/examples/paper-plain-forward.yaml   # the paper's plain sequence"
+        after_help = "Examples:\n  spider-gait check\n  spider-gait check forward --no-sway   # what sway buys\n  spider-gait check docs/examples/paper-plain-forward.yaml   # the paper's plain sequence\n  spider-gait check --table edited.json   # a table, perhaps edited by hand"
     )]
     Check(CheckArgs),
     /// Print each leg's reachable segment along the travel direction and the part in use.
@@ -210,6 +210,10 @@ struct GenerateArgs {
 struct CheckArgs {
     /// Gait files or names (default: every *.yaml in gaits/).
     gaits: Vec<String>,
+    /// Check a gait table instead (JSON of `generate --format json` or an
+    /// exported NAME.json, perhaps edited), as one cycle.
+    #[arg(long, value_name = "TABLE.json", conflicts_with_all = ["gaits", "no_sway"])]
+    table: Option<PathBuf>,
     #[command(flatten)]
     plan: PlanArgs,
 }
@@ -295,6 +299,9 @@ fn generate(robot: &Robot, a: &GenerateArgs, out: &mut String) -> Result<(), Cli
 
 /// `check`: every gait is reported; a bad one does not hide the others.
 fn check(robot: &Robot, a: &CheckArgs, out: &mut String) -> Result<Exit, CliError> {
+    if let Some(path) = &a.table {
+        return check_table(robot, path, out);
+    }
     let names = if a.gaits.is_empty() {
         shipped_gaits()?
     } else {
@@ -333,6 +340,30 @@ fn check(robot: &Robot, a: &CheckArgs, out: &mut String) -> Result<Exit, CliErro
         }
     }
     Ok(exit)
+}
+
+/// `check --table FILE`: a table read back from its JSON, checked as a
+/// cycle.
+fn check_table(robot: &Robot, path: &Path, out: &mut String) -> Result<Exit, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::usage(format!("cannot read table '{}': {e}", path.display())))?;
+    let doc: crate::table::TableDocument = serde_json::from_str(&text).map_err(|e| {
+        CliError::usage(format!(
+            "{}:{}:{}: not a spider-kit gait table: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
+    let table = GaitTable::from_document(&doc, robot)
+        .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))?;
+    let report = gait::check(robot, &table);
+    write_check(path, &table, &report, out);
+    Ok(if report.passed() {
+        Exit::Success
+    } else {
+        Exit::Failure
+    })
 }
 
 /// The gaits named by `--gaits` (folders, files or names; default gaits/).

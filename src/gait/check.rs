@@ -6,7 +6,9 @@
 
 use std::fmt;
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point2, Point3, Vector3};
+
+use super::stability::stability_margin;
 
 use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
 use crate::robot::{LegId, Robot};
@@ -15,6 +17,10 @@ use crate::units::rad_to_deg;
 
 /// Tolerance for positions that must agree exactly (mm).
 pub const POSITION_TOLERANCE_MM: f64 = 1e-9;
+
+/// How far a table's stored margin may be from the one recomputed from its
+/// feet (mm).
+pub const MARGIN_TOLERANCE_MM: f64 = 1e-6;
 
 /// What kind of problem an issue is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -187,7 +193,7 @@ fn check_with(
     if cycle {
         check_strides(table, &mut issues);
     }
-    check_margins(table, &mut issues);
+    check_margins(robot, table, &mut issues);
     issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
     CheckReport {
         issues,
@@ -368,16 +374,38 @@ fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
 }
 
 /// The static stability margin of every frame against the required one.
-fn check_margins(table: &GaitTable, issues: &mut Vec<Issue>) {
+/// The static stability margin of every frame, recomputed from its stance
+/// feet and the centre of mass (the table's stored margin must agree),
+/// against the required one.
+fn check_margins(robot: &Robot, table: &GaitTable, issues: &mut Vec<Issue>) {
     for f in &table.frames {
-        if f.stability_margin_mm < table.required_margin_mm {
+        let support: Vec<Point2<f64>> = (0..4)
+            .filter(|&i| f.stance[i])
+            .map(|i| f.feet_world_mm[i].xy())
+            .collect();
+        let com = f.body_world_mm.xy() + robot.body.com_body_mm.coords.xy();
+        let margin = stability_margin(&support, &com);
+        if (margin - f.stability_margin_mm).abs() > MARGIN_TOLERANCE_MM
+            || !f.stability_margin_mm.is_finite()
+        {
+            issues.push(Issue {
+                kind: IssueKind::Margin,
+                frame: Some(f.index),
+                leg: f.swing_leg,
+                message: format!(
+                    "the table's stability margin {:.3} mm differs from the {margin:.3} mm of its stance feet and centre of mass",
+                    f.stability_margin_mm
+                ),
+            });
+        }
+        if margin < table.required_margin_mm {
             issues.push(Issue {
                 kind: IssueKind::Margin,
                 frame: Some(f.index),
                 leg: f.swing_leg,
                 message: format!(
                     "stability margin {:.1} mm in {}{} is below the required {:.1} mm",
-                    f.stability_margin_mm,
+                    margin,
                     f.phase.name(),
                     f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default(),
                     table.required_margin_mm

@@ -13,7 +13,7 @@ use spider_table::FrameRecord;
 
 use crate::gait::PushStyle;
 use crate::kinematics::JointAngles;
-use crate::robot::{Knee, LegId};
+use crate::robot::{Knee, LegId, Robot};
 use crate::units::rad_to_deg;
 
 /// What a frame belongs to: sway, lift, carry, place or push (the phase
@@ -234,6 +234,132 @@ impl GaitTable {
                 .collect(),
         }
     }
+}
+
+/// Why a table document cannot be read back as a table.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DocumentError(pub String);
+
+impl GaitTable {
+    /// The table a document describes: the inverse of [`GaitTable::document`]
+    /// (a table from `spider-gait generate --format json` or an exported
+    /// JSON, perhaps edited), so that it can be checked. The skeletons for
+    /// drawings are recomputed from the angles by FK.
+    pub fn from_document(doc: &TableDocument, robot: &Robot) -> Result<GaitTable, DocumentError> {
+        let bad = |what: String| DocumentError(what);
+        let leg = |n: u8| LegId::from_number(n).ok_or_else(|| bad(format!("leg {n} is not 1..4")));
+        let p3 = |p: &[f64; 3]| Point3::new(p[0], p[1], p[2]);
+        let swing_order = [
+            leg(doc.swing_order[0])?,
+            leg(doc.swing_order[1])?,
+            leg(doc.swing_order[2])?,
+            leg(doc.swing_order[3])?,
+        ];
+        let direction_body = Vector2::new(doc.direction_body[0], doc.direction_body[1]);
+        if doc.reach.len() != 4 {
+            return Err(bad(format!("{} reach entries, not 4", doc.reach.len())));
+        }
+        let mut reach = Vec::with_capacity(4);
+        for r in &doc.reach {
+            let neutral = p3(&r.neutral_mm);
+            reach.push(LegReach {
+                leg: leg(r.leg)?,
+                neutral_body_mm: neutral,
+                segment_start_mm: p3(&r.segment[0]),
+                segment_end_mm: p3(&r.segment[1]),
+                used_start_mm: p3(&r.used[0]),
+                used_end_mm: p3(&r.used[1]),
+                stroke_back_mm: p3(&r.stroke[0]),
+                stroke_front_mm: p3(&r.stroke[1]),
+                outer_is_end: neutral.coords.xy().dot(&direction_body) >= 0.0,
+            });
+        }
+        let reach: [LegReach; 4] = [reach[0], reach[1], reach[2], reach[3]];
+        let frames = doc
+            .frames
+            .iter()
+            .map(|f| frame_from_document(f, robot))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(GaitTable {
+            robot_name: doc.robot.clone(),
+            gait_name: doc.gait.clone(),
+            direction_name: doc.direction.clone(),
+            direction_body,
+            swing_order,
+            reach_fraction: doc.reach_fraction,
+            reach_clearance_mm: doc.reach_clearance_mm,
+            stride_mm: doc.stride_mm,
+            stance_height_mm: doc.stance_height_mm,
+            lift_height_mm: doc.lift_height_mm,
+            push: match doc.push.as_str() {
+                "single" => PushStyle::Single,
+                "shared" => PushStyle::Shared,
+                other => return Err(bad(format!("push '{other}' is not single or shared"))),
+            },
+            sway: doc.sway,
+            knee: match doc.knee.as_str() {
+                "up" => Knee::Up,
+                "down" => Knee::Down,
+                other => return Err(bad(format!("knee '{other}' is not up or down"))),
+            },
+            cycle_time_ms: doc.cycle_time_ms,
+            frame_period_ms: doc.frame_period_ms,
+            required_margin_mm: doc.required_margin_mm,
+            max_joint_step_deg: doc.max_joint_step_deg,
+            reach,
+            frames,
+            notes: doc.notes.clone(),
+        })
+    }
+}
+
+/// One frame of a document.
+fn frame_from_document(f: &FrameDocument, robot: &Robot) -> Result<TableFrame, DocumentError> {
+    let p3 = |p: &[f64; 3]| Point3::new(p[0], p[1], p[2]);
+    let phase = Phase::ALL
+        .into_iter()
+        .find(|p| p.name() == f.phase)
+        .ok_or_else(|| {
+            DocumentError(format!("frame {}: phase '{}' is unknown", f.index, f.phase))
+        })?;
+    let swing_leg = match f.swing_leg {
+        None => None,
+        Some(n) => Some(LegId::from_number(n).ok_or_else(|| {
+            DocumentError(format!("frame {}: swing leg {n} is not 1..4", f.index))
+        })?),
+    };
+    let joints_rad = f
+        .joints_deg
+        .map(|q| q.map(|q| q.map(crate::units::deg_to_rad)));
+    let skeleton_body_mm = LegId::ALL.map(|leg| {
+        let l = robot.leg(leg);
+        joints_rad[leg.index()].map(|q| {
+            let [t1, t2, t3] = crate::kinematics::joint_frames_leg(l, &q);
+            let at = |t: &nalgebra::Matrix4<f64>| {
+                l.body_from_leg_point(&Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)]))
+            };
+            [
+                l.body_from_leg_point(&Point3::origin()),
+                at(&t1),
+                at(&t2),
+                at(&t3),
+            ]
+        })
+    });
+    Ok(TableFrame {
+        index: f.index,
+        time_ms: f.time_ms,
+        phase,
+        swing_leg,
+        stance: f.stance,
+        body_world_mm: p3(&f.body_world_mm),
+        feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
+        feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
+        joints_rad,
+        stability_margin_mm: f.stability_margin_mm,
+        skeleton_body_mm,
+    })
 }
 
 /// The units of a table document's numbers.
