@@ -6,7 +6,7 @@
 use proptest::prelude::*;
 use spider_table::{
     BinaryError, CRC_SIZE, EncodeError, EncodeHeader, FRAME_RECORD_SIZE, FrameRecord, HEADER_SIZE,
-    JOINTS, MAX_NAME_BYTES, ValueUnit, crc32, decode, encode_into, encoded_len,
+    JOINTS, MAX_NAME_BYTES, Phase, ValueUnit, crc32, decode, encode_into, encoded_len,
 };
 
 /// A real table: the shipped forward gait with 3 frames per swing, one
@@ -230,6 +230,22 @@ fn every_header_field_is_validated() {
     b[HEADER_SIZE..HEADER_SIZE + 2].copy_from_slice(&3000u16.to_le_bytes());
     reseal(&mut b);
     assert!(decode(&b).is_ok());
+    // Pulse widths are unsigned: 40000 is read as 40000, not as -25536.
+    b[HEADER_SIZE..HEADER_SIZE + 2].copy_from_slice(&40000u16.to_le_bytes());
+    reseal(&mut b);
+    assert_eq!(
+        decode(&b),
+        Err(BinaryError::ValueOutOfRange {
+            frame: 0,
+            joint: 0,
+            value: 40000
+        })
+    );
+    // Angles are signed: 0xFFFF is -1 hundredth of a degree.
+    let mut b = sample(ValueUnit::CentiDegrees);
+    b[HEADER_SIZE..HEADER_SIZE + 2].copy_from_slice(&(-1i16).to_le_bytes());
+    reseal(&mut b);
+    assert_eq!(decode(&b).unwrap().value(0, 0), Some(-1));
 }
 
 #[test]
@@ -408,5 +424,183 @@ proptest! {
             prop_assert_eq!(body.len(), frames as usize * 40);
             prop_assert_eq!(view.header.frame_count, frames);
         }
+    }
+}
+
+/// The code tables of docs/table-format.md, exactly: a loader written in C
+/// from that page relies on every one of these numbers and names.
+#[test]
+fn the_documented_codes_and_names() {
+    let units = [
+        (ValueUnit::PwmMicroseconds, 1, "pwm_us"),
+        (ValueUnit::CentiDegrees, 2, "centideg"),
+        (ValueUnit::TenThousandthRadians, 3, "rad_1e-4"),
+    ];
+    for (unit, code, name) in units {
+        assert_eq!((unit.code(), unit.name()), (code, name));
+        assert_eq!(ValueUnit::from_code(code), Some(unit));
+    }
+    let phases = [
+        (Phase::Sway, 1, "sway", false),
+        (Phase::Lift, 2, "lift", true),
+        (Phase::Carry, 3, "carry", true),
+        (Phase::Place, 4, "place", true),
+        (Phase::Push, 5, "push", false),
+    ];
+    for (phase, code, name, swing) in phases {
+        assert_eq!(
+            (phase.code(), phase.name(), phase.is_swing()),
+            (code, name, swing)
+        );
+    }
+    for code in 0..=255u8 {
+        let expected = phases.iter().find(|p| p.1 == code).map(|p| p.0);
+        assert_eq!(Phase::from_code(code), expected, "phase code {code}");
+    }
+    // Every record of a decoded table has a phase, and the fixture has
+    // all five.
+    let view = decode(SMALL).unwrap();
+    let seen: Vec<Phase> = (0..view.header.frame_count as usize)
+        .map(|f| view.record(f).unwrap().phase().expect("decoded phase"))
+        .collect();
+    for phase in Phase::ALL {
+        assert!(seen.contains(&phase), "{phase:?} missing from the fixture");
+    }
+}
+
+/// Body offsets use all four bytes of each little-endian i32, signs
+/// included: a reader that mixed up the byte positions would only show it
+/// on large or negative values.
+#[test]
+fn frame_records_round_trip_full_width_values() {
+    let frames = [[0i32; JOINTS]; 2];
+    let records = [
+        FrameRecord {
+            stance_mask: 0b1111,
+            phase: Phase::Push.code(),
+            swing_leg: 0,
+            body_um: [-123_456_789, 987_654_321, -1],
+        },
+        FrameRecord {
+            stance_mask: 0b1011,
+            phase: Phase::Carry.code(),
+            swing_leg: 3,
+            body_um: [i32::MIN, i32::MAX, 0x0102_0304],
+        },
+    ];
+    let b = encode(
+        &header(ValueUnit::CentiDegrees),
+        &frames,
+        Some(&records[..]),
+    )
+    .unwrap();
+    let view = decode(&b).unwrap();
+    for (f, r) in records.iter().enumerate() {
+        assert_eq!(view.record(f), Some(*r), "frame {f}");
+        assert_eq!(&b[HEADER_SIZE + 2 * 24 + f * 16..][..16], &r.to_bytes());
+    }
+    assert_eq!(view.record(2), None);
+}
+
+/// The error names the right failure at each boundary, not just any.
+#[test]
+fn boundary_lengths_and_counts_get_their_own_error() {
+    let good = sample(ValueUnit::CentiDegrees);
+    for len in 0..HEADER_SIZE + CRC_SIZE {
+        assert_eq!(
+            decode(&good[..len]),
+            Err(BinaryError::TooShort { len }),
+            "length {len}"
+        );
+    }
+    // A header and CRC with no frames at all: long enough to read, but
+    // the frame count (0) is refused.
+    let mut b = good[..HEADER_SIZE + CRC_SIZE].to_vec();
+    b[12..16].copy_from_slice(&((HEADER_SIZE + CRC_SIZE) as u32).to_le_bytes());
+    b[20..24].copy_from_slice(&0u32.to_le_bytes());
+    reseal(&mut b);
+    assert_eq!(
+        decode(&b),
+        Err(BinaryError::PayloadMismatch {
+            frames: 0,
+            joints: JOINTS as u16,
+            actual: HEADER_SIZE + CRC_SIZE
+        })
+    );
+    // A frame count that does not match the length, alone.
+    for frames in [2u32, 4, 1000] {
+        let mut b = good.clone();
+        b[20..24].copy_from_slice(&frames.to_le_bytes());
+        reseal(&mut b);
+        assert_eq!(
+            decode(&b),
+            Err(BinaryError::PayloadMismatch {
+                frames,
+                joints: JOINTS as u16,
+                actual: good.len()
+            }),
+            "{frames} frames"
+        );
+    }
+    // A duplicate channel is reported at the offset of the second one.
+    for i in 1..JOINTS {
+        let mut b = good.clone();
+        b[40 + i] = b[40];
+        reseal(&mut b);
+        assert_eq!(
+            decode(&b),
+            Err(BinaryError::BadField {
+                offset: 40 + i,
+                field: "channel map (duplicate channel)"
+            }),
+            "channel {i}"
+        );
+    }
+}
+
+#[test]
+fn encode_errors_say_what_is_wrong() {
+    let cases = [
+        (
+            EncodeError::BadName { len: 40 },
+            format!("the table name (40 bytes) must be 1 to {MAX_NAME_BYTES} bytes of UTF-8 without NUL"),
+        ),
+        (
+            EncodeError::ValueRange {
+                frame: 3,
+                joint: 7,
+                value: 4000,
+                units: ValueUnit::PwmMicroseconds,
+            },
+            "value 4000 of joint 7 in frame 3 is outside the range of pwm_us values".into(),
+        ),
+        (
+            EncodeError::Empty,
+            "a table needs at least one frame".into(),
+        ),
+        (
+            EncodeError::RecordCount {
+                records: 2,
+                frames: 3,
+            },
+            "2 frame records for 3 frames".into(),
+        ),
+        (
+            EncodeError::BadRecord {
+                frame: 1,
+                field: "swing leg",
+            },
+            "invalid swing leg in the record of frame 1".into(),
+        ),
+        (
+            EncodeError::BufferTooSmall {
+                needed: 200,
+                given: 10,
+            },
+            "the output buffer holds 10 bytes, the table needs 200".into(),
+        ),
+    ];
+    for (error, message) in cases {
+        assert_eq!(error.to_string(), message);
     }
 }

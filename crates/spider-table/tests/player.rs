@@ -108,6 +108,7 @@ fn a_gait_loops_and_a_decision_is_asked_only_at_its_cycle_end() {
     let t = tables(&s);
     let mut p = Player::new(0);
     assert_eq!(p.decision_due(&t), Ok(None));
+    assert_eq!((p.playing(), p.frame(), p.is_stopped()), (Playing::Gait(0), None, false));
     let (frames, asked) = play(&mut p, &t, 7, |_, _| Decision::Continue);
     let f = Playing::Gait(0);
     assert_eq!(
@@ -125,6 +126,11 @@ fn a_gait_loops_and_a_decision_is_asked_only_at_its_cycle_end() {
     // Asked before frames 3 and 6: after each last frame.
     assert_eq!(asked, [0, 0]);
     assert_eq!(p.decision_due(&t), Ok(None));
+    assert_eq!((p.frame(), p.is_stopped()), (Some(0), false));
+    p.advance(&t, Decision::Continue).unwrap();
+    p.advance(&t, Decision::Continue).unwrap();
+    assert_eq!(p.frame(), Some(2));
+    assert_eq!(p.decision_due(&t), Ok(Some(0)));
 }
 
 #[test]
@@ -152,7 +158,7 @@ fn a_switch_plays_the_transition_once_then_the_new_gait() {
         ]
     );
     assert_eq!(asked, [0, 1]);
-    assert_eq!(p.gait(), 0);
+    assert_eq!((p.gait(), p.playing(), p.frame()), (0, f, Some(0)));
 }
 
 #[test]
