@@ -58,18 +58,24 @@ for g in "${groups[@]}"; do
   echo "== $g: cargo mutants ${common[*]} $args"
   # shellcheck disable=SC2086 # the group's arguments are words
   cargo mutants "${common[@]}" --output "$out" $args || true
-  if [ -s "$out/mutants.out/missed.txt" ]; then
+  rm -rf "$out/first"
+  cp -r "$out/mutants.out" "$out/first"
+  if [ -s "$out/first/missed.txt" ] || [ -s "$out/first/timeout.txt" ]; then
     # The survivors, against every test of the workspace.
     files=${args%% -- *}
-    files=${files/-p spider-table/--package spider-table}
-    echo "== $g: retrying $(wc -l <"$out/mutants.out/missed.txt") missed mutants with the whole suite"
+    echo "== $g: retrying the missed and timed-out mutants with the whole suite"
     # shellcheck disable=SC2086
     cargo mutants "${common[@]}" --output "$out" --iterate $files -- --workspace || true
+  else
+    : >"$out/mutants.out/caught.txt" # all counted in first/
   fi
 done
+# Totals: the first pass, plus what the retry caught; missed and timed out
+# are what is left after the retry.
+n() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
 for g in "${groups[@]}"; do
-  o="$report/$g/mutants.out"
+  f="$report/$g/first" o="$report/$g/mutants.out"
   printf '%-11s caught %4s  missed %3s  timeout %3s  unviable %3s\n' "$g" \
-    "$(wc -l <"$o/caught.txt")" "$(wc -l <"$o/missed.txt")" \
-    "$(wc -l <"$o/timeout.txt")" "$(wc -l <"$o/unviable.txt")"
+    "$(($(n "$f/caught.txt") + $(n "$o/caught.txt")))" "$(n "$o/missed.txt")" \
+    "$(n "$o/timeout.txt")" "$(n "$f/unviable.txt")"
 done

@@ -887,12 +887,10 @@ pub fn encode_into(
                     units: h.units,
                 });
             }
-            // In range, so the value fits its 16-bit type.
-            let bytes = match h.units {
-                ValueUnit::PwmMicroseconds => (value as u16).to_le_bytes(),
-                _ => (value as i16).to_le_bytes(),
-            };
-            w.put(&bytes);
+            // In range, so the value fits its 16-bit type, and the low 16
+            // bits are that type's bytes: a u16 pulse width or an i16 angle
+            // in two's complement alike.
+            w.put(&(value as u16).to_le_bytes());
         }
     }
     for r in records.unwrap_or_default() {
