@@ -2,13 +2,15 @@
 # Mutation testing of spider-kit's core modules with cargo-mutants
 # (docs/testing.md says what was run, when, and what it found).
 #
-#   scripts/mutants.sh [GROUP...]     groups: table calibrate kinematics
+#   scripts/mutants.sh [--iterate] [GROUP...]     groups: table calibrate kinematics
 #                                     gait export runtime (default: all)
 #
 # Each group mutates its files and runs only the test targets that exercise
-# them, so that a mutant costs seconds rather than the whole suite. A
-# mutant that a group's tests miss is then retried against the whole
-# suite (`--iterate`), so "missed" in the end means missed by every test.
+# them (the library-level tests of that part), so that a mutant costs
+# seconds rather than the whole suite; a mutant only the command-line
+# tests would catch counts as missed, and gets a library-level test.
+# After adding tests, `scripts/mutants.sh --iterate GROUP` retests only the
+# mutants not caught before.
 #
 # It mutates the working tree in place (no copy, no rebuild from scratch
 # per group), so run it in a clean, dedicated clone:
@@ -49,6 +51,8 @@ group_args() {
   esac
 }
 
+extra=()
+if [ "${1:-}" = --iterate ]; then extra=(--iterate); shift; fi
 groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(table calibrate kinematics gait export runtime)
 for g in "${groups[@]}"; do
@@ -57,25 +61,12 @@ for g in "${groups[@]}"; do
   mkdir -p "$out"
   echo "== $g: cargo mutants ${common[*]} $args"
   # shellcheck disable=SC2086 # the group's arguments are words
-  cargo mutants "${common[@]}" --output "$out" $args || true
-  rm -rf "$out/first"
-  cp -r "$out/mutants.out" "$out/first"
-  if [ -s "$out/first/missed.txt" ] || [ -s "$out/first/timeout.txt" ]; then
-    # The survivors, against every test of the workspace.
-    files=${args%% -- *}
-    echo "== $g: retrying the missed and timed-out mutants with the whole suite"
-    # shellcheck disable=SC2086
-    cargo mutants "${common[@]}" --output "$out" --iterate $files -- --workspace || true
-  else
-    : >"$out/mutants.out/caught.txt" # all counted in first/
-  fi
+  cargo mutants "${common[@]}" "${extra[@]}" --output "$out" $args || true
 done
-# Totals: the first pass, plus what the retry caught; missed and timed out
-# are what is left after the retry.
-n() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
+# With --iterate, the counts are those of the mutants retested.
 for g in "${groups[@]}"; do
-  f="$report/$g/first" o="$report/$g/mutants.out"
+  o="$report/$g/mutants.out"
   printf '%-11s caught %4s  missed %3s  timeout %3s  unviable %3s\n' "$g" \
-    "$(($(n "$f/caught.txt") + $(n "$o/caught.txt")))" "$(n "$o/missed.txt")" \
-    "$(n "$o/timeout.txt")" "$(n "$f/unviable.txt")"
+    "$(wc -l <"$o/caught.txt")" "$(wc -l <"$o/missed.txt")" \
+    "$(wc -l <"$o/timeout.txt")" "$(wc -l <"$o/unviable.txt")"
 done
