@@ -26,7 +26,7 @@ if ! git diff --quiet HEAD; then
 fi
 command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
 
-common=(--in-place --profile mutants --timeout 120 --build-timeout 300 --no-shuffle)
+common=(--in-place --profile mutants --timeout-multiplier 3 --minimum-test-timeout 30 --build-timeout 300 --no-shuffle)
 report=target/mutants-report
 
 group_args() {
