@@ -373,7 +373,6 @@ fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
     }
 }
 
-/// The static stability margin of every frame against the required one.
 /// The static stability margin of every frame, recomputed from its stance
 /// feet and the centre of mass (the table's stored margin must agree),
 /// against the required one.
