@@ -1030,3 +1030,35 @@ fn an_avoidance_step_ends_after_clear_and_after_clear_cycles_more() {
         "path clear; walked 2 more cycles of left after it cleared"
     );
 }
+
+#[test]
+fn the_leds_light_exactly_the_running_gait() {
+    use spider_kit::runtime::Leds;
+    let gaits = [Gait::Forward, Gait::Backward, Gait::Left, Gait::Right];
+    for g in gaits {
+        let l = Leds::showing(Some(g));
+        let lit = [l.forward, l.backward, l.left, l.right];
+        let want = gaits.map(|h| h == g);
+        assert_eq!(lit, want, "{g:?}");
+    }
+    let dark = Leds::showing(None);
+    assert_eq!(
+        [dark.forward, dark.backward, dark.left, dark.right],
+        [false; 4]
+    );
+}
+
+#[test]
+fn the_controller_keeps_the_policy_it_was_given() {
+    let tables = tables();
+    let policy = Policy {
+        threshold_cm: 41.5,
+        clear_cm: 47.0,
+        after_clear_cycles: 2,
+        episode_cycles: 5,
+        temperature_period_ms: 1234,
+        ..Policy::default()
+    };
+    let controller = Controller::new(&tables, policy.clone()).unwrap();
+    assert_eq!(controller.policy(), &policy);
+}

@@ -563,7 +563,9 @@ fn encode_errors_say_what_is_wrong() {
     let cases = [
         (
             EncodeError::BadName { len: 40 },
-            format!("the table name (40 bytes) must be 1 to {MAX_NAME_BYTES} bytes of UTF-8 without NUL"),
+            format!(
+                "the table name (40 bytes) must be 1 to {MAX_NAME_BYTES} bytes of UTF-8 without NUL"
+            ),
         ),
         (
             EncodeError::ValueRange {

@@ -108,7 +108,10 @@ fn a_gait_loops_and_a_decision_is_asked_only_at_its_cycle_end() {
     let t = tables(&s);
     let mut p = Player::new(0);
     assert_eq!(p.decision_due(&t), Ok(None));
-    assert_eq!((p.playing(), p.frame(), p.is_stopped()), (Playing::Gait(0), None, false));
+    assert_eq!(
+        (p.playing(), p.frame(), p.is_stopped()),
+        (Playing::Gait(0), None, false)
+    );
     let (frames, asked) = play(&mut p, &t, 7, |_, _| Decision::Continue);
     let f = Playing::Gait(0);
     assert_eq!(
