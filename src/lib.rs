@@ -67,6 +67,9 @@ pub mod runtime;
 #[cfg(feature = "calibrate")]
 pub mod calibrate;
 
+#[cfg(feature = "physics")]
+pub mod physics;
+
 #[cfg(feature = "cli")]
 pub mod cli;
 

@@ -1062,3 +1062,32 @@ fn the_controller_keeps_the_policy_it_was_given() {
     let controller = Controller::new(&tables, policy.clone()).unwrap();
     assert_eq!(controller.policy(), &policy);
 }
+
+#[test]
+fn a_policy_file_is_read_field_by_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("policy.yaml");
+    std::fs::write(
+        &path,
+        "obstacle:\n  threshold_cm: 25\n  clear_cm: 35.5\navoid:\n  - {gait: right, cycles: 4, until_clear: false}\n  - {gait: backward, cycles: 1, until_clear: true}\nafter_clear_cycles: 5\nepisode_cycles: 7\nmonitor:\n  temperature_period_ms: 250\n",
+    )
+    .unwrap();
+    let p = policy::load(&path).unwrap();
+    assert_eq!(
+        (
+            p.threshold_cm,
+            p.clear_cm,
+            p.after_clear_cycles,
+            p.episode_cycles,
+            p.temperature_period_ms
+        ),
+        (25.0, 35.5, 5, 7, 250)
+    );
+    let steps: Vec<(Gait, u32, bool)> = p
+        .avoid
+        .iter()
+        .map(|s| (s.gait, s.cycles, s.until_clear))
+        .collect();
+    assert_eq!(steps, [(Gait::Right, 4, false), (Gait::Backward, 1, true)]);
+    assert_eq!(p.gaits(), vec![Gait::Forward, Gait::Right, Gait::Backward]);
+}

@@ -95,3 +95,50 @@ proptest! {
         }
     }
 }
+
+/// Only the foot can touch a floor the foot stands on: the tibia's
+/// collision cylinder is narrower than the foot sphere and stops a foot
+/// radius short of its centre, so its lowest point stays above the
+/// sphere's bottom at any tibia angle.
+#[test]
+fn the_tibia_collision_shape_stays_clear_of_the_floor_under_its_foot() {
+    for robot in robots() {
+        let parsed = urdf_rs::read_from_string(&to_urdf(&robot)).unwrap();
+        for leg in &robot.legs {
+            let [_, _, tibia, foot] = link_names(leg.id.number());
+            let find = |name: &str| parsed.links.iter().find(|l| l.name == name).unwrap();
+            let foot_r = match find(&foot).collision[0].geometry {
+                urdf_rs::Geometry::Sphere { radius } => radius,
+                ref g => panic!("{g:?}"),
+            };
+            let c = &find(&tibia).collision[0];
+            let (r, len) = match c.geometry {
+                urdf_rs::Geometry::Cylinder { radius, length } => (radius, length),
+                ref g => panic!("{g:?}"),
+            };
+            let tibia_len_m = leg.dh[2].a_mm.hypot(leg.dh[2].d_mm) / 1000.0;
+            assert!(
+                r < foot_r,
+                "{tibia}: radius {r} against the foot's {foot_r}"
+            );
+            // The cylinder is centred on the segment from the knee: it ends
+            // at 2 * origin along the tibia.
+            let end = 2.0 * c.origin.xyz.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!((end - len).abs() < 1e-9, "{tibia}: {end} vs {len}");
+            if tibia_len_m >= 2.0 * foot_r {
+                assert!(
+                    tibia_len_m - end >= foot_r - 1e-9,
+                    "{tibia} ends {end} m of {tibia_len_m}"
+                );
+            }
+            // Lowest point of the rim above the sphere's bottom, tibia at
+            // angle phi below horizontal, foot centre at height foot_r.
+            for deg in 0..=90 {
+                let phi = f64::from(deg).to_radians();
+                let short = tibia_len_m - end;
+                let rim = foot_r + short * phi.sin() - r * phi.cos();
+                assert!(rim > 0.0, "{tibia} at {deg} deg: rim at {rim} m");
+            }
+        }
+    }
+}

@@ -242,6 +242,7 @@ fn leg_with(leg: &Leg, set: ParamSet, p: &[f64]) -> Leg {
         leg.neutral_reach_mm,
         leg.servo,
     )
+    .with_dynamics(leg.dynamics)
 }
 
 /// Foot position (body frame) for commanded `q_cmd_rad` and the Jacobian
@@ -707,7 +708,8 @@ pub fn corrected_robot(robot: &Robot, report: &CalibrationReport) -> (Robot, Cha
             leg.max_speed_deg_s,
             leg.neutral_reach_mm,
             servo,
-        );
+        )
+        .with_dynamics(leg.dynamics);
     }
     (out, changes)
 }

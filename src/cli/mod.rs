@@ -23,6 +23,7 @@ pub mod exit;
 pub mod gait;
 pub mod ik;
 pub mod output;
+pub mod physics;
 pub mod run;
 pub mod shell;
 

@@ -39,6 +39,11 @@ enum Command {
         after_help = "Examples:\n  spider-gait export && spider-run sim --world worlds/corridor.yaml\n  spider-run sim --world worlds/dead-end.yaml --out out/sim/dead-end"
     )]
     Sim(SimArgs),
+    /// Play gait tables on a simulated robot with servo-like joints: does it really walk?
+    #[command(
+        after_help = "Exit status: 0 every gait walks by the criteria (docs/physics.md), 1 one does not, 2 bad input.\n\nExamples:\n  spider-run physics --gait forward\n  spider-gait export && spider-run physics --tables out --cycles 3 --out out/physics\n  spider-run physics --gait docs/examples/paper-plain-forward.yaml --format json"
+    )]
+    Physics(super::physics::PhysicsArgs),
     #[command(flatten)]
     Shell(ShellCommand),
 }
@@ -89,6 +94,12 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
     let exit = match &cli.command {
         Command::Replay(a) => replay(a, &mut out)?,
         Command::Sim(a) => simulate(a, &mut out)?,
+        Command::Physics(a) => {
+            // The report is the answer: printed even with --quiet.
+            let exit = super::physics::run(a, &mut out)?;
+            super::output::print_stdout(&out)?;
+            return Ok(exit);
+        }
         Command::Shell(c) => return super::shell::run::<Cli>(c),
     };
     // Both commands write files; stdout sums them up.

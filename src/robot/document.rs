@@ -89,6 +89,12 @@ pub struct LegDocument {
     pub neutral_reach_mm: f64,
     /// Servo calibration per joint.
     pub servo: [ServoCalibration; 3],
+    /// Stall torque per joint (N·m).
+    pub stall_torque_nm: [f64; 3],
+    /// Stiffness per joint (N·m/°).
+    pub stiffness_nm_per_deg: [f64; 3],
+    /// Damping per joint (N·m·s/°).
+    pub damping_nm_s_per_deg: [f64; 3],
 }
 
 /// Mount pose.
@@ -145,6 +151,9 @@ fn leg_document(leg: &Leg) -> LegDocument {
         max_speed_deg_s: leg.max_speed_deg_s,
         neutral_reach_mm: leg.neutral_reach_mm,
         servo: leg.servo,
+        stall_torque_nm: leg.dynamics.map(|d| d.stall_torque_nm),
+        stiffness_nm_per_deg: leg.dynamics.map(|d| d.stiffness_nm_per_deg),
+        damping_nm_s_per_deg: leg.dynamics.map(|d| d.damping_nm_s_per_deg),
     }
 }
 

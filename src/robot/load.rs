@@ -14,7 +14,7 @@ use serde::Deserialize;
 
 use super::{
     Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, Sensors, ServoCalibration,
-    Ultrasonic,
+    ServoDynamics, Ultrasonic,
 };
 use crate::io::validate::{Fields, Num};
 use crate::io::yaml::{self, FileError, Spanned, position};
@@ -51,6 +51,12 @@ pub mod bounds {
     pub const US_PER_DEG: Bound = Bound::closed(0.01, 1_000.0, "us/deg");
     /// Ultrasonic ranges.
     pub const RANGE_CM: Bound = Bound::closed(0.0, 100_000.0, "cm");
+    /// Servo stall torque.
+    pub const TORQUE_NM: Bound = Bound::above(0.0, 1_000.0, "N*m");
+    /// Servo stiffness.
+    pub const STIFFNESS_NM_PER_DEG: Bound = Bound::above(0.0, 1_000.0, "N*m/deg");
+    /// Servo damping.
+    pub const DAMPING_NM_S_PER_DEG: Bound = Bound::closed(0.0, 100.0, "N*m*s/deg");
 }
 
 use bounds::*;
@@ -193,6 +199,12 @@ struct RawTemplate {
     neutral_reach_mm: Option<Num>,
     #[serde(default)]
     servo: Option<Spanned<[Spanned<RawServo>; 3]>>,
+    #[serde(default)]
+    stall_torque_nm: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    stiffness_nm_per_deg: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -213,6 +225,12 @@ struct RawLeg {
     neutral_reach_mm: Option<Num>,
     #[serde(default)]
     servo: Option<Spanned<[Spanned<RawServo>; 3]>>,
+    #[serde(default)]
+    stall_torque_nm: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    stiffness_nm_per_deg: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
 }
 
 const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
@@ -520,6 +538,62 @@ impl Validator<'_> {
 
         self.servo_covers_limits(&servo, lim_raw, &label)?;
 
+        let per_joint = |leg: &Option<Spanned<[f64; 3]>>,
+                         tpl: Option<&Option<Spanned<[f64; 3]>>>,
+                         name: &str,
+                         default: [f64; 3],
+                         bound: crate::io::validate::Bound|
+         -> Result<[f64; 3], RobotError> {
+            let Some(raw) = leg.as_ref().or(tpl.and_then(|t| t.as_ref())) else {
+                return Ok(default);
+            };
+            if raw.value.iter().any(|&v| !bound.contains(v)) {
+                return self.f.fail(
+                    position(raw),
+                    format!(
+                        "{label} {name} must be three numbers within {}, got {:?}",
+                        bound.describe(),
+                        raw.value
+                    ),
+                );
+            }
+            Ok(raw.value)
+        };
+        let d = ServoDynamics::MG996R;
+        let fields = [
+            (
+                &r.stall_torque_nm,
+                template.map(|t| &t.stall_torque_nm),
+                "stall_torque_nm",
+                d.stall_torque_nm,
+                TORQUE_NM,
+            ),
+            (
+                &r.stiffness_nm_per_deg,
+                template.map(|t| &t.stiffness_nm_per_deg),
+                "stiffness_nm_per_deg",
+                d.stiffness_nm_per_deg,
+                STIFFNESS_NM_PER_DEG,
+            ),
+            (
+                &r.damping_nm_s_per_deg,
+                template.map(|t| &t.damping_nm_s_per_deg),
+                "damping_nm_s_per_deg",
+                d.damping_nm_s_per_deg,
+                DAMPING_NM_S_PER_DEG,
+            ),
+        ];
+        let mut values = [[0.0; 3]; 3];
+        for (v, (leg_raw, tpl_raw, name, default, bound)) in values.iter_mut().zip(fields) {
+            *v = per_joint(leg_raw, tpl_raw, name, [default; 3], bound)?;
+        }
+        let [stall, stiffness, damping] = values;
+        let dynamics = [0, 1, 2].map(|j| ServoDynamics {
+            stall_torque_nm: stall[j],
+            stiffness_nm_per_deg: stiffness[j],
+            damping_nm_s_per_deg: damping[j],
+        });
+
         Ok(Leg::new(
             id,
             r.name
@@ -531,7 +605,8 @@ impl Validator<'_> {
             max_speed_deg_s,
             neutral_reach_mm,
             servo,
-        ))
+        )
+        .with_dynamics(dynamics))
     }
 
     /// With `mirror_for = Some(leg)`, `m` holds magnitudes for a symmetric
@@ -748,5 +823,76 @@ impl Validator<'_> {
             };
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> String {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/spider.yaml")).unwrap()
+    }
+
+    /// The shipped robot with `extra` after the template's speed limit.
+    fn with_template(extra: &str) -> String {
+        let at = "  max_speed_deg_s: [300, 300, 300]\n";
+        assert_eq!(shipped().matches(at).count(), 1);
+        shipped().replacen(at, &format!("{at}{extra}"), 1)
+    }
+
+    #[test]
+    fn servo_dynamics_default_to_an_mg996r_and_take_template_and_leg_values() {
+        let p = Path::new("robot.yaml");
+        let plain = load_str(&shipped(), p).unwrap();
+        for leg in &plain.legs {
+            assert_eq!(leg.dynamics, [ServoDynamics::MG996R; 3]);
+        }
+        let text = with_template(
+            "  stall_torque_nm: [2, 2.5, 3]\n  stiffness_nm_per_deg: [0.2, 0.3, 0.4]\n",
+        )
+        .replacen(
+            "  - id: 1\n",
+            "  - id: 1\n    damping_nm_s_per_deg: [0, 0.01, 0.02]\n    stall_torque_nm: [4, 4, 4]\n",
+            1,
+        );
+        let r = load_str(&text, p).unwrap();
+        let d = r.legs[0].dynamics;
+        assert_eq!(d.map(|j| j.stall_torque_nm), [4.0, 4.0, 4.0]);
+        assert_eq!(d.map(|j| j.stiffness_nm_per_deg), [0.2, 0.3, 0.4]);
+        assert_eq!(d.map(|j| j.damping_nm_s_per_deg), [0.0, 0.01, 0.02]);
+        let d2 = r.legs[1].dynamics;
+        assert_eq!(d2.map(|j| j.stall_torque_nm), [2.0, 2.5, 3.0]);
+        assert_eq!(
+            d2.map(|j| j.damping_nm_s_per_deg),
+            [ServoDynamics::MG996R.damping_nm_s_per_deg; 3]
+        );
+        // The resolved document carries them, so calibrate --write keeps them.
+        let doc = r.document();
+        assert_eq!(doc.legs[0].stall_torque_nm, [4.0, 4.0, 4.0]);
+        assert_eq!(doc.legs[1].stiffness_nm_per_deg, [0.2, 0.3, 0.4]);
+    }
+
+    #[test]
+    fn servo_dynamics_out_of_bounds_name_the_field_the_value_and_the_bound() {
+        let p = Path::new("robot.yaml");
+        for (extra, needle) in [
+            (
+                "  stall_torque_nm: [0, 1, 1]\n",
+                "stall_torque_nm must be three numbers within (0, 1000] N*m, got [0.0, 1.0, 1.0]",
+            ),
+            (
+                "  stiffness_nm_per_deg: [1, 1, 1e9]\n",
+                "stiffness_nm_per_deg must be three numbers within (0, 1000] N*m/deg",
+            ),
+            (
+                "  damping_nm_s_per_deg: [-1, 0, 0]\n",
+                "damping_nm_s_per_deg must be three numbers within [0, 100] N*m*s/deg",
+            ),
+        ] {
+            let e = load_str(&with_template(extra), p).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+            assert!(e.starts_with("robot.yaml:"), "{e}");
+        }
     }
 }

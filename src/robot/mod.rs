@@ -228,6 +228,35 @@ pub struct ServoCalibration {
     pub max_us: f64,
 }
 
+/// How a joint's servo holds and moves its load: the position-controlled
+/// motor of `spider-run physics` (docs/physics.md). The speed limit is the
+/// leg's `max_speed_deg_s`.
+///
+/// Torque on the joint: `clamp(stiffness · (setpoint − q) + damping ·
+/// (setpoint speed − q̇), ±stall torque)`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ServoDynamics {
+    /// The most torque the servo can exert (N·m): its stall torque.
+    pub stall_torque_nm: f64,
+    /// Torque per degree of position error (N·m/°).
+    pub stiffness_nm_per_deg: f64,
+    /// Torque per °/s of speed error (N·m·s/°).
+    pub damping_nm_s_per_deg: f64,
+}
+
+impl ServoDynamics {
+    /// An MG996R-class standard servo at 6 V (docs/robot-format.md): stall
+    /// torque 11 kg·cm = 1.08 N·m (datasheet), rounded to 1.1 N·m; full
+    /// torque at about 6.3° of error (0.1745 N·m/°, 10 N·m/rad; an estimate,
+    /// datasheets do not give it); damping 0.0017 N·m·s/° (about
+    /// 0.1 N·m·s/rad, near critical for the tibia's inertia).
+    pub const MG996R: ServoDynamics = ServoDynamics {
+        stall_torque_nm: 1.1,
+        stiffness_nm_per_deg: 0.1745,
+        damping_nm_s_per_deg: 0.0017,
+    };
+}
+
 /// Where a leg is mounted on the body: the pose of its leg frame in the body
 /// frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -273,6 +302,8 @@ pub struct Leg {
     pub neutral_reach_mm: Millimetres,
     /// Servo calibration of each joint.
     pub servo: [ServoCalibration; 3],
+    /// Servo torque, stiffness and damping of each joint.
+    pub dynamics: [ServoDynamics; 3],
     body_from_leg: Isometry3<f64>,
 }
 
@@ -298,8 +329,16 @@ impl Leg {
             max_speed_deg_s,
             neutral_reach_mm,
             servo,
+            dynamics: [ServoDynamics::MG996R; 3],
             body_from_leg: mount.body_from_leg(),
         }
+    }
+
+    /// The leg with these servo dynamics (the default of [`Leg::new`] is
+    /// [`ServoDynamics::MG996R`] for every joint).
+    pub fn with_dynamics(mut self, dynamics: [ServoDynamics; 3]) -> Leg {
+        self.dynamics = dynamics;
+        self
     }
 
     /// Coxa length L1 = a1 (mm).

@@ -31,11 +31,12 @@ use crate::robot::{DhJoint, Leg, Robot};
 pub const LINK_MASS_FRACTION: f64 = 0.03;
 /// Share of the robot's mass given to each foot: 0.5 %.
 pub const FOOT_MASS_FRACTION: f64 = 0.005;
-/// Torque limit of the joints (N·m): an MG996R at 6 V stalls at about
-/// 1.1 N·m.
-pub const EFFORT_NM: f64 = 1.1;
 /// Radius of the links' cylinders (mm).
 pub const LINK_RADIUS_MM: f64 = 12.0;
+/// Radius of the tibia's collision cylinder (mm): narrower than the foot
+/// sphere, so that a tibia lying close to horizontal cannot touch a floor
+/// its foot stands on (only the foot does, at any tibia angle).
+pub const TIBIA_COLLISION_RADIUS_MM: f64 = 8.0;
 /// Radius of the foot sphere (mm).
 pub const FOOT_RADIUS_MM: f64 = 10.0;
 /// Height of the body box (mm).
@@ -93,8 +94,40 @@ fn cylinder_inertia(m: f64, r: f64, l: f64) -> String {
     format!("<inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{ixx}\" iyz=\"0\" izz=\"{izz}\"/>")
 }
 
+/// How a link's collision cylinder differs from its visual one.
+#[derive(Clone, Copy)]
+enum Collision {
+    /// The same cylinder.
+    AsVisual,
+    /// A cylinder of this radius (mm) that stops this far (mm) short of the
+    /// next joint: the tibia, which must leave the floor to its foot.
+    Trimmed { radius_mm: f64, short_mm: f64 },
+}
+
+/// A cylinder of `radius_mm` along `v` (mm) from the link origin, stopping
+/// `short_mm` before its end: `(origin, geometry)` elements.
+fn cylinder_along(v: &Vector3<f64>, radius_mm: f64, short_mm: f64) -> (String, String) {
+    // A tibia shorter than twice the foot radius keeps half its length.
+    let len_mm = (v.norm() - short_mm).max(v.norm() / 2.0);
+    let u = v.normalize();
+    // The cylinder's axis (z) turned onto the segment: about y.
+    let beta = v.x.atan2(v.z);
+    let at = Isometry3::from_parts(
+        Translation3::from(u * len_mm / 2.0),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), beta),
+    );
+    (
+        origin(&at),
+        format!(
+            "<geometry><cylinder radius=\"{}\" length=\"{}\"/></geometry>",
+            radius_mm / 1000.0,
+            len_mm / 1000.0
+        ),
+    )
+}
+
 /// A link that is a cylinder from its origin to the next joint (`Tz(d)Tx(a)`).
-fn segment_link(out: &mut String, name: &str, j: &DhJoint, mass: f64) {
+fn segment_link(out: &mut String, name: &str, j: &DhJoint, mass: f64, collision: Collision) {
     let v = Vector3::new(j.a_mm, 0.0, j.d_mm);
     let len_mm = v.norm();
     let r_m = LINK_RADIUS_MM / 1000.0;
@@ -120,7 +153,18 @@ fn segment_link(out: &mut String, name: &str, j: &DhJoint, mass: f64) {
             out,
             "    <visual>{o}{geometry}<material name=\"aluminium\"/></visual>"
         );
-        let _ = writeln!(out, "    <collision>{o}{geometry}</collision>");
+        match collision {
+            Collision::AsVisual => {
+                let _ = writeln!(out, "    <collision>{o}{geometry}</collision>");
+            }
+            Collision::Trimmed {
+                radius_mm,
+                short_mm,
+            } => {
+                let (o, geometry) = cylinder_along(&v, radius_mm, short_mm);
+                let _ = writeln!(out, "    <collision>{o}{geometry}</collision>");
+            }
+        }
     } else {
         let i = 0.4 * mass * r_m * r_m;
         let _ = writeln!(
@@ -143,13 +187,14 @@ fn revolute(
     let lim = leg.limits[j];
     let _ = writeln!(
         out,
-        "  <joint name=\"{}\" type=\"revolute\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    {}\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"{}\" upper=\"{}\" effort=\"{EFFORT_NM}\" velocity=\"{}\"/>\n  </joint>",
+        "  <joint name=\"{}\" type=\"revolute\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    {}\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"{}\" upper=\"{}\" effort=\"{}\" velocity=\"{}\"/>\n  </joint>",
         esc(name),
         esc(parent),
         esc(child),
         origin(at),
         lim.min_rad,
         lim.max_rad,
+        leg.dynamics[j].stall_torque_nm,
         leg.max_speed_deg_s[j].to_radians()
     );
 }
@@ -214,9 +259,13 @@ pub fn to_urdf(robot: &Robot) -> String {
             "  <!-- Leg{i} ({}) -->",
             esc(&leg.name).replace("--", "- -")
         );
-        segment_link(&mut out, &coxa, &leg.dh[0], link_mass);
-        segment_link(&mut out, &femur, &leg.dh[1], link_mass);
-        segment_link(&mut out, &tibia, &leg.dh[2], link_mass);
+        segment_link(&mut out, &coxa, &leg.dh[0], link_mass, Collision::AsVisual);
+        segment_link(&mut out, &femur, &leg.dh[1], link_mass, Collision::AsVisual);
+        let tibia_collision = Collision::Trimmed {
+            radius_mm: TIBIA_COLLISION_RADIUS_MM,
+            short_mm: FOOT_RADIUS_MM,
+        };
+        segment_link(&mut out, &tibia, &leg.dh[2], link_mass, tibia_collision);
         let r_m = FOOT_RADIUS_MM / 1000.0;
         let inertia = 0.4 * foot_mass * r_m * r_m;
         let sphere = format!("<geometry><sphere radius=\"{r_m}\"/></geometry>");

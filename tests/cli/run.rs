@@ -229,3 +229,83 @@ fn sim_input_errors_are_one_line() {
         stderr(&out)
     );
 }
+
+#[test]
+fn physics_plays_the_exported_table_and_reports_json_and_the_time_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spider_run()
+        .args([
+            "physics", "--gait", "forward", "--cycles", "1", "--format", "json",
+        ])
+        .arg("--tables")
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let g = &doc["gaits"][0];
+    assert_eq!(g["gait"], "forward");
+    assert_eq!(g["misses"].as_array().map(Vec::len), Some(0));
+    let ratio = g["metrics"]["cycles"][0]["stride_ratio"].as_f64().unwrap();
+    assert!((0.9..=1.1).contains(&ratio), "{ratio}");
+    assert_eq!(g["metrics"]["joints"].as_array().map(Vec::len), Some(12));
+    let csv = std::fs::read_to_string(dir.path().join("forward-physics.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 1000);
+    assert!(lines[0].starts_with("t_s,body_x_mm,body_y_mm,body_z_mm,roll_deg"));
+    assert_eq!(lines[0].split(',').count(), 7 + 4 + 12);
+}
+
+#[test]
+fn physics_rejects_bad_input_with_one_line_and_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--gait", "no-such-gait"], "no-such-gait"),
+        (&["--friction", "0"], "friction"),
+        (&["--time-step-ms", "50"], "time step"),
+        (&["--stride-ratio", "1.2,0.9"], "above MAX"),
+        (
+            &["--tables", "/no/such/dir", "--gait", "forward"],
+            "/no/such/dir",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = spider_run()
+            .arg("physics")
+            .args(args)
+            .arg("--out")
+            .arg(dir.path().join("o"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!dir.path().join("o").exists(), "{args:?} wrote output");
+    }
+}
+
+#[test]
+fn physics_says_no_with_status_1_when_a_gait_does_not_walk() {
+    let out = spider_run()
+        .args([
+            "physics",
+            "--gait",
+            "docs/examples/paper-plain-forward.yaml",
+            "--cycles",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("paper-plain-forward: does not walk"),
+        "{text}"
+    );
+    assert!(
+        text.contains("touched the floor during its carry"),
+        "{text}"
+    );
+}

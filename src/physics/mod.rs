@@ -1,0 +1,362 @@
+//! Does it really walk? `spider-run physics` (docs/physics.md): a table
+//! played, exactly as the firmware plays it, on a rigid-body model of the
+//! robot with servo-like joints, standing on a floor, and what came of it.
+//!
+//! - [`servo`]: the servo model (pure arithmetic);
+//! - `engine`: the rigid-body world (the only user of rapier3d);
+//! - [`metrics`]: what is measured, step by step;
+//! - [`criteria`]: what "it walks" means, and the verdict.
+//!
+//! Playback is the documented player's (docs/controller.md): frame `f` of
+//! cycle `c` is sent at `(c·n + f) · frame_period` and held until the next
+//! one; there is no interpolation between frames. Each servo's setpoint
+//! then moves towards the pulse's angle at the joint's speed limit.
+
+mod engine;
+
+pub mod criteria;
+pub mod metrics;
+pub mod servo;
+
+use serde::Serialize;
+
+pub use criteria::Criteria;
+pub use engine::EngineError;
+pub use metrics::{CycleMetrics, JointMetrics, Metrics, OtherContact, Sample, SwingMetrics};
+pub use servo::ServoModel;
+
+use crate::kinematics::fk;
+use crate::robot::urdf::{FOOT_RADIUS_MM, to_urdf};
+use crate::robot::{LegId, Robot, servo::angle_from_pulse_rad};
+use crate::runtime::LoadedTable;
+use crate::spider_table::{FrameRecord, JOINTS, Phase};
+use engine::Engine;
+use metrics::{At, Recorder};
+
+/// Period of the time series kept for plots and CSV (s).
+pub const SAMPLE_PERIOD_S: f64 = 0.01;
+
+/// A table ready to play: what the firmware holds, turned back into joint
+/// angles through the robot's servo calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayTable {
+    /// The gait name.
+    pub name: String,
+    /// Time from one frame to the next (s).
+    pub frame_period_s: f64,
+    /// Per frame, the joint angles L11 … L43 the pulses command (rad).
+    pub joints_rad: Vec<[f64; JOINTS]>,
+    /// Per frame, phase, swing leg and planned body position.
+    pub records: Vec<FrameRecord>,
+    /// Planned body advance per cycle (mm).
+    pub stride_mm: f64,
+    /// Planned direction of travel in the body frame (unit, xy).
+    pub direction_body: [f64; 2],
+}
+
+/// Why a table cannot be played.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PhysicsError {
+    /// The table cannot be played on the robot model.
+    #[error("{table}: {reason}")]
+    Table {
+        /// The gait name.
+        table: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The engine could not be built.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// The simulation left the finite numbers (an unstable model).
+    #[error(
+        "{table}: the simulation became unstable at {t_s:.3} s (non-finite state); try a smaller --time-step-ms"
+    )]
+    Unstable {
+        /// The gait name.
+        table: String,
+        /// When (s from the start of play).
+        t_s: f64,
+    },
+}
+
+impl PlayTable {
+    /// The angles a loaded (validated) table's pulses command on `robot`.
+    pub fn from_loaded(robot: &Robot, t: &LoadedTable) -> Result<PlayTable, PhysicsError> {
+        let fail = |reason: String| PhysicsError::Table {
+            table: t.name.clone(),
+            reason,
+        };
+        if t.pulses_us.is_empty() || t.records.len() != t.pulses_us.len() {
+            return Err(fail("the table has no frames with records to play".into()));
+        }
+        let joints_rad = t
+            .pulses_us
+            .iter()
+            .map(|p| {
+                std::array::from_fn(|k| {
+                    let servo = &robot.legs[k / 3].servo[k % 3];
+                    angle_from_pulse_rad(servo, f64::from(p[k]))
+                })
+            })
+            .collect();
+        let first = t.records[0].body_um;
+        let last = t.records[t.records.len() - 1].body_um;
+        let (dx, dy) = (
+            f64::from(last[0]) - f64::from(first[0]),
+            f64::from(last[1]) - f64::from(first[1]),
+        );
+        let norm = dx.hypot(dy);
+        if norm <= 0.0 || t.stride_um == 0 {
+            return Err(fail(
+                "the table does not move the body (stride 0): nothing to walk".into(),
+            ));
+        }
+        Ok(PlayTable {
+            name: t.name.clone(),
+            frame_period_s: f64::from(t.frame_period_us) * 1e-6,
+            joints_rad,
+            records: t.records.clone(),
+            stride_mm: f64::from(t.stride_um) / 1000.0,
+            direction_body: [dx / norm, dy / norm],
+        })
+    }
+
+    /// Time of one cycle (s).
+    pub fn cycle_s(&self) -> f64 {
+        self.frame_period_s * self.joints_rad.len() as f64
+    }
+}
+
+/// How to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PhysicsOptions {
+    /// The engine's time step (s).
+    pub time_step_s: f64,
+    /// Friction coefficient of feet and floor.
+    pub friction: f64,
+    /// Cycles to play.
+    pub cycles: u32,
+    /// Time the robot stands in the first frame's pose before play (s).
+    pub settle_s: f64,
+    /// What "it walks" means.
+    pub criteria: Criteria,
+}
+
+impl Default for PhysicsOptions {
+    fn default() -> PhysicsOptions {
+        PhysicsOptions {
+            time_step_s: 0.001,
+            friction: 1.0,
+            cycles: 2,
+            settle_s: 1.0,
+            criteria: Criteria::default(),
+        }
+    }
+}
+
+/// A simulated run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhysicsRun {
+    /// The gait.
+    pub gait: String,
+    /// Planned stride (mm).
+    pub stride_mm: f64,
+    /// Time of one cycle (s).
+    pub cycle_s: f64,
+    /// The options used.
+    pub options: PhysicsOptions,
+    /// What was measured.
+    pub metrics: Metrics,
+    /// The criteria missed, in words; empty when the gait walks.
+    pub misses: Vec<String>,
+    /// The time series (every [`SAMPLE_PERIOD_S`]), for plots and CSV.
+    #[serde(skip)]
+    pub samples: Vec<Sample>,
+}
+
+impl PhysicsRun {
+    /// True when every criterion is met.
+    pub fn walks(&self) -> bool {
+        self.misses.is_empty()
+    }
+}
+
+/// The carry frames `(first, last)` of the swing that frame `f` belongs
+/// to, if `f` is a carry frame.
+fn carry_span(records: &[FrameRecord], f: usize) -> Option<(usize, usize)> {
+    let is_carry = |k: usize| {
+        records[k].phase() == Some(Phase::Carry) && records[k].swing_leg == records[f].swing_leg
+    };
+    if !is_carry(f) {
+        return None;
+    }
+    let mut first = f;
+    while first > 0 && is_carry(first - 1) {
+        first -= 1;
+    }
+    let mut last = f;
+    while last + 1 < records.len() && is_carry(last + 1) {
+        last += 1;
+    }
+    Some((first, last))
+}
+
+/// Plays `table` on `robot` for `opts.cycles` cycles after `opts.settle_s`
+/// of standing in its first frame; `progress` gets the share done (0..1).
+pub fn simulate(
+    robot: &Robot,
+    table: &PlayTable,
+    opts: &PhysicsOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<PhysicsRun, PhysicsError> {
+    let n = table.joints_rad.len();
+    let dt = opts.time_step_s;
+    let servos: [ServoModel; JOINTS] =
+        std::array::from_fn(|k| ServoModel::of_joint(&robot.legs[k / 3], k % 3));
+    let q0 = table.joints_rad[0];
+
+    // The rigid start pose: the lowest foot sphere resting on the floor.
+    let lowest_mm = LegId::ALL
+        .iter()
+        .map(|&leg| {
+            let i = leg.index();
+            fk::foot_body(robot, leg, &[q0[3 * i], q0[3 * i + 1], q0[3 * i + 2]]).z
+        })
+        .fold(f64::INFINITY, f64::min);
+    let rigid_height_mm = FOOT_RADIUS_MM - lowest_mm;
+    let mut engine = Engine::new(
+        &to_urdf(robot),
+        &q0,
+        &servos,
+        [0.0, 0.0, (rigid_height_mm + 1.0) / 1000.0],
+        opts.friction,
+        dt,
+    )?;
+
+    let s0 = engine.state();
+    let yaw0 = s0.roll_pitch_yaw_rad[2];
+    let [bx, by] = table.direction_body;
+    let dir_world = [
+        bx * yaw0.cos() - by * yaw0.sin(),
+        bx * yaw0.sin() + by * yaw0.cos(),
+    ];
+    let stall = servos.map(|s| s.stall_torque_nm);
+    let mut rec = Recorder::new(dt, table.stride_mm, dir_world, FOOT_RADIUS_MM, stall);
+
+    let settle_steps = (opts.settle_s / dt).round() as u64;
+    let play_steps = (f64::from(opts.cycles) * table.cycle_s() / dt).round() as u64;
+    let total = settle_steps + play_steps;
+    let sample_every = ((SAMPLE_PERIOD_S / dt).round() as u64).max(1);
+    let mut setpoint = q0;
+    let mut state = s0;
+    let mut samples = Vec::new();
+    let mut last_cycle = 0;
+    let mut setpoints = [(0.0, 0.0); JOINTS];
+    let mut demanded = [0.0; JOINTS];
+    for step in 0..total {
+        let playing = step >= settle_steps;
+        let t_play = (step.saturating_sub(settle_steps)) as f64 * dt;
+        let global = if playing {
+            (t_play / table.frame_period_s + 1e-9).floor() as usize
+        } else {
+            0
+        };
+        let cycle = (global / n) as u32 + 1;
+        let frame = global % n;
+        let command = table.joints_rad[frame];
+        for k in 0..JOINTS {
+            let (sp, v) = servos[k].advance(setpoint[k], command[k], dt);
+            setpoint[k] = sp;
+            setpoints[k] = (sp, v);
+            demanded[k] = servos[k].demanded_torque_nm(sp, v, state.q_rad[k], state.qd_rad_s[k]);
+        }
+        if step == settle_steps {
+            rec.standing_nm = std::array::from_fn(|k| servos[k].torque_nm(demanded[k]).abs());
+            rec.settled_height_mm = state.base_m[2] * 1000.0;
+        }
+        if playing && cycle != last_cycle {
+            rec.begin_cycle(cycle, &state);
+            last_cycle = cycle;
+        }
+        engine.set_setpoints(&setpoints);
+        engine.step();
+        state = engine.state();
+        let finite = state.base_m.iter().all(|v| v.is_finite())
+            && state.q_rad.iter().all(|v| v.is_finite())
+            && state.roll_pitch_yaw_rad.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(PhysicsError::Unstable {
+                table: table.name.clone(),
+                t_s: t_play,
+            });
+        }
+        if playing {
+            let r = table.records[frame];
+            let at = At {
+                cycle,
+                frame,
+                phase: r.phase(),
+                swing_leg: r.swing_leg,
+                carry: carry_span(&table.records, frame),
+            };
+            let others = engine.other_contacts();
+            rec.step(t_play, &state, &at, &command, &setpoint, &demanded, &others);
+            let k = step - settle_steps;
+            if k % sample_every == 0 {
+                samples.push(Sample {
+                    t_s: t_play,
+                    body_mm: state.base_m.map(|v| v * 1000.0),
+                    roll_pitch_yaw_deg: state.roll_pitch_yaw_rad.map(f64::to_degrees),
+                    clearance_mm: std::array::from_fn(|i| rec.clearance_mm(&state, i)),
+                    torque_nm: std::array::from_fn(|j| servos[j].torque_nm(demanded[j])),
+                });
+            }
+        }
+        if step % 1000 == 0 {
+            progress(step as f64 / total as f64);
+        }
+    }
+    progress(1.0);
+    let metrics = rec.finish(&state, rigid_height_mm);
+    let misses = criteria::misses(&opts.criteria, &metrics);
+    Ok(PhysicsRun {
+        gait: table.name.clone(),
+        stride_mm: table.stride_mm,
+        cycle_s: table.cycle_s(),
+        options: *opts,
+        metrics,
+        misses,
+        samples,
+    })
+}
+
+/// The time series as CSV (docs/physics.md#files): `t_s`, body x, y, z
+/// (mm), roll, pitch, yaw (°), the four feet's clearance (mm) and the twelve
+/// joints' torque (N·m).
+pub fn samples_csv(run: &PhysicsRun) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = [
+        "t_s",
+        "body_x_mm",
+        "body_y_mm",
+        "body_z_mm",
+        "roll_deg",
+        "pitch_deg",
+        "yaw_deg",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend((1..=4).map(|i| format!("clearance_leg{i}_mm")));
+    header.extend((0..JOINTS).map(|k| format!("torque_{}_nm", metrics::joint_name(k))));
+    w.write_record(&header)?;
+    for s in &run.samples {
+        let mut row = vec![format!("{:.3}", s.t_s)];
+        row.extend(s.body_mm.iter().map(|v| format!("{v:.3}")));
+        row.extend(s.roll_pitch_yaw_deg.iter().map(|v| format!("{v:.3}")));
+        row.extend(s.clearance_mm.iter().map(|v| format!("{v:.3}")));
+        row.extend(s.torque_nm.iter().map(|v| format!("{v:.4}")));
+        w.write_record(&row)?;
+    }
+    w.into_inner().map_err(|e| e.into_error().into())
+}

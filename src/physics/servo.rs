@@ -1,0 +1,136 @@
+//! The servo model of `spider-run physics` (docs/physics.md#servo-model):
+//! a hobby servo is a position loop whose setpoint is the last pulse it
+//! received. Its horn turns towards that setpoint at no more than its speed
+//! limit, and the motor pushes with a torque proportional to the position
+//! and speed errors, up to its stall torque.
+//!
+//! Pure arithmetic, no engine: the engine gets the setpoint, its speed, the
+//! stiffness, the damping and the torque bound of each joint's motor.
+
+use crate::robot::{Leg, ServoDynamics};
+
+/// One joint's servo in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoModel {
+    /// The most torque the servo exerts (N·m).
+    pub stall_torque_nm: f64,
+    /// Torque per radian of position error (N·m/rad).
+    pub stiffness_nm_per_rad: f64,
+    /// Torque per rad/s of speed error (N·m·s/rad).
+    pub damping_nm_s_per_rad: f64,
+    /// The fastest the setpoint moves (rad/s).
+    pub max_speed_rad_s: f64,
+}
+
+impl ServoModel {
+    /// The model of joint `j` (0 coxa, 1 femur, 2 tibia) of `leg`, from the
+    /// robot file's dynamics and speed limit.
+    pub fn of_joint(leg: &Leg, j: usize) -> ServoModel {
+        let d: ServoDynamics = leg.dynamics[j];
+        let per_rad = 180.0 / std::f64::consts::PI;
+        ServoModel {
+            stall_torque_nm: d.stall_torque_nm,
+            stiffness_nm_per_rad: d.stiffness_nm_per_deg * per_rad,
+            damping_nm_s_per_rad: d.damping_nm_s_per_deg * per_rad,
+            max_speed_rad_s: leg.max_speed_deg_s[j].to_radians(),
+        }
+    }
+
+    /// The setpoint after `dt_s` of moving from `setpoint_rad` towards
+    /// `command_rad` at the speed limit, and the speed it moved at (rad/s).
+    pub fn advance(&self, setpoint_rad: f64, command_rad: f64, dt_s: f64) -> (f64, f64) {
+        let reach = self.max_speed_rad_s * dt_s;
+        let step = (command_rad - setpoint_rad).clamp(-reach, reach);
+        (setpoint_rad + step, step / dt_s)
+    }
+
+    /// The torque the motor asks for (N·m), before the stall bound.
+    pub fn demanded_torque_nm(
+        &self,
+        setpoint_rad: f64,
+        setpoint_speed_rad_s: f64,
+        q_rad: f64,
+        qd_rad_s: f64,
+    ) -> f64 {
+        self.stiffness_nm_per_rad * (setpoint_rad - q_rad)
+            + self.damping_nm_s_per_rad * (setpoint_speed_rad_s - qd_rad_s)
+    }
+
+    /// The torque the motor exerts (N·m): the demand, bounded by the stall
+    /// torque.
+    pub fn torque_nm(&self, demanded_nm: f64) -> f64 {
+        demanded_nm.clamp(-self.stall_torque_nm, self.stall_torque_nm)
+    }
+
+    /// True when a demand is at or beyond the stall torque: the servo is
+    /// saturated.
+    pub fn saturated(&self, demanded_nm: f64) -> bool {
+        demanded_nm.abs() >= self.stall_torque_nm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn servo() -> ServoModel {
+        ServoModel {
+            stall_torque_nm: 1.1,
+            stiffness_nm_per_rad: 10.0,
+            damping_nm_s_per_rad: 0.1,
+            max_speed_rad_s: 300f64.to_radians(),
+        }
+    }
+
+    #[test]
+    fn the_setpoint_moves_at_the_speed_limit_and_stops_on_the_command() {
+        let s = servo();
+        let (sp, v) = s.advance(0.0, 1.0, 0.001);
+        assert!((sp - 300f64.to_radians() * 0.001).abs() < 1e-15);
+        assert!((v - 300f64.to_radians()).abs() < 1e-9);
+        let (sp, v) = s.advance(0.0, -1.0, 0.001);
+        assert!((sp + 300f64.to_radians() * 0.001).abs() < 1e-15);
+        assert!((v + 300f64.to_radians()).abs() < 1e-9);
+        // Within one step of the command: lands on it.
+        let (sp, v) = s.advance(0.999_9, 1.0, 0.001);
+        assert_eq!(sp, 1.0);
+        assert!((v - 0.1).abs() < 1e-9);
+        // 60 deg at 300 deg/s: 0.2 s.
+        let mut sp = 0.0;
+        let mut steps = 0;
+        while sp < 60f64.to_radians() {
+            sp = s.advance(sp, 60f64.to_radians(), 0.001).0;
+            steps += 1;
+        }
+        assert_eq!(steps, 200);
+    }
+
+    #[test]
+    fn torque_is_stiffness_and_damping_bounded_by_stall() {
+        let s = servo();
+        assert!((s.demanded_torque_nm(0.05, 0.0, 0.0, 0.0) - 0.5).abs() < 1e-12);
+        assert!((s.demanded_torque_nm(0.0, 1.0, 0.0, 0.0) - 0.1).abs() < 1e-12);
+        assert!((s.demanded_torque_nm(0.0, 0.0, 0.0, 1.0) + 0.1).abs() < 1e-12);
+        assert!((s.demanded_torque_nm(0.0, 0.0, 0.05, 0.0) + 0.5).abs() < 1e-12);
+        assert_eq!(s.torque_nm(0.5), 0.5);
+        assert_eq!(s.torque_nm(2.0), 1.1);
+        assert_eq!(s.torque_nm(-2.0), -1.1);
+        assert!(!s.saturated(1.0999));
+        assert!(s.saturated(1.1));
+        assert!(s.saturated(-1.2));
+    }
+
+    #[test]
+    fn the_robot_file_units_convert_to_si() {
+        let robot = crate::robot::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/robots/spider.yaml"
+        )))
+        .unwrap();
+        let m = ServoModel::of_joint(&robot.legs[0], 1);
+        assert_eq!(m.stall_torque_nm, 1.1);
+        assert!((m.stiffness_nm_per_rad - 0.1745 * 180.0 / std::f64::consts::PI).abs() < 1e-12);
+        assert!((m.damping_nm_s_per_rad - 0.0017 * 180.0 / std::f64::consts::PI).abs() < 1e-12);
+        assert!((m.max_speed_rad_s - 300f64.to_radians()).abs() < 1e-12);
+    }
+}

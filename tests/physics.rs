@@ -1,0 +1,104 @@
+//! `spider-run physics` (docs/physics.md): the shipped forward gait walks on
+//! the simulated robot, and the paper's plain sequence drags exactly the
+//! swings that the static check says are unstable.
+
+use std::path::{Path, PathBuf};
+
+use spider_kit::export::encode;
+use spider_kit::physics::{PhysicsOptions, PlayTable, simulate};
+use spider_kit::runtime::LoadedTable;
+use spider_kit::spider_table::{Phase, ValueUnit};
+use spider_kit::{gait, robot};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The gait planned and encoded as the exporter does, then loaded as the
+/// firmware does.
+fn play_table(robot: &robot::Robot, file: &Path) -> (PlayTable, spider_kit::table::GaitTable) {
+    let spec = gait::load(file).unwrap();
+    let table = gait::plan(robot, &spec).unwrap();
+    let enc = encode(robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+    let loaded = LoadedTable::from_bytes(&enc.binary, file, enc.gait_id).unwrap();
+    (PlayTable::from_loaded(robot, &loaded).unwrap(), table)
+}
+
+fn one_cycle() -> PhysicsOptions {
+    PhysicsOptions {
+        cycles: 1,
+        ..PhysicsOptions::default()
+    }
+}
+
+#[test]
+fn the_shipped_forward_gait_walks_its_stride() {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let (t, _) = play_table(&robot, &root().join("gaits/forward.yaml"));
+    assert!((t.stride_mm - 129.228).abs() < 0.01, "{}", t.stride_mm);
+    assert!((t.direction_body[0] - 1.0).abs() < 1e-2 && t.direction_body[1].abs() < 1e-2);
+    let run = simulate(&robot, &t, &one_cycle(), &mut |_| {}).unwrap();
+    let m = &run.metrics;
+    assert!(run.walks(), "{:#?}", run.misses);
+    assert_eq!(m.cycles.len(), 1);
+    let c = &m.cycles[0];
+    assert!((0.95..=1.05).contains(&c.stride_ratio), "{c:?}");
+    assert!(c.drift_mm.abs() < 0.05 * c.advance_mm, "{c:?}");
+    assert!(c.max_roll_deg < 3.0 && c.max_pitch_deg < 3.0, "{c:?}");
+    // Four swings in the paper's order, each clear of the floor.
+    let legs: Vec<u8> = m.swings.iter().map(|s| s.leg).collect();
+    assert_eq!(legs, [1, 3, 4, 2]);
+    for s in &m.swings {
+        assert!(!s.touched && s.min_clearance_mm > 10.0, "{s:?}");
+        assert!(s.mid_clearance_mm < 45.0, "{s:?}");
+    }
+    assert!(m.other_contacts.is_empty(), "{:?}", m.other_contacts);
+    // The servos sag under the body, but stay in their range.
+    assert!(m.settled_height_mm < m.rigid_height_mm, "{m:?}");
+    assert!(m.rigid_height_mm - m.settled_height_mm < 10.0, "{m:?}");
+    for j in &m.joints {
+        assert!(j.peak_torque_nm <= j.stall_torque_nm + 1e-12, "{j:?}");
+        assert!(j.standing_torque_nm > 0.0 && j.standing_torque_nm < j.stall_torque_nm);
+        assert!(j.max_tracking_error_deg < 30.0, "{j:?}");
+    }
+    // A sample every 10 ms of the 10 s cycle.
+    assert_eq!(run.samples.len(), 1000);
+}
+
+#[test]
+fn the_paper_plain_sequence_drags_the_swings_with_negative_static_margin() {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let (t, planned) = play_table(
+        &robot,
+        &root().join("docs/examples/paper-plain-forward.yaml"),
+    );
+    let run = simulate(&robot, &t, &one_cycle(), &mut |_| {}).unwrap();
+    assert!(!run.walks());
+    // The planned static margin of each swing's carry.
+    let unstable: Vec<u8> = [1u8, 3, 4, 2]
+        .into_iter()
+        .filter(|&leg| {
+            planned
+                .frames
+                .iter()
+                .filter(|f| f.phase == Phase::Carry && f.swing_leg.map(|l| l.number()) == Some(leg))
+                .any(|f| f.stability_margin_mm < 0.0)
+        })
+        .collect();
+    let dragged: Vec<u8> = run
+        .metrics
+        .swings
+        .iter()
+        .filter(|s| s.touched)
+        .map(|s| s.leg)
+        .collect();
+    assert!(!unstable.is_empty());
+    assert_eq!(dragged, unstable, "{:#?}", run.metrics.swings);
+    assert!(
+        run.misses
+            .iter()
+            .any(|m| m.contains("touched the floor during its carry")),
+        "{:?}",
+        run.misses
+    );
+}
