@@ -3,16 +3,14 @@
 //!
 //! The robot is the URDF of `spider-ik urdf`, loaded as one multibody
 //! (reduced coordinates: a free base and twelve revolute joints, the foot
-//! welded to its tibia), standing on a fixed floor at z = 0. Each revolute
-//! joint carries a force-based motor: rapier's joint motor with a
-//! stiffness (N·m/rad), a damping (N·m·s/rad) and a force bound (the stall
-//! torque), solved implicitly in the constraint solver. Units are SI
-//! (metres, radians, seconds); rapier computes in `f32`.
+//! welded to its tibia), standing on a fixed floor at z = 0. The servos'
+//! torques (src/physics/servo.rs) are applied to the joints explicitly,
+//! each step. Units are SI (metres, radians, seconds); rapier computes in
+//! `f32`.
 
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use super::servo::ServoModel;
 use crate::spider_table::JOINTS;
 
 /// The floor's half thickness (m): a box whose top face is z = 0.
@@ -20,8 +18,12 @@ const FLOOR_HALF_THICKNESS_M: f32 = 0.05;
 /// A shape closer to the floor than this touches it (m): rapier keeps
 /// resting contacts within a fraction of a millimetre.
 const TOUCH_DISTANCE_M: f64 = 1e-4;
-/// Solver iterations per step (rapier's default is 4).
-const SOLVER_ITERATIONS: usize = 8;
+/// Solver substeps per step (rapier's `num_solver_iterations`; default 4)
+/// and Gauss-Seidel iterations in each (default 1): docs/physics.md#engine
+/// shows these agree with 16 substeps within 1 % of the stride, at an
+/// eighth of the cost.
+const SOLVER_SUBSTEPS: usize = 2;
+const PGS_ITERATIONS: usize = 4;
 /// The floor's half extent (m).
 const FLOOR_HALF_EXTENT_M: f32 = 50.0;
 
@@ -58,7 +60,8 @@ pub struct Engine {
     world: PhysicsWorld,
     /// Multibody handle and link id of each joint L11 … L43.
     joints: Vec<(MultibodyJointHandle, usize)>,
-    servos: [ServoModel; JOINTS],
+    /// Every rigid body of the robot.
+    bodies: Vec<RigidBodyHandle>,
     base: RigidBodyHandle,
     floor: ColliderHandle,
     feet: [ColliderHandle; 4],
@@ -73,7 +76,6 @@ impl Engine {
     pub fn new(
         urdf: &str,
         q0_rad: &[f64; JOINTS],
-        servos: &[ServoModel; JOINTS],
         base_m: [f64; 3],
         friction: f64,
         dt_s: f64,
@@ -82,7 +84,8 @@ impl Engine {
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         let ip = &mut world.integration_parameters;
         ip.dt = dt_s as f32;
-        ip.num_solver_iterations = SOLVER_ITERATIONS;
+        ip.num_solver_iterations = SOLVER_SUBSTEPS;
+        ip.num_internal_pgs_iterations = PGS_ITERATIONS;
         ip.friction_model = FrictionModel::Coulomb;
         // Recycled contacts go stale by up to 5 cm at rapier's default: a
         // whole foot lift. Every contact is recomputed at every step.
@@ -196,15 +199,13 @@ impl Engine {
         let mut engine = Engine {
             world,
             joints,
-            servos: *servos,
+            bodies: handles.links.iter().map(|l| l.body).collect(),
             base,
             floor,
             feet,
             others,
         };
         engine.pose_joints(q0_rad);
-        let hold: [(f64, f64); JOINTS] = std::array::from_fn(|k| (q0_rad[k], 0.0));
-        engine.set_setpoints(&hold);
         Ok(engine)
     }
 
@@ -228,24 +229,44 @@ impl Engine {
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }
 
-    /// Each joint's motor target: `(angle rad, speed rad/s)`, with the
-    /// servo's stiffness, damping and stall torque.
-    pub fn set_setpoints(&mut self, setpoints: &[(f64, f64); JOINTS]) {
+    /// The torque of each joint's servo for the next step (N·m, about the
+    /// joint axis, positive turning the joint's angle up): a couple on the
+    /// joint's child link and its parent, which the multibody turns into
+    /// exactly that generalised force on the joint.
+    pub fn apply_joint_torques(&mut self, torque_nm: &[f64; JOINTS]) {
+        for &h in &self.bodies {
+            if let Some(rb) = self.world.bodies.get_mut(h) {
+                rb.reset_torques(false);
+            }
+        }
         for (k, &(handle, link)) in self.joints.iter().enumerate() {
-            let s = &self.servos[k];
-            if let Some((mb, _)) = self.world.multibody_joints.get_mut(handle)
-                && let Some(l) = mb.link_mut(link)
-            {
-                let data = &mut l.joint.data;
-                data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
-                data.set_motor(
-                    JointAxis::AngX,
-                    setpoints[k].0 as f32,
-                    setpoints[k].1 as f32,
-                    s.stiffness_nm_per_rad as f32,
-                    s.damping_nm_s_per_rad as f32,
-                );
-                data.set_motor_max_force(JointAxis::AngX, s.stall_torque_nm as f32);
+            let Some((mb, _)) = self.world.multibody_joints.get(handle) else {
+                continue;
+            };
+            let Some(l) = mb.link(link) else {
+                continue;
+            };
+            let Some(parent) = l.parent_id().and_then(|p| mb.link(p)) else {
+                continue;
+            };
+            let axis =
+                l.local_to_world().rotation * (l.joint.data.local_frame2.rotation * Vector::X);
+            let couple = axis * torque_nm[k] as f32;
+            let (child, parent) = (l.rigid_body_handle(), parent.rigid_body_handle());
+            if let Some(rb) = self.world.bodies.get_mut(child) {
+                rb.add_torque(couple, false);
+            }
+            if let Some(rb) = self.world.bodies.get_mut(parent) {
+                rb.add_torque(-couple, false);
+            }
+        }
+    }
+
+    /// Sets the friction coefficient of the feet and the floor.
+    pub fn set_friction(&mut self, friction: f64) {
+        for h in self.feet.iter().chain([&self.floor]) {
+            if let Some(c) = self.world.colliders.get_mut(*h) {
+                c.set_friction(friction as f32);
             }
         }
     }

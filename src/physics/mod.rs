@@ -228,7 +228,6 @@ pub fn simulate(
     let mut engine = Engine::new(
         &to_urdf(robot),
         &q0,
-        &servos,
         [0.0, 0.0, (rigid_height_mm + 1.0) / 1000.0],
         opts.friction,
         dt,
@@ -252,9 +251,19 @@ pub fn simulate(
     let mut state = s0;
     let mut samples = Vec::new();
     let mut last_cycle = 0;
-    let mut setpoints = [(0.0, 0.0); JOINTS];
     let mut demanded = [0.0; JOINTS];
+    let mut torque = [0.0; JOINTS];
+    // The robot is set down on frictionless feet for the first half of the
+    // settling time, so that it settles on vertical foot forces alone
+    // (docs/physics.md#settling), then friction holds the feet.
+    let slide_steps = settle_steps / 2;
+    if slide_steps > 0 {
+        engine.set_friction(0.0);
+    }
     for step in 0..total {
+        if step == slide_steps && slide_steps > 0 {
+            engine.set_friction(opts.friction);
+        }
         let playing = step >= settle_steps;
         let t_play = (step.saturating_sub(settle_steps)) as f64 * dt;
         let global = if playing {
@@ -268,8 +277,8 @@ pub fn simulate(
         for k in 0..JOINTS {
             let (sp, v) = servos[k].advance(setpoint[k], command[k], dt);
             setpoint[k] = sp;
-            setpoints[k] = (sp, v);
             demanded[k] = servos[k].demanded_torque_nm(sp, v, state.q_rad[k], state.qd_rad_s[k]);
+            torque[k] = servos[k].torque_nm(demanded[k]);
         }
         if step == settle_steps {
             rec.standing_nm = std::array::from_fn(|k| servos[k].torque_nm(demanded[k]).abs());
@@ -279,7 +288,7 @@ pub fn simulate(
             rec.begin_cycle(cycle, &state);
             last_cycle = cycle;
         }
-        engine.set_setpoints(&setpoints);
+        engine.apply_joint_torques(&torque);
         engine.step();
         state = engine.state();
         let finite = state.base_m.iter().all(|v| v.is_finite())
@@ -309,7 +318,7 @@ pub fn simulate(
                     body_mm: state.base_m.map(|v| v * 1000.0),
                     roll_pitch_yaw_deg: state.roll_pitch_yaw_rad.map(f64::to_degrees),
                     clearance_mm: std::array::from_fn(|i| rec.clearance_mm(&state, i)),
-                    torque_nm: std::array::from_fn(|j| servos[j].torque_nm(demanded[j])),
+                    torque_nm: torque,
                 });
             }
         }
