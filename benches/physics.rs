@@ -15,9 +15,12 @@ use spider_kit::spider_table::ValueUnit;
 
 fn physics(c: &mut Criterion) {
     let (robot, _) = common::shipped_robot();
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("gaits/forward.yaml");
-    let spec = spider_kit::gait::load(&file).expect("gait");
-    let table = spider_kit::gait::plan(&robot, &spec).expect("plan");
+    let forward = common::shipped_gaits()
+        .into_iter()
+        .find(|g| g.path.ends_with("forward.yaml"))
+        .expect("gaits/forward.yaml");
+    let file = forward.path;
+    let table = spider_kit::gait::plan(&robot, &forward.spec).expect("plan");
     let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).expect("encode");
     let loaded = LoadedTable::from_bytes(&enc.binary, &file, enc.gait_id).expect("load");
     let play = PlayTable::from_loaded(&robot, &loaded).expect("play table");
