@@ -52,9 +52,13 @@ pub struct PhysicsArgs {
     /// Output format of the report on stdout.
     #[arg(long, value_enum, default_value = "text")]
     format: ReportFormat,
-    /// Also write, per gait, the time series (GAIT-physics.csv) into this folder.
+    /// Also write, per gait, the time series (GAIT-physics.csv) and the
+    /// plots (GAIT-physics-{path,body,clearance,torque}.{png,svg}) into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Plot size in pixels, WIDTHxHEIGHT.
+    #[arg(long = "plot-size", value_name = "WxH", default_value = "1000x700", value_parser = super::parse_size)]
+    plot_size: (u32, u32),
 }
 
 /// How the report is printed.
@@ -187,6 +191,7 @@ pub fn run(a: &PhysicsArgs, out: &mut String) -> Result<Exit, CliError> {
     if let Some(dir) = &a.out {
         for r in &runs {
             files.push(write_csv(dir, r)?);
+            files.extend(crate::plot::physics::physics_plots(r, dir, a.plot_size)?);
         }
     }
     match a.format {

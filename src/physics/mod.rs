@@ -173,6 +173,11 @@ pub struct PhysicsRun {
     /// The time series (every [`SAMPLE_PERIOD_S`]), for plots and CSV.
     #[serde(skip)]
     pub samples: Vec<Sample>,
+    /// The planned body path in the world, one point per frame played
+    /// (mm, xy): the frame records' body positions, one stride on per
+    /// cycle, from where the body stood when play began.
+    #[serde(skip)]
+    pub planned_body_mm: Vec<[f64; 2]>,
 }
 
 impl PhysicsRun {
@@ -253,6 +258,7 @@ pub fn simulate(
     let mut last_cycle = 0;
     let mut demanded = [0.0; JOINTS];
     let mut torque = [0.0; JOINTS];
+    let mut play_start = [0.0; 2];
     // The robot is set down on frictionless feet for the first half of the
     // settling time, so that it settles on vertical foot forces alone
     // (docs/physics.md#settling), then friction holds the feet.
@@ -283,6 +289,9 @@ pub fn simulate(
         if step == settle_steps {
             rec.standing_nm = std::array::from_fn(|k| servos[k].torque_nm(demanded[k]).abs());
             rec.settled_height_mm = state.base_m[2] * 1000.0;
+        }
+        if step == settle_steps {
+            play_start = [state.base_m[0] * 1000.0, state.base_m[1] * 1000.0];
         }
         if playing && cycle != last_cycle {
             rec.begin_cycle(cycle, &state);
@@ -327,6 +336,7 @@ pub fn simulate(
         }
     }
     progress(1.0);
+    let planned_body_mm = planned_path(table, opts.cycles, play_start, yaw0);
     let metrics = rec.finish(&state, rigid_height_mm);
     let misses = criteria::misses(&opts.criteria, &metrics);
     Ok(PhysicsRun {
@@ -337,7 +347,26 @@ pub fn simulate(
         metrics,
         misses,
         samples,
+        planned_body_mm,
     })
+}
+
+/// The planned body path of `cycles` cycles in the world frame, starting at
+/// `start_mm` with heading `yaw_rad`.
+fn planned_path(table: &PlayTable, cycles: u32, start_mm: [f64; 2], yaw_rad: f64) -> Vec<[f64; 2]> {
+    let b0 = table.records[0].body_um;
+    let (c, s) = (yaw_rad.cos(), yaw_rad.sin());
+    let [dx, dy] = table.direction_body;
+    let mut out = Vec::new();
+    for cycle in 0..cycles {
+        let shift = f64::from(cycle) * table.stride_mm;
+        for r in &table.records {
+            let bx = f64::from(r.body_um[0] - b0[0]) / 1000.0 + shift * dx;
+            let by = f64::from(r.body_um[1] - b0[1]) / 1000.0 + shift * dy;
+            out.push([start_mm[0] + c * bx - s * by, start_mm[1] + s * bx + c * by]);
+        }
+    }
+    out
 }
 
 /// The time series as CSV (docs/physics.md#files): `t_s`, body x, y, z

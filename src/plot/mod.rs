@@ -19,6 +19,8 @@ pub mod animation;
 pub mod feet;
 pub mod joints;
 pub mod margin;
+#[cfg(feature = "physics")]
+pub mod physics;
 pub mod series;
 pub mod sim;
 pub mod swing;
@@ -64,6 +66,17 @@ pub struct PlotOptions {
     pub size: (u32, u32),
     /// Whether to draw the animated GIF too.
     pub animation: bool,
+}
+
+impl PlotOptions {
+    /// PNG and SVG charts of `size` pixels, no animation.
+    pub fn charts(size: (u32, u32)) -> PlotOptions {
+        PlotOptions {
+            formats: vec![PlotFormat::Png, PlotFormat::Svg],
+            size,
+            animation: false,
+        }
+    }
 }
 
 impl Default for PlotOptions {

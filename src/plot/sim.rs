@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::chart::{Chart, Chart2d, DrawResult, cartesian, equal_aspect, err, legend, save};
-use super::{PlotError, PlotFormat, PlotOptions};
+use super::{PlotError, PlotOptions};
 use crate::runtime::sim::{SimReport, World};
 use crate::runtime::{Event, Gait, TableId};
 
@@ -231,10 +231,6 @@ pub fn sim_plots(
     dir: &Path,
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let opts = PlotOptions {
-        formats: vec![PlotFormat::Png, PlotFormat::Svg],
-        size,
-        animation: false,
-    };
+    let opts = PlotOptions::charts(size);
     save(&SimChart { world, report }, &dir.join("path"), &opts)
 }

@@ -256,6 +256,17 @@ fn physics_plays_the_exported_table_and_reports_json_and_the_time_series() {
     assert_eq!(lines.len(), 1 + 1000);
     assert!(lines[0].starts_with("t_s,body_x_mm,body_y_mm,body_z_mm,roll_deg"));
     assert_eq!(lines[0].split(',').count(), 7 + 4 + 12);
+    for what in ["path", "body", "clearance", "torque"] {
+        let png = std::fs::read(dir.path().join(format!("forward-physics-{what}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{what}");
+        let size = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().unwrap());
+        assert_eq!((size(16), size(20)), (1000, 700), "{what}");
+        let svg = std::fs::read_to_string(dir.path().join(format!("forward-physics-{what}.svg")))
+            .unwrap();
+        assert!(svg.contains("forward"), "{what}");
+    }
+    let listed = doc["files"].as_array().map(Vec::len);
+    assert_eq!(listed, Some(1 + 8));
 }
 
 #[test]
