@@ -1091,3 +1091,147 @@ fn a_policy_file_is_read_field_by_field() {
     assert_eq!(steps, [(Gait::Right, 4, false), (Gait::Backward, 1, true)]);
     assert_eq!(p.gaits(), vec![Gait::Forward, Gait::Right, Gait::Backward]);
 }
+
+/// The times and targets of the controller's gait changes in a replay of
+/// `trace` under `policy`.
+fn changes_of(trace: &str, policy: Policy) -> Vec<(f64, &'static str, &'static str)> {
+    gait_changes(&replay(trace, policy).events)
+}
+
+#[test]
+fn a_reading_exactly_at_the_clear_distance_is_not_clear() {
+    // Blocked for 2 s, then a reading that stays at (or just beyond) the
+    // clear distance: at it the avoidance step goes on, beyond it the robot
+    // turns back to forward.
+    let policy = Policy {
+        clear_cm: 40.0,
+        ..Policy::default()
+    };
+    let trace = |d: &str| {
+        trace_csv(150_000, 100, |t| {
+            let v = if t < 2_000 { "25" } else { d };
+            (v.to_string(), 0, 24.0)
+        })
+    };
+    let at = changes_of(&trace("40"), policy.clone());
+    let beyond = changes_of(&trace("40.5"), policy);
+    assert_eq!(at[0].2, "left", "{at:?}");
+    assert_eq!(beyond[0].2, "left", "{beyond:?}");
+    assert!(at.iter().all(|c| c.2 != "forward"), "{at:?}");
+    assert!(beyond.iter().any(|c| c.2 == "forward"), "{beyond:?}");
+}
+
+#[test]
+fn an_episode_ends_after_its_clear_forward_cycles() {
+    let policy = Policy::default();
+    let cycle_ms = forward_cycle_us() as f64 / 1000.0;
+    // One obstacle: the robot sidesteps left, then walks forward again.
+    let one = trace_csv(300_000, 100, |t| {
+        (if t < 2_000 { "25" } else { "200" }.to_string(), 0, 24.0)
+    });
+    let back = changes_of(&one, policy.clone())
+        .iter()
+        .find(|c| c.2 == "forward")
+        .map(|c| c.0)
+        .expect("back to forward");
+    // A second obstacle `after_ms` after the return to forward: the step
+    // that follows says whether the episode was still open.
+    let second = |after_ms: f64| {
+        let from = (back + after_ms) as u64 / 100 * 100;
+        let trace = trace_csv(from + 60_000, 100, |t| {
+            let blocked = t < 2_000 || (from..from + 2_000).contains(&t);
+            (if blocked { "25" } else { "200" }.to_string(), 0, 24.0)
+        });
+        let c = changes_of(&trace, policy.clone());
+        let i = c
+            .iter()
+            .position(|c| c.2 == "forward")
+            .expect("back to forward");
+        c.get(i + 1).map(|c| c.2).unwrap_or("none")
+    };
+    let within = f64::from(policy.episode_cycles - 1) * cycle_ms;
+    let after = f64::from(policy.episode_cycles + 1) * cycle_ms;
+    assert_eq!(second(0.5 * cycle_ms), "right");
+    assert_eq!(second(within), "right");
+    assert_eq!(second(after), "left");
+}
+
+#[test]
+fn a_transition_table_that_does_not_bring_the_body_back_is_refused() {
+    let path = tables_dir().join("transitions/forward-to-left.bin");
+    let bytes = std::fs::read(&path).unwrap();
+    let view = binary::decode(&bytes).unwrap();
+    let n = view.header.frame_count as usize;
+    let values: Vec<[i32; JOINTS]> = (0..n).map(|k| view.frame(k).unwrap()).collect();
+    let mut records: Vec<_> = (0..n).map(|k| view.record(k).unwrap()).collect();
+    let id = binary::transition_id(1, 3);
+    assert_eq!(view.header.gait_id, id);
+    // As exported it loads; its last frame is 1 mm off its start, it does not.
+    assert!(spider_kit::runtime::LoadedTable::from_bytes(&bytes, &path, id).is_ok());
+    records[n - 1].body_um[0] += 1000;
+    let header = binary::EncodeHeader {
+        gait_id: id,
+        name: "forward-to-left",
+        units: Units::PwmMicroseconds,
+        frame_period_us: view.header.frame_period_us,
+        stride_um: view.header.stride_um,
+        channels: view.header.channels,
+    };
+    let mut out = vec![0; binary::encoded_len(n, true)];
+    binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
+    let e = spider_kit::runtime::LoadedTable::from_bytes(&out, &path, id).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("a transition must end with the body where it started"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_loaded_table_plays_its_own_pulses_through_the_player_interface() {
+    use spider_kit::spider_table::Table as _;
+    let set = tables();
+    for t in set.all() {
+        assert_eq!(t.frame_count(), t.pulses_us.len());
+        assert_eq!(t.frame_period_us(), t.frame_period_us);
+        for k in [0, t.pulses_us.len() / 2, t.pulses_us.len() - 1] {
+            assert_eq!(
+                spider_kit::spider_table::Table::pulses_us(t, k),
+                Some(t.pulses_us[k])
+            );
+            assert_eq!(t.record(k), Some(t.records[k]));
+        }
+        assert_eq!(
+            spider_kit::spider_table::Table::pulses_us(t, t.pulses_us.len()),
+            None
+        );
+    }
+}
+
+#[test]
+fn a_table_set_with_two_channel_maps_is_refused() {
+    let gaits = Policy::default().gaits();
+    let dir = copy_of_tables();
+    let file = dir.path().join("left.bin");
+    let bytes = std::fs::read(&file).unwrap();
+    let view = binary::decode(&bytes).unwrap();
+    let n = view.header.frame_count as usize;
+    let values: Vec<[i32; JOINTS]> = (0..n).map(|k| view.frame(k).unwrap()).collect();
+    let records: Vec<_> = (0..n).map(|k| view.record(k).unwrap()).collect();
+    let mut channels = view.header.channels;
+    channels.swap(0, 1);
+    let header = binary::EncodeHeader {
+        gait_id: view.header.gait_id,
+        name: "left",
+        units: Units::PwmMicroseconds,
+        frame_period_us: view.header.frame_period_us,
+        stride_um: view.header.stride_um,
+        channels,
+    };
+    let mut out = vec![0; binary::encoded_len(n, true)];
+    binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
+    std::fs::write(&file, out).unwrap();
+    let e = TableSet::load(dir.path(), &gaits).unwrap_err();
+    assert!(matches!(e, TableError::ChannelMap { .. }), "{e}");
+    assert!(e.to_string().contains("left.bin"), "{e}");
+}
