@@ -13,7 +13,7 @@ torque = clip(k (setpoint - q) + c (setpoint speed - qdot), +-stall).
 
 Usage: mujoco_physics.py URDF TABLE.json [--cycles N] [--friction MU]
        [--dt S] [--stiffness NM_PER_RAD] [--damping NMS_PER_RAD]
-       [--stall NM] [--max-speed DEG_S] [--settle S]
+       [--stall NM] [--max-speed DEG_S] [--settle S] [--contact-timeconst S]
 """
 
 import argparse
@@ -42,6 +42,10 @@ def main() -> int:
     ap.add_argument("--stall", type=float, default=1.1)
     ap.add_argument("--max-speed", type=float, default=300.0)
     ap.add_argument("--settle", type=float, default=1.0)
+    # MuJoCo's contacts are soft (solref time constant 0.02 s: the stance
+    # feet sink about 1 mm and the body rolls towards a lifted leg); rapier's
+    # are nearly rigid. The default is the stiffest MuJoCo allows, 2 steps.
+    ap.add_argument("--contact-timeconst", type=float, default=None)
     a = ap.parse_args()
 
     table = json.load(open(a.table))
@@ -52,6 +56,7 @@ def main() -> int:
     dx, dy = table["direction_body"]
     commands = [np.radians(np.array(f["joints_deg"], dtype=float).reshape(12)) for f in frames]
 
+    timeconst = a.contact_timeconst if a.contact_timeconst is not None else 2 * a.dt
     spec = mujoco.MjSpec.from_string(open(a.urdf).read())
     spec.option.timestep = a.dt
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -62,6 +67,7 @@ def main() -> int:
         friction=[a.friction, 0.005, 0.0001])
     for g in spec.geoms:
         g.friction = [a.friction, 0.005, 0.0001]
+        g.solref = [timeconst, 1.0]
     model = spec.compile()
     data = mujoco.MjData(model)
 

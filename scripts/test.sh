@@ -6,6 +6,9 @@
 # Needed outside Cargo:
 #   cc                           the C-header and controller-loop tests (gcc)
 #   avr-gcc, avr-libc, avr-nm    the AVR flash test (gcc-avr, avr-libc, binutils-avr)
+#   python3 with venv, mujoco    the MuJoCo cross-check of `spider-run physics`
+#                                (python3-venv from apt; mujoco from PyPI into
+#                                .venv-mujoco, pinned below)
 # On Debian and Ubuntu they are installed with apt-get (as root, or through
 # sudo); elsewhere install them yourself and run this again.
 set -euo pipefail
@@ -26,6 +29,29 @@ if [ ${#missing[@]} -gt 0 ]; then
     echo "test.sh: the tests need ${missing[*]} (not found, and no apt-get to install them)" >&2
     exit 2
   fi
+fi
+
+# The MuJoCo cross-check (docs/physics.md#cross-check) runs in a virtual
+# environment of its own.
+MUJOCO_VERSION=4.1.0
+venv=.venv-mujoco
+if ! "$venv/bin/python" -c "import mujoco, sys; sys.exit(mujoco.__version__ != '$MUJOCO_VERSION')" 2>/dev/null; then
+  if ! python3 -m venv --help >/dev/null 2>&1 || ! python3 -c "import ensurepip" 2>/dev/null; then
+    sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    if command -v apt-get >/dev/null 2>&1; then
+      echo "test.sh: installing python3-venv"
+      "${sudo[@]}" apt-get update -qq
+      DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq python3 python3-venv
+    else
+      echo "test.sh: the MuJoCo cross-check needs python3 with venv" >&2
+      exit 2
+    fi
+  fi
+  echo "test.sh: installing mujoco==$MUJOCO_VERSION into $venv"
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install -q "mujoco==$MUJOCO_VERSION"
 fi
 
 exec cargo test --locked "$@"

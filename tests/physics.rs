@@ -102,3 +102,96 @@ fn the_paper_plain_sequence_drags_the_swings_with_negative_static_margin() {
         run.misses
     );
 }
+
+/// The Python with the `mujoco` package: `SPIDER_KIT_MUJOCO_PYTHON`, or the
+/// virtual environment that scripts/test.sh makes (`.venv-mujoco`).
+fn mujoco_python() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("SPIDER_KIT_MUJOCO_PYTHON") {
+        return Some(PathBuf::from(p));
+    }
+    let venv = root().join(".venv-mujoco/bin/python");
+    venv.is_file().then_some(venv)
+}
+
+/// docs/physics.md#cross-check: the shipped forward gait in MuJoCo and here
+/// agree on the stride per cycle (within 5 %), the tilt (within 2°) and
+/// which swings touch the floor.
+#[test]
+fn mujoco_agrees_on_the_forward_gait() {
+    let Some(python) = mujoco_python() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must run the MuJoCo cross-check: scripts/test.sh makes .venv-mujoco"
+        );
+        eprintln!("skipped: no MuJoCo (run scripts/test.sh, or set SPIDER_KIT_MUJOCO_PYTHON)");
+        return;
+    };
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let file = root().join("gaits/forward.yaml");
+    let (t, planned) = play_table(&robot, &file);
+    let opts = PhysicsOptions {
+        cycles: 2,
+        ..PhysicsOptions::default()
+    };
+    let ours = simulate(&robot, &t, &opts, &mut |_| {}).unwrap();
+
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("spider.urdf");
+    std::fs::write(&urdf, spider_kit::robot::urdf::to_urdf(&robot)).unwrap();
+    let table = dir.path().join("forward.json");
+    std::fs::write(&table, serde_json::to_string(&planned.document()).unwrap()).unwrap();
+    let out = std::process::Command::new(&python)
+        .arg(root().join("scripts/mujoco_physics.py"))
+        .arg(&urdf)
+        .arg(&table)
+        .args(["--cycles", "2"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cycles = theirs["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), ours.metrics.cycles.len());
+    for (m, c) in cycles.iter().zip(&ours.metrics.cycles) {
+        let stride = m["stride_ratio"].as_f64().unwrap();
+        assert!(
+            (stride - c.stride_ratio).abs() <= 0.05 * c.stride_ratio,
+            "cycle {}: MuJoCo {stride:.3}, here {:.3} strides",
+            c.cycle,
+            c.stride_ratio
+        );
+        let tilt = m["max_roll_deg"]
+            .as_f64()
+            .unwrap()
+            .max(m["max_pitch_deg"].as_f64().unwrap());
+        let here = c.max_roll_deg.max(c.max_pitch_deg);
+        assert!(
+            (tilt - here).abs() <= 2.0,
+            "cycle {}: MuJoCo {tilt:.2}, here {here:.2} deg",
+            c.cycle
+        );
+    }
+    let verdicts = |v: &serde_json::Value| -> Vec<(u64, u64, bool)> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                (
+                    s["cycle"].as_u64().unwrap(),
+                    s["leg"].as_u64().unwrap(),
+                    s["touched"].as_bool().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let ours_v: Vec<(u64, u64, bool)> = ours
+        .metrics
+        .swings
+        .iter()
+        .map(|s| (u64::from(s.cycle), u64::from(s.leg), s.touched))
+        .collect();
+    assert_eq!(verdicts(&theirs["swings"]), ours_v);
+}
