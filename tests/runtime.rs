@@ -1160,25 +1160,15 @@ fn an_episode_ends_after_its_clear_forward_cycles() {
 fn a_transition_table_that_does_not_bring_the_body_back_is_refused() {
     let path = tables_dir().join("transitions/forward-to-left.bin");
     let bytes = std::fs::read(&path).unwrap();
-    let view = binary::decode(&bytes).unwrap();
-    let n = view.header.frame_count as usize;
-    let values: Vec<[i32; JOINTS]> = (0..n).map(|k| view.frame(k).unwrap()).collect();
-    let mut records: Vec<_> = (0..n).map(|k| view.record(k).unwrap()).collect();
     let id = binary::transition_id(1, 3);
-    assert_eq!(view.header.gait_id, id);
+    assert_eq!(binary::decode(&bytes).unwrap().header.gait_id, id);
     // As exported it loads; its last frame is 1 mm off its start, it does not.
     assert!(spider_kit::runtime::LoadedTable::from_bytes(&bytes, &path, id).is_ok());
-    records[n - 1].body_um[0] += 1000;
-    let header = binary::EncodeHeader {
-        gait_id: id,
-        name: "forward-to-left",
-        units: Units::PwmMicroseconds,
-        frame_period_us: view.header.frame_period_us,
-        stride_um: view.header.stride_um,
-        channels: view.header.channels,
-    };
-    let mut out = vec![0; binary::encoded_len(n, true)];
-    binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
+    let out = reencoded(&bytes, |_, records| {
+        if let Some(last) = records.last_mut() {
+            last.body_um[0] += 1000;
+        }
+    });
     let e = spider_kit::runtime::LoadedTable::from_bytes(&out, &path, id).unwrap_err();
     assert!(
         e.to_string()
@@ -1214,24 +1204,35 @@ fn a_table_set_with_two_channel_maps_is_refused() {
     let dir = copy_of_tables();
     let file = dir.path().join("left.bin");
     let bytes = std::fs::read(&file).unwrap();
-    let view = binary::decode(&bytes).unwrap();
-    let n = view.header.frame_count as usize;
-    let values: Vec<[i32; JOINTS]> = (0..n).map(|k| view.frame(k).unwrap()).collect();
-    let records: Vec<_> = (0..n).map(|k| view.record(k).unwrap()).collect();
-    let mut channels = view.header.channels;
-    channels.swap(0, 1);
-    let header = binary::EncodeHeader {
-        gait_id: view.header.gait_id,
-        name: "left",
-        units: Units::PwmMicroseconds,
-        frame_period_us: view.header.frame_period_us,
-        stride_um: view.header.stride_um,
-        channels,
-    };
-    let mut out = vec![0; binary::encoded_len(n, true)];
-    binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
+    let out = reencoded(&bytes, |channels, _| channels.swap(0, 1));
     std::fs::write(&file, out).unwrap();
     let e = TableSet::load(dir.path(), &gaits).unwrap_err();
     assert!(matches!(e, TableError::ChannelMap { .. }), "{e}");
     assert!(e.to_string().contains("left.bin"), "{e}");
+}
+
+/// A binary table decoded and encoded again, its channel map and frame
+/// records changed by `edit` first (a valid file with a new CRC).
+fn reencoded(
+    bytes: &[u8],
+    edit: impl FnOnce(&mut [u8; JOINTS], &mut Vec<binary::FrameRecord>),
+) -> Vec<u8> {
+    let view = binary::decode(bytes).unwrap();
+    let h = view.header;
+    let n = h.frame_count as usize;
+    let values: Vec<[i32; JOINTS]> = (0..n).map(|k| view.frame(k).unwrap()).collect();
+    let mut records: Vec<_> = (0..n).map(|k| view.record(k).unwrap()).collect();
+    let mut channels = h.channels;
+    edit(&mut channels, &mut records);
+    let header = binary::EncodeHeader {
+        gait_id: h.gait_id,
+        name: h.name_str(),
+        units: h.units,
+        frame_period_us: h.frame_period_us,
+        stride_um: h.stride_um,
+        channels,
+    };
+    let mut out = vec![0; binary::encoded_len(n, true)];
+    binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
+    out
 }

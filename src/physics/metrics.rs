@@ -219,8 +219,8 @@ impl Recorder {
     }
 
     /// One played step: `s` after the step, `at` where the table is, the
-    /// table's command, the servo setpoints and the torques (demanded,
-    /// exerted).
+    /// table's command, the servo setpoints, the torques exerted and
+    /// which servos are at their limit.
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
@@ -229,7 +229,8 @@ impl Recorder {
         at: &At,
         command_rad: &[f64; JOINTS],
         setpoint_rad: &[f64; JOINTS],
-        demanded_nm: &[f64; JOINTS],
+        torque_nm: &[f64; JOINTS],
+        saturated: &[bool; JOINTS],
         others: &[&str],
     ) {
         self.played_steps += 1;
@@ -244,11 +245,8 @@ impl Recorder {
             self.tracking[k] = self.tracking[k].max(e);
             let g = (setpoint_rad[k] - s.q_rad[k]).to_degrees().abs();
             self.sag[k] = self.sag[k].max(g);
-            let tau = demanded_nm[k]
-                .clamp(-self.stall_nm[k], self.stall_nm[k])
-                .abs();
-            self.peak[k] = self.peak[k].max(tau);
-            if demanded_nm[k].abs() >= self.stall_nm[k] {
+            self.peak[k] = self.peak[k].max(torque_nm[k].abs());
+            if saturated[k] {
                 self.saturated_steps[k] += 1;
             }
         }

@@ -257,6 +257,9 @@ pub fn simulate(
     let mut samples = Vec::new();
     let mut last_cycle = 0;
     let mut demanded = [0.0; JOINTS];
+    let mut saturated = [false; JOINTS];
+    let carry: Vec<Option<(usize, usize)>> =
+        (0..n).map(|f| carry_span(&table.records, f)).collect();
     let mut torque = [0.0; JOINTS];
     let mut play_start = [0.0; 2];
     // The robot is set down on frictionless feet for the first half of the
@@ -285,9 +288,10 @@ pub fn simulate(
             setpoint[k] = sp;
             demanded[k] = servos[k].demanded_torque_nm(sp, v, state.q_rad[k], state.qd_rad_s[k]);
             torque[k] = servos[k].torque_nm(demanded[k]);
+            saturated[k] = servos[k].saturated(demanded[k]);
         }
         if step == settle_steps {
-            rec.standing_nm = std::array::from_fn(|k| servos[k].torque_nm(demanded[k]).abs());
+            rec.standing_nm = torque.map(f64::abs);
             rec.settled_height_mm = state.base_m[2] * 1000.0;
         }
         if step == settle_steps {
@@ -316,10 +320,12 @@ pub fn simulate(
                 frame,
                 phase: r.phase(),
                 swing_leg: r.swing_leg,
-                carry: carry_span(&table.records, frame),
+                carry: carry[frame],
             };
             let others = engine.other_contacts();
-            rec.step(t_play, &state, &at, &command, &setpoint, &demanded, &others);
+            rec.step(
+                t_play, &state, &at, &command, &setpoint, &torque, &saturated, &others,
+            );
             let k = step - settle_steps;
             if k % sample_every == 0 {
                 samples.push(Sample {
