@@ -274,6 +274,15 @@ fn text_report(r: &PhysicsRun, out: &mut String) {
             c.min_body_height_mm
         );
     }
+    contact_lines(m, out);
+    joint_lines(m, out);
+    for miss in &r.misses {
+        let _ = writeln!(out, "  MISSED {miss}");
+    }
+}
+
+/// The swing feet's clearances and any other contact with the floor.
+fn contact_lines(m: &physics::Metrics, out: &mut String) {
     let swings: Vec<String> = m
         .swings
         .iter()
@@ -299,6 +308,10 @@ fn text_report(r: &PhysicsRun, out: &mut String) {
             "  no contact of the body or a leg link other than the feet"
         );
     }
+}
+
+/// The joints' tracking, standing torque and time at the torque limit.
+fn joint_lines(m: &physics::Metrics, out: &mut String) {
     let mut by_torque: Vec<&physics::JointMetrics> = m.joints.iter().collect();
     by_torque.sort_by(|a, b| b.saturated_fraction.total_cmp(&a.saturated_fraction));
     let worst_track = m.joints.iter().max_by(|a, b| {
@@ -342,7 +355,4 @@ fn text_report(r: &PhysicsRun, out: &mut String) {
         "  time at the torque limit, worst joints: {}",
         sat.join(", ")
     );
-    for miss in &r.misses {
-        let _ = writeln!(out, "  MISSED {miss}");
-    }
 }

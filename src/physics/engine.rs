@@ -9,7 +9,7 @@
 //! `f32`.
 
 use rapier3d::prelude::*;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot, UrdfRobotHandles};
 
 use crate::spider_table::JOINTS;
 
@@ -69,6 +69,73 @@ pub struct Engine {
     others: Vec<(ColliderHandle, String)>,
 }
 
+/// An empty world under gravity with the solver settings of
+/// docs/physics.md#engine, stepping `dt_s`.
+fn new_world(dt_s: f64) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    let ip = &mut world.integration_parameters;
+    ip.dt = dt_s as f32;
+    ip.num_solver_iterations = SOLVER_SUBSTEPS;
+    ip.num_internal_pgs_iterations = PGS_ITERATIONS;
+    ip.friction_model = FrictionModel::Coulomb;
+    // Recycled contacts go stale by up to 5 cm at rapier's default: a
+    // whole foot lift. Every contact is recomputed at every step.
+    ip.contact_recycling = false;
+    // Friction also in the bias pass: without it a robot holding a
+    // still pose creeps over the floor (about 2 mm/s with the shipped
+    // robot's stiff legs), as rapier's friction is a velocity constraint.
+    ip.friction_in_bias_pass = true;
+    world
+}
+
+/// Inserts the floor (its top face at z = 0) and returns its collider.
+fn insert_floor(world: &mut PhysicsWorld, friction: f64) -> ColliderHandle {
+    let floor_body = world
+        .bodies
+        .insert(RigidBodyBuilder::fixed().translation(Vector::new(
+            0.0,
+            0.0,
+            -FLOOR_HALF_THICKNESS_M,
+        )));
+    world.colliders.insert_with_parent(
+        ColliderBuilder::cuboid(
+            FLOOR_HALF_EXTENT_M,
+            FLOOR_HALF_EXTENT_M,
+            FLOOR_HALF_THICKNESS_M,
+        )
+        .friction(friction as f32),
+        floor_body,
+        &mut world.bodies,
+    )
+}
+
+/// The multibody handle and link id of each joint L11 … L43.
+fn find_joints(
+    world: &PhysicsWorld,
+    joint_names: &[String],
+    handles: &UrdfRobotHandles<Option<MultibodyJointHandle>>,
+) -> Result<Vec<(MultibodyJointHandle, usize)>, EngineError> {
+    let mut joints = Vec::with_capacity(JOINTS);
+    for k in 0..JOINTS {
+        let name = format!("L{}{}", k / 3 + 1, k % 3 + 1);
+        let n = joint_names
+            .iter()
+            .position(|j| *j == name)
+            .ok_or_else(|| EngineError::Missing(format!("joint {name}")))?;
+        let handle = handles.joints[n]
+            .joint
+            .ok_or_else(|| EngineError::Missing(format!("multibody joint {name}")))?;
+        let link = world
+            .multibody_joints
+            .get(handle)
+            .map(|(_, link)| link)
+            .ok_or_else(|| EngineError::Missing(format!("multibody joint {name}")))?;
+        joints.push((handle, link));
+    }
+    Ok(joints)
+}
+
 impl Engine {
     /// Builds the world: the robot of `urdf` with its base at `base_m`
     /// (upright), its joints at `q0_rad` and every motor holding them, on a
@@ -80,20 +147,7 @@ impl Engine {
         friction: f64,
         dt_s: f64,
     ) -> Result<Engine, EngineError> {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
-        let ip = &mut world.integration_parameters;
-        ip.dt = dt_s as f32;
-        ip.num_solver_iterations = SOLVER_SUBSTEPS;
-        ip.num_internal_pgs_iterations = PGS_ITERATIONS;
-        ip.friction_model = FrictionModel::Coulomb;
-        // Recycled contacts go stale by up to 5 cm at rapier's default: a
-        // whole foot lift. Every contact is recomputed at every step.
-        ip.contact_recycling = false;
-        // Friction also in the bias pass: without it a robot holding a
-        // still pose creeps over the floor (about 2 mm/s with the shipped
-        // robot's stiff legs), as rapier's friction is a velocity constraint.
-        ip.friction_in_bias_pass = true;
+        let mut world = new_world(dt_s);
         let options = UrdfLoaderOptions {
             // Masses and inertias come from the URDF's <inertial>.
             collider_blueprint: ColliderBuilder::default()
@@ -124,41 +178,9 @@ impl Engine {
             &mut world.multibody_joints,
             UrdfMultibodyOptions::empty(),
         );
-        let floor_body = world
-            .bodies
-            .insert(RigidBodyBuilder::fixed().translation(Vector::new(
-                0.0,
-                0.0,
-                -FLOOR_HALF_THICKNESS_M,
-            )));
-        let floor = world.colliders.insert_with_parent(
-            ColliderBuilder::cuboid(
-                FLOOR_HALF_EXTENT_M,
-                FLOOR_HALF_EXTENT_M,
-                FLOOR_HALF_THICKNESS_M,
-            )
-            .friction(friction as f32),
-            floor_body,
-            &mut world.bodies,
-        );
+        let floor = insert_floor(&mut world, friction);
 
-        let mut joints = Vec::with_capacity(JOINTS);
-        for k in 0..JOINTS {
-            let name = format!("L{}{}", k / 3 + 1, k % 3 + 1);
-            let n = joint_names
-                .iter()
-                .position(|j| *j == name)
-                .ok_or_else(|| EngineError::Missing(format!("joint {name}")))?;
-            let handle = handles.joints[n]
-                .joint
-                .ok_or_else(|| EngineError::Missing(format!("multibody joint {name}")))?;
-            let link = world
-                .multibody_joints
-                .get(handle)
-                .map(|(_, link)| link)
-                .ok_or_else(|| EngineError::Missing(format!("multibody joint {name}")))?;
-            joints.push((handle, link));
-        }
+        let joints = find_joints(&world, &joint_names, &handles)?;
         let link_collider = |name: &str| -> Result<Vec<ColliderHandle>, EngineError> {
             let n = link_names
                 .iter()

@@ -126,6 +126,14 @@ impl PlayTable {
     pub fn cycle_s(&self) -> f64 {
         self.frame_period_s * self.joints_rad.len() as f64
     }
+
+    /// The cycle (from 1) and the frame played `t_s` after the start: each
+    /// frame is held for one frame period, as the firmware holds it.
+    pub fn frame_at(&self, t_s: f64) -> (u32, usize) {
+        let n = self.joints_rad.len();
+        let global = (t_s / self.frame_period_s + 1e-9).floor() as usize;
+        ((global / n) as u32 + 1, global % n)
+    }
 }
 
 /// How to simulate.
@@ -219,32 +227,11 @@ pub fn simulate(
     let dt = opts.time_step_s;
     let servos: [ServoModel; JOINTS] =
         std::array::from_fn(|k| ServoModel::of_joint(&robot.legs[k / 3], k % 3));
-    let q0 = table.joints_rad[0];
-
-    // The rigid start pose: the lowest foot sphere resting on the floor.
-    let lowest_mm = LegId::ALL
-        .iter()
-        .map(|&leg| {
-            let i = leg.index();
-            fk::foot_body(robot, leg, &[q0[3 * i], q0[3 * i + 1], q0[3 * i + 2]]).z
-        })
-        .fold(f64::INFINITY, f64::min);
-    let rigid_height_mm = FOOT_RADIUS_MM - lowest_mm;
-    let mut engine = Engine::new(
-        &to_urdf(robot),
-        &q0,
-        [0.0, 0.0, (rigid_height_mm + 1.0) / 1000.0],
-        opts.friction,
-        dt,
-    )?;
+    let (mut engine, rigid_height_mm) = start_engine(robot, table, opts)?;
 
     let s0 = engine.state();
     let yaw0 = s0.roll_pitch_yaw_rad[2];
-    let [bx, by] = table.direction_body;
-    let dir_world = [
-        bx * yaw0.cos() - by * yaw0.sin(),
-        bx * yaw0.sin() + by * yaw0.cos(),
-    ];
+    let dir_world = rotate_z(table.direction_body, yaw0);
     let stall = servos.map(|s| s.stall_torque_nm);
     let mut rec = Recorder::new(dt, table.stride_mm, dir_world, FOOT_RADIUS_MM, stall);
 
@@ -252,12 +239,10 @@ pub fn simulate(
     let play_steps = (f64::from(opts.cycles) * table.cycle_s() / dt).round() as u64;
     let total = settle_steps + play_steps;
     let sample_every = ((SAMPLE_PERIOD_S / dt).round() as u64).max(1);
-    let mut setpoint = q0;
+    let mut setpoint = table.joints_rad[0];
     let mut state = s0;
     let mut samples = Vec::new();
     let mut last_cycle = 0;
-    let mut demanded = [0.0; JOINTS];
-    let mut saturated = [false; JOINTS];
     let carry: Vec<Option<(usize, usize)>> =
         (0..n).map(|f| carry_span(&table.records, f)).collect();
     let mut torque = [0.0; JOINTS];
@@ -275,26 +260,12 @@ pub fn simulate(
         }
         let playing = step >= settle_steps;
         let t_play = (step.saturating_sub(settle_steps)) as f64 * dt;
-        let global = if playing {
-            (t_play / table.frame_period_s + 1e-9).floor() as usize
-        } else {
-            0
-        };
-        let cycle = (global / n) as u32 + 1;
-        let frame = global % n;
+        let (cycle, frame) = table.frame_at(t_play);
         let command = table.joints_rad[frame];
-        for k in 0..JOINTS {
-            let (sp, v) = servos[k].advance(setpoint[k], command[k], dt);
-            setpoint[k] = sp;
-            demanded[k] = servos[k].demanded_torque_nm(sp, v, state.q_rad[k], state.qd_rad_s[k]);
-            torque[k] = servos[k].torque_nm(demanded[k]);
-            saturated[k] = servos[k].saturated(demanded[k]);
-        }
+        let saturated = drive_servos(&servos, &mut setpoint, &command, &state, dt, &mut torque);
         if step == settle_steps {
             rec.standing_nm = torque.map(f64::abs);
             rec.settled_height_mm = state.base_m[2] * 1000.0;
-        }
-        if step == settle_steps {
             play_start = [state.base_m[0] * 1000.0, state.base_m[1] * 1000.0];
         }
         if playing && cycle != last_cycle {
@@ -304,10 +275,7 @@ pub fn simulate(
         engine.apply_joint_torques(&torque);
         engine.step();
         state = engine.state();
-        let finite = state.base_m.iter().all(|v| v.is_finite())
-            && state.q_rad.iter().all(|v| v.is_finite())
-            && state.roll_pitch_yaw_rad.iter().all(|v| v.is_finite());
-        if !finite {
+        if !is_finite(&state) {
             return Err(PhysicsError::Unstable {
                 table: table.name.clone(),
                 t_s: t_play,
@@ -355,6 +323,67 @@ pub fn simulate(
         samples,
         planned_body_mm,
     })
+}
+
+/// The engine with the robot in the table's first frame, its lowest foot
+/// sphere 1 mm above the floor, and the height at which that foot would
+/// rest on a rigid floor (mm).
+fn start_engine(
+    robot: &Robot,
+    table: &PlayTable,
+    opts: &PhysicsOptions,
+) -> Result<(Engine, f64), PhysicsError> {
+    let q0 = table.joints_rad[0];
+    let lowest_mm = LegId::ALL
+        .iter()
+        .map(|&leg| {
+            let i = leg.index();
+            fk::foot_body(robot, leg, &[q0[3 * i], q0[3 * i + 1], q0[3 * i + 2]]).z
+        })
+        .fold(f64::INFINITY, f64::min);
+    let rigid_height_mm = FOOT_RADIUS_MM - lowest_mm;
+    let engine = Engine::new(
+        &to_urdf(robot),
+        &q0,
+        [0.0, 0.0, (rigid_height_mm + 1.0) / 1000.0],
+        opts.friction,
+        opts.time_step_s,
+    )?;
+    Ok((engine, rigid_height_mm))
+}
+
+/// `v` turned by `yaw_rad` about z.
+fn rotate_z([x, y]: [f64; 2], yaw_rad: f64) -> [f64; 2] {
+    let (s, c) = yaw_rad.sin_cos();
+    [x * c - y * s, x * s + y * c]
+}
+
+/// Advances every servo's setpoint towards `command` by one step, writes
+/// the torques each applies to `torque` and returns which are saturated.
+fn drive_servos(
+    servos: &[ServoModel; JOINTS],
+    setpoint: &mut [f64; JOINTS],
+    command: &[f64; JOINTS],
+    state: &engine::State,
+    dt: f64,
+    torque: &mut [f64; JOINTS],
+) -> [bool; JOINTS] {
+    let mut saturated = [false; JOINTS];
+    for k in 0..JOINTS {
+        let (sp, v) = servos[k].advance(setpoint[k], command[k], dt);
+        setpoint[k] = sp;
+        let demanded = servos[k].demanded_torque_nm(sp, v, state.q_rad[k], state.qd_rad_s[k]);
+        torque[k] = servos[k].torque_nm(demanded);
+        saturated[k] = servos[k].saturated(demanded);
+    }
+    saturated
+}
+
+/// Whether every number of `state` is finite.
+fn is_finite(state: &engine::State) -> bool {
+    state.base_m.iter().all(|v| v.is_finite())
+        && state.q_rad.iter().all(|v| v.is_finite())
+        && state.roll_pitch_yaw_rad.iter().all(|v| v.is_finite())
 }
 
 /// The planned body path of `cycles` cycles in the world frame, starting at

@@ -538,6 +538,31 @@ impl Validator<'_> {
 
         self.servo_covers_limits(&servo, lim_raw, &label)?;
 
+        let dynamics = self.dynamics(r, template, &label)?;
+
+        Ok(Leg::new(
+            id,
+            r.name
+                .clone()
+                .unwrap_or_else(|| id.short_name().to_string()),
+            mount,
+            dh,
+            limits,
+            max_speed_deg_s,
+            neutral_reach_mm,
+            servo,
+        )
+        .with_dynamics(dynamics))
+    }
+
+    /// The servo dynamics of a leg's three joints: the leg's own fields, else
+    /// the template's, else the MG996R-class defaults.
+    fn dynamics(
+        &self,
+        r: &RawLeg,
+        template: Option<&RawTemplate>,
+        label: &str,
+    ) -> Result<[ServoDynamics; 3], RobotError> {
         let per_joint = |leg: &Option<Spanned<[f64; 3]>>,
                          tpl: Option<&Option<Spanned<[f64; 3]>>>,
                          name: &str,
@@ -594,19 +619,7 @@ impl Validator<'_> {
             damping_nm_s_per_deg: damping[j],
         });
 
-        Ok(Leg::new(
-            id,
-            r.name
-                .clone()
-                .unwrap_or_else(|| id.short_name().to_string()),
-            mount,
-            dh,
-            limits,
-            max_speed_deg_s,
-            neutral_reach_mm,
-            servo,
-        )
-        .with_dynamics(dynamics))
+        Ok(dynamics)
     }
 
     /// With `mirror_for = Some(leg)`, `m` holds magnitudes for a symmetric
