@@ -46,6 +46,10 @@ def main() -> int:
     # feet sink about 1 mm and the body rolls towards a lifted leg); rapier's
     # are nearly rigid. The default is the stiffest MuJoCo allows, 2 steps.
     ap.add_argument("--contact-timeconst", type=float, default=None)
+    # MuJoCo's friction is soft too: a stance foot under load creeps at a
+    # speed that grows with its tangential force. Post-solver no-slip
+    # iterations remove that creep (docs/physics.md#cross-check).
+    ap.add_argument("--noslip-iterations", type=int, default=0)
     a = ap.parse_args()
 
     table = json.load(open(a.table))
@@ -60,6 +64,7 @@ def main() -> int:
     spec = mujoco.MjSpec.from_string(open(a.urdf).read())
     spec.option.timestep = a.dt
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.noslip_iterations = a.noslip_iterations
     base = spec.body("base_link")
     base.add_freejoint()
     spec.worldbody.add_geom(

@@ -195,3 +195,27 @@ fn mujoco_agrees_on_the_forward_gait() {
         .collect();
     assert_eq!(verdicts(&theirs["swings"]), ours_v);
 }
+
+#[test]
+fn the_default_time_step_suits_the_shipped_servos_and_a_longer_one_is_refused() {
+    use spider_kit::physics::{PhysicsError, check_time_step};
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let dt = PhysicsOptions::default().time_step_s;
+    assert_eq!(dt, 0.001);
+    check_time_step(&robot, dt).unwrap();
+    // The shipped servo's bound: k dt² + 2 c dt = 4 I / 8 gives 1.25 ms.
+    match check_time_step(&robot, 0.0013) {
+        Err(PhysicsError::TimeStepTooLong {
+            joint,
+            ratio,
+            suggested_ms,
+            ..
+        }) => {
+            assert_eq!(joint, "L13");
+            assert!(ratio > 0.125 && ratio < 0.14, "{ratio}");
+            check_time_step(&robot, suggested_ms / 1000.0).unwrap();
+            assert!(check_time_step(&robot, (suggested_ms + 0.002) / 1000.0).is_err());
+        }
+        other => panic!("{other:?}"),
+    }
+}

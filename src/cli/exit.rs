@@ -17,6 +17,7 @@ use crate::gait::PlanError;
 use crate::io::{CsvFileError, FileError};
 use crate::kinematics::IkError;
 use crate::kinematics::batch::FkNonFinite;
+use crate::physics::PhysicsError;
 use crate::plot::PlotError;
 use crate::runtime::sim::SimError;
 use crate::runtime::{RunError, TableError};
@@ -166,6 +167,17 @@ impl From<RunError> for CliError {
             RunError::Sensor(_) => CliError::usage(e.to_string()),
             RunError::Play(_) => CliError::failure(e.to_string()),
             RunError::Write { .. } => CliError::output(e.to_string()),
+        }
+    }
+}
+
+impl From<PhysicsError> for CliError {
+    fn from(e: PhysicsError) -> Self {
+        match e {
+            PhysicsError::TimeStepTooLong { .. } => CliError::usage(e.to_string()),
+            PhysicsError::Table { .. }
+            | PhysicsError::Engine(_)
+            | PhysicsError::Unstable { .. } => CliError::failure(e.to_string()),
         }
     }
 }

@@ -155,9 +155,7 @@ fn tables(robot: &Robot, a: &PhysicsArgs) -> Result<Vec<PlayTable>, CliError> {
                 LoadedTable::from_bytes(&enc.binary, &path, enc.gait_id)?
             }
         };
-        out.push(
-            PlayTable::from_loaded(robot, &loaded).map_err(|e| CliError::failure(e.to_string()))?,
-        );
+        out.push(PlayTable::from_loaded(robot, &loaded)?);
     }
     Ok(out)
 }
@@ -166,6 +164,7 @@ fn tables(robot: &Robot, a: &PhysicsArgs) -> Result<Vec<PlayTable>, CliError> {
 pub fn run(a: &PhysicsArgs, out: &mut String) -> Result<Exit, CliError> {
     let robot = a.robot.load()?;
     let opts = a.options();
+    physics::check_time_step(&robot, opts.time_step_s)?;
     let tables = tables(&robot, a)?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| {
@@ -185,7 +184,7 @@ pub fn run(a: &PhysicsArgs, out: &mut String) -> Result<Exit, CliError> {
             })
         });
         bar.finish_and_clear();
-        runs.push(run.map_err(|e| CliError::failure(e.to_string()))?);
+        runs.push(run?);
     }
     let mut files = Vec::new();
     if let Some(dir) = &a.out {

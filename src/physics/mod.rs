@@ -26,7 +26,7 @@ pub use metrics::{CycleMetrics, JointMetrics, Metrics, OtherContact, Sample, Swi
 pub use servo::ServoModel;
 
 use crate::kinematics::fk;
-use crate::robot::urdf::{FOOT_RADIUS_MM, to_urdf};
+use crate::robot::urdf::{FOOT_RADIUS_MM, knee_chain_inertia_kg_m2, to_urdf};
 use crate::robot::{LegId, Robot, servo::angle_from_pulse_rad};
 use crate::runtime::LoadedTable;
 use crate::spider_table::{FrameRecord, JOINTS, Phase};
@@ -78,6 +78,69 @@ pub enum PhysicsError {
         /// When (s from the start of play).
         t_s: f64,
     },
+    /// The time step is too long for a joint's servo stiffness and
+    /// damping: the explicit servo torques would oscillate or diverge.
+    #[error(
+        "--time-step-ms {time_step_ms} is too long for {joint}'s servo (stiffness {stiffness_nm_per_deg} N*m/deg, damping {damping_nm_s_per_deg} N*m*s/deg on {inertia_kg_m2:.2e} kg*m^2: step ratio {ratio:.3}, at most {max_ratio}); use --time-step-ms {suggested_ms:.3} or less"
+    )]
+    TimeStepTooLong {
+        /// The joint, `L11` … `L43`.
+        joint: String,
+        /// The time step asked for (ms).
+        time_step_ms: f64,
+        /// The joint's servo stiffness (N·m/°).
+        stiffness_nm_per_deg: f64,
+        /// The joint's servo damping (N·m·s/°).
+        damping_nm_s_per_deg: f64,
+        /// The inertia bounding the step (kg·m²).
+        inertia_kg_m2: f64,
+        /// [`ServoModel::step_ratio`] at this step.
+        ratio: f64,
+        /// The largest ratio accepted.
+        max_ratio: f64,
+        /// The longest step within the bound (ms).
+        suggested_ms: f64,
+    },
+}
+
+/// The largest [`ServoModel::step_ratio`] a simulation accepts: an eighth of
+/// the ratio at which the explicit servo diverges (docs/physics.md#servo-model).
+pub const MAX_STEP_RATIO: f64 = 0.125;
+
+/// Refuses a time step too long for any joint's servo: every joint is
+/// bounded by its leg's knee chain, the smallest inertia a servo drives
+/// ([`knee_chain_inertia_kg_m2`]).
+pub fn check_time_step(robot: &Robot, dt_s: f64) -> Result<(), PhysicsError> {
+    for leg in &robot.legs {
+        let inertia = knee_chain_inertia_kg_m2(robot, leg);
+        // The knee first: the inertia is its own.
+        for j in [2, 1, 0] {
+            let servo = ServoModel::of_joint(leg, j);
+            let ratio = servo.step_ratio(inertia, dt_s);
+            if ratio > MAX_STEP_RATIO {
+                // The positive root of k·dt² + 2c·dt = 4·I·MAX_STEP_RATIO.
+                let (k, c) = (servo.stiffness_nm_per_rad, servo.damping_nm_s_per_rad);
+                let rhs = 4.0 * inertia * MAX_STEP_RATIO;
+                let dt_max = if k > 0.0 {
+                    (-c + (c * c + k * rhs).sqrt()) / k
+                } else {
+                    rhs / (2.0 * c)
+                };
+                let d = leg.dynamics[j];
+                return Err(PhysicsError::TimeStepTooLong {
+                    joint: format!("L{}{}", leg.id.number(), j + 1),
+                    time_step_ms: dt_s * 1000.0,
+                    stiffness_nm_per_deg: d.stiffness_nm_per_deg,
+                    damping_nm_s_per_deg: d.damping_nm_s_per_deg,
+                    inertia_kg_m2: inertia,
+                    ratio,
+                    max_ratio: MAX_STEP_RATIO,
+                    suggested_ms: (dt_max * 1000.0 * 1000.0).floor() / 1000.0,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 impl PlayTable {
@@ -223,6 +286,7 @@ pub fn simulate(
     opts: &PhysicsOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<PhysicsRun, PhysicsError> {
+    check_time_step(robot, opts.time_step_s)?;
     let n = table.joints_rad.len();
     let dt = opts.time_step_s;
     let servos: [ServoModel; JOINTS] =

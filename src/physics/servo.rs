@@ -36,6 +36,16 @@ impl ServoModel {
         }
     }
 
+    /// How close one explicit step of `dt_s` on a joint of inertia
+    /// `inertia_kg_m2` comes to the instability of the servo's spring and
+    /// damper: `(k·dt²/I + 2·c·dt/I) / 4`. A spring–damper stepped
+    /// semi-implicitly (the speed first, then the angle with the new speed)
+    /// diverges at 1 and above (docs/physics.md#servo-model).
+    pub fn step_ratio(&self, inertia_kg_m2: f64, dt_s: f64) -> f64 {
+        (self.stiffness_nm_per_rad * dt_s * dt_s + 2.0 * self.damping_nm_s_per_rad * dt_s)
+            / (4.0 * inertia_kg_m2)
+    }
+
     /// The setpoint after `dt_s` of moving from `setpoint_rad` towards
     /// `command_rad` at the speed limit, and the speed it moved at (rad/s).
     pub fn advance(&self, setpoint_rad: f64, command_rad: f64, dt_s: f64) -> (f64, f64) {
@@ -79,6 +89,45 @@ mod tests {
             stiffness_nm_per_rad: 10.0,
             damping_nm_s_per_rad: 0.1,
             max_speed_rad_s: 300f64.to_radians(),
+        }
+    }
+
+    /// The largest |angle| over `steps` of a free spring–damper of inertia
+    /// `i` stepped as the engine steps it: the torque from the state at the
+    /// start of the step, the speed first, then the angle with the new speed.
+    fn free_oscillation(s: &ServoModel, i: f64, dt: f64, steps: usize) -> f64 {
+        let (mut q, mut qd, mut worst) = (1.0f64, 1.0f64, 0.0f64);
+        for _ in 0..steps {
+            let torque = -s.stiffness_nm_per_rad * q - s.damping_nm_s_per_rad * qd;
+            qd += torque / i * dt;
+            q += qd * dt;
+            worst = worst.max(q.abs());
+        }
+        worst
+    }
+
+    #[test]
+    fn the_step_ratio_is_one_where_the_explicit_servo_starts_to_diverge() {
+        let i = 5e-4;
+        for (k, c) in [(10.0, 0.1), (100.0, 0.97), (1000.0, 0.0), (0.0, 1.0)] {
+            let s = ServoModel {
+                stiffness_nm_per_rad: k,
+                damping_nm_s_per_rad: c,
+                ..servo()
+            };
+            // The step at which the ratio is exactly 1 (positive root).
+            let dt1 = if k > 0.0 {
+                (-c + (c * c + 4.0 * k * i).sqrt()) / k
+            } else {
+                2.0 * i / c
+            };
+            assert!((s.step_ratio(i, dt1) - 1.0).abs() < 1e-12, "k {k} c {c}");
+            let stable = free_oscillation(&s, i, 0.98 * dt1, 20_000);
+            let unstable = free_oscillation(&s, i, 1.02 * dt1, 20_000);
+            // Bounded (an undamped one swings up to 1/sqrt(1 − ratio) of its
+            // start, 5 at this step), against growing without bound.
+            assert!(stable < 10.0, "k {k} c {c}: {stable}");
+            assert!(unstable > 1e3, "k {k} c {c}: {unstable}");
         }
     }
 

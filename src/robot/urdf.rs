@@ -86,6 +86,23 @@ fn clean(v: f64) -> f64 {
     if v == 0.0 { 0.0 } else { v }
 }
 
+/// The moment of inertia (kg·m²) of a leg's tibia and foot about the knee
+/// axis, as this URDF models them (a solid cylinder of `LINK_RADIUS_MM`
+/// along the link length `a`, and the foot sphere at its end): the smallest
+/// inertia a servo of the leg drives on its own, which bounds the time step
+/// of the physics model's explicit servo torques.
+pub fn knee_chain_inertia_kg_m2(robot: &Robot, leg: &Leg) -> f64 {
+    let a = leg.dh[2].a_mm / 1000.0;
+    let r = LINK_RADIUS_MM / 1000.0;
+    let r_foot = FOOT_RADIUS_MM / 1000.0;
+    let m = LINK_MASS_FRACTION * robot.body.mass_kg;
+    let m_foot = FOOT_MASS_FRACTION * robot.body.mass_kg;
+    m * (3.0 * r * r + a * a) / 12.0
+        + m * (a / 2.0) * (a / 2.0)
+        + m_foot * a * a
+        + 0.4 * m_foot * r_foot * r_foot
+}
+
 /// Inertia of a solid cylinder of mass `m` (kg), radius `r` and length `l`
 /// (m) about its centre, axis along z.
 fn cylinder_inertia(m: f64, r: f64, l: f64) -> String {

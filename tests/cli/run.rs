@@ -270,6 +270,35 @@ fn physics_plays_the_exported_table_and_reports_json_and_the_time_series() {
 }
 
 #[test]
+fn physics_refuses_a_time_step_too_long_for_stiff_servos() {
+    // Ten times the shipped servo's stiffness and damping: at 1 ms the
+    // explicit servo torques would ring (docs/physics.md#servo-model).
+    let dir = tempfile::tempdir().unwrap();
+    let robot = std::fs::read_to_string("robots/spider.yaml").unwrap().replace(
+        "template:\n",
+        "template:\n  stall_torque_nm: [11, 11, 11]\n  stiffness_nm_per_deg: [1.745, 1.745, 1.745]\n  damping_nm_s_per_deg: [0.017, 0.017, 0.017]\n",
+    );
+    let path = dir.path().join("stiff.yaml");
+    std::fs::write(&path, robot).unwrap();
+    let out = spider_run()
+        .args(["physics", "--gait", "forward", "--robot"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--time-step-ms 1 is too long for L13's servo")
+            && err.contains("use --time-step-ms 0.132 or less"),
+        "{err}"
+    );
+    assert!(!dir.path().join("o").exists(), "wrote output");
+}
+
+#[test]
 fn physics_rejects_bad_input_with_one_line_and_status_2() {
     let dir = tempfile::tempdir().unwrap();
     let cases: [(&[&str], &str); 5] = [
