@@ -422,3 +422,160 @@ fn an_answer_that_fk_does_not_confirm_is_an_error() {
     let sol = solve_leg(l, &target, Knee::Up).unwrap();
     assert!((foot_leg(l, &sol.q_rad) - target).norm() <= spider_kit::kinematics::FK_TOLERANCE_MM);
 }
+
+/// Every status code names its leg and joint (`limit_L{leg}{joint}`), from
+/// the code function, from a limit reason and from an IK error.
+#[test]
+fn status_codes_name_the_leg_and_joint() {
+    use spider_kit::kinematics::ik::limit_code;
+    use spider_kit::robot::JointLimits;
+    let limits = JointLimits {
+        min_rad: -1.0,
+        max_rad: 1.0,
+    };
+    for leg in LegId::ALL {
+        for joint in 1..=3 {
+            let want = format!("limit_L{}{}", leg.number(), joint);
+            assert_eq!(limit_code(leg, joint), want);
+            let reason = Reason::JointLimit {
+                leg,
+                joint,
+                value_rad: 2.0,
+                limits,
+            };
+            assert_eq!(reason.code(leg), want);
+            let e = IkError::Unreachable {
+                leg,
+                target_leg_mm: [0.0; 3],
+                knee: Knee::Up,
+                reason,
+            };
+            assert_eq!(e.code(), want);
+            assert!(!e.is_bad_input(), "{e}");
+        }
+        let far = Reason::TooFar {
+            distance_mm: 300.0,
+            max_mm: 205.0,
+        };
+        let close = Reason::TooClose {
+            distance_mm: 1.0,
+            min_mm: 5.0,
+        };
+        assert_eq!(far.code(leg), "too_far");
+        assert_eq!(close.code(leg), "too_close");
+        let mismatch = IkError::FkMismatch {
+            leg,
+            target_leg_mm: [0.0; 3],
+            residual_mm: 1.0,
+        };
+        assert_eq!(mismatch.code(), "fk_mismatch");
+        assert!(!mismatch.is_bad_input());
+        let nan = IkError::NonFinite {
+            leg,
+            axis: 'x',
+            value: f64::NAN,
+        };
+        let huge = IkError::OutOfRange {
+            leg,
+            axis: 'z',
+            value: 1e300,
+        };
+        assert_eq!((nan.code(), huge.code()), ("non_finite", "out_of_range"));
+        assert!(nan.is_bad_input() && huge.is_bad_input());
+    }
+}
+
+/// When both coxa candidates reach the target but miss the joint limits,
+/// the report names the candidate that misses by less (the direct one on a
+/// tie or when only the direct one reaches). The oracle solves each
+/// candidate alone on a copy of the robot with wide limits (the turned one
+/// by pinning q1 to its turned value) and measures the excess by hand.
+#[test]
+fn an_unreachable_target_reports_the_candidate_that_misses_least() {
+    use spider_kit::robot::JointLimits;
+    use spider_kit::units::wrap_pi;
+    let wide = &robots()[1];
+    let deg = |lo: f64, hi: f64| JointLimits {
+        min_rad: lo.to_radians(),
+        max_rad: hi.to_radians(),
+    };
+    let mut tight = wide.clone();
+    for leg in &mut tight.legs {
+        leg.limits = [deg(-60.0, 60.0), deg(-80.0, 85.0), deg(-80.0, 80.0)];
+    }
+    let excess = |limits: &[JointLimits; 3], q: &[f64; 3]| -> (f64, usize) {
+        (0..3)
+            .map(|j| (limits[j].excess_rad(q[j]), j + 1))
+            // The worst joint; on a tie the later one, as the solver picks.
+            .fold((0.0, 0), |a, b| if b.0 >= a.0 { b } else { a })
+    };
+    let (mut turned_reported, mut direct_reported) = (0, 0);
+    for leg_id in LegId::ALL {
+        for i in 0..6 {
+            for k in 0..6 {
+                for m in 0..6 {
+                    let f = [i, k, m].map(|n| 0.04 + 0.92 * n as f64 / 5.0);
+                    let q = q_from_fractions(wide, leg_id, f);
+                    let leg = wide.leg(leg_id);
+                    let p = foot_leg(leg, &q);
+                    let knee = knee_of(wide, leg_id, &q);
+                    let Ok(direct) = solve_leg(leg, &p, knee) else {
+                        continue;
+                    };
+                    if direct.coxa_turned {
+                        continue;
+                    }
+                    let off1 = leg.dh[0].theta_offset_rad;
+                    let th1 = direct.q_rad[0] + off1;
+                    let turned_th1 = if th1 > 0.0 {
+                        th1 - std::f64::consts::PI
+                    } else {
+                        th1 + std::f64::consts::PI
+                    };
+                    let q1_turned = wrap_pi(turned_th1 - off1);
+                    let mut pinned = wide.clone();
+                    pinned.legs[leg_id.index()].limits[0] = JointLimits {
+                        min_rad: q1_turned - 1e-9,
+                        max_rad: q1_turned + 1e-9,
+                    };
+                    let Ok(turned) = solve_leg(pinned.leg(leg_id), &p, knee) else {
+                        continue;
+                    };
+                    assert!(turned.coxa_turned);
+                    let limits = &tight.leg(leg_id).limits;
+                    let (ed, jd) = excess(limits, &direct.q_rad);
+                    let (et, jt) = excess(limits, &turned.q_rad);
+                    // Both must miss, and clearly (the limits' tolerance).
+                    if ed < 1e-6 || et < 1e-6 {
+                        continue;
+                    }
+                    let (want_joint, want_value) = if et < ed {
+                        turned_reported += 1;
+                        (jt, turned.q_rad[jt - 1])
+                    } else {
+                        direct_reported += 1;
+                        (jd, direct.q_rad[jd - 1])
+                    };
+                    match solve_leg(tight.leg(leg_id), &p, knee) {
+                        Err(IkError::Unreachable {
+                            reason:
+                                Reason::JointLimit {
+                                    joint, value_rad, ..
+                                },
+                            ..
+                        }) => {
+                            assert_eq!(joint, want_joint, "{leg_id} q {q:?}: excess {ed} / {et}");
+                            assert_relative_eq!(value_rad, want_value, epsilon = 1e-9);
+                        }
+                        other => panic!("{leg_id} q {q:?}: {other:?}"),
+                    }
+                }
+            }
+        }
+    }
+    // Both sides of the choice were exercised.
+    assert!(
+        turned_reported >= 5 && direct_reported >= 5,
+        "{turned_reported} / {direct_reported}"
+    );
+}

@@ -1,13 +1,15 @@
 //! Streaming batch IK and FK over CSV.
 //!
-//! Three stages on three threads: one reads and parses the CSV, the calling
-//! thread solves (IK and its FK check, or FK), one formats and writes.
-//! Chunks of [`CHUNK_ROWS`] rows pass through channels holding at most
-//! [`CHANNEL_CHUNKS`] of them and come back to the reader for reuse, so
-//! memory stays flat whatever the input size, and rows come out in input
-//! order. A failed row keeps its error and its message is written only for
-//! the rows reported, so it costs what a good row costs. Formats
-//! (documented in README):
+//! Three stages: one thread reads and parses the CSV; two threads solve
+//! (IK and its FK check, or FK) and format alternate chunks; the calling
+//! thread takes the solved chunks back in input order, counts failures and
+//! writes. Chunks of [`CHUNK_ROWS`] rows pass through channels holding at
+//! most [`CHANNEL_CHUNKS`] of them and come back to the reader for reuse,
+//! so memory stays flat whatever the input size; rows come out in input
+//! order and the first failures reported are the first in the input,
+//! whatever thread solved them. A failed row keeps its error and its
+//! message is written only for the rows reported, so it costs what a good
+//! row costs. Formats (documented in README):
 //!
 //! - IK input `leg,x,y,z` → output `leg,x,y,z,q1,q2,q3,status`;
 //! - FK input `leg,q1,q2,q3` → output
@@ -158,8 +160,6 @@ const FK_OUT_HEADER: [&str; 11] = [
 pub const CHUNK_ROWS: usize = 4096;
 /// Chunks the channel holds at most (bounds memory).
 pub const CHANNEL_CHUNKS: usize = 4;
-/// Bytes buffered before a write to the output.
-const WRITE_BUFFER_BYTES: usize = 1 << 16;
 
 /// Column layout of one kind of batch.
 struct Layout {
@@ -178,12 +178,18 @@ struct InRow {
 }
 
 /// Rows read and parsed, then solved (`outcomes`, one per row; `None` for
-/// a malformed row), then formatted and written.
+/// a malformed row, and `failures` for the rows that failed, in order),
+/// then counted, formatted and written.
 struct Chunk<const N: usize> {
     rows: Vec<InRow>,
     raw: Vec<u8>,
     end_byte: u64,
     outcomes: Vec<Option<Outcome<N>>>,
+    /// Index in `rows` of each failed row and why (`None`: malformed, the
+    /// message is in the row).
+    failures: Vec<(usize, Option<Failure>)>,
+    /// The rows as output text.
+    text: Vec<u8>,
 }
 
 impl<const N: usize> Chunk<N> {
@@ -193,6 +199,8 @@ impl<const N: usize> Chunk<N> {
             raw: Vec::with_capacity(CHUNK_ROWS * 32),
             end_byte: 0,
             outcomes: Vec::with_capacity(CHUNK_ROWS),
+            failures: Vec::new(),
+            text: Vec::new(),
         }
     }
 
@@ -201,6 +209,7 @@ impl<const N: usize> Chunk<N> {
         self.rows.clear();
         self.raw.clear();
         self.outcomes.clear();
+        self.failures.clear();
     }
 
     fn field(&self, row: &InRow, i: usize) -> &[u8] {
@@ -210,11 +219,17 @@ impl<const N: usize> Chunk<N> {
 
     fn push(&mut self, rec: &csv::ByteRecord, names: [&str; 3]) {
         let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        // One copy of the whole record; the fields are trimmed ranges in it.
+        let base = self.raw.len();
+        let bytes = rec.as_slice();
+        self.raw.extend_from_slice(bytes);
         let mut fields: [Range<u32>; 4] = [0..0, 0..0, 0..0, 0..0];
-        for (slot, f) in fields.iter_mut().zip(rec.iter()) {
-            let start = self.raw.len() as u32;
-            self.raw.extend_from_slice(f.trim_ascii());
-            *slot = start..self.raw.len() as u32;
+        for (i, slot) in fields.iter_mut().enumerate().take(rec.len()) {
+            let r = rec.range(i).unwrap_or(0..0);
+            let field = &bytes[r.clone()];
+            let start = r.start + (field.len() - field.trim_ascii_start().len());
+            let end = r.end - (field.len() - field.trim_ascii_end().len());
+            *slot = (base + start) as u32..(base + end.max(start)) as u32;
         }
         let mut row = InRow {
             line,
@@ -226,24 +241,36 @@ impl<const N: usize> Chunk<N> {
         self.rows.push(row);
     }
 
+    /// The row's leg and three numbers. The common forms are read straight
+    /// from the bytes (`LegId::from_ascii`, `lexical`, which accepts
+    /// exactly what `str::parse::<f64>` accepts); anything else takes the
+    /// `str` route, so the accepted forms are those of `str::parse`.
     fn parse(&self, row: &InRow, names: [&str; 3]) -> Result<(LegId, [f64; 3]), String> {
         if row.field_count != 4 {
             return Err(format!("expected 4 fields, found {}", row.field_count));
         }
         let text = |i: usize| String::from_utf8_lossy(self.field(row, i)).into_owned();
-        let leg = std::str::from_utf8(self.field(row, 0))
-            .ok()
-            .and_then(|s| s.parse::<LegId>().ok())
+        let leg_field = self.field(row, 0);
+        let leg = LegId::from_ascii(leg_field)
+            .or_else(|| {
+                std::str::from_utf8(leg_field)
+                    .ok()
+                    .and_then(|s| s.parse::<LegId>().ok())
+            })
             .ok_or_else(|| format!("leg '{}' is not 1, 2, 3, 4, FR, FL, BL or BR", text(0)))?;
         let mut v = [0.0; 3];
         for (i, slot) in v.iter_mut().enumerate() {
-            *slot = std::str::from_utf8(self.field(row, i + 1))
-                .ok()
-                .and_then(|s| s.parse::<f64>().ok())
+            *slot = parse_f64(self.field(row, i + 1))
                 .ok_or_else(|| format!("{} '{}' is not a number", names[i], text(i + 1)))?;
         }
         Ok((leg, v))
     }
+}
+
+/// A number field as `str::parse::<f64>` reads it, without the UTF-8 check
+/// (lexical's grammar is the same; a test compares the two).
+fn parse_f64(field: &[u8]) -> Option<f64> {
+    <f64 as lexical_parse_float::FromLexical>::from_lexical(field).ok()
 }
 
 fn check_header(
@@ -266,25 +293,33 @@ fn check_header(
 }
 
 /// The reading thread: header check, then chunks of parsed rows until the
-/// end of the input, an error, or the consumer hanging up.
+/// end of the input, an error, or the consumer hanging up. Message k (a
+/// chunk or the error that ends the input) goes to solver k mod
+/// [`SOLVERS`].
 fn read_chunks<R: Read, const N: usize>(
     input: R,
     layout: &Layout,
-    tx: SyncSender<Result<Chunk<N>, BatchError>>,
+    solvers: Vec<SyncSender<Message<N>>>,
     recycled: Receiver<Chunk<N>>,
 ) {
+    let mut sent = 0usize;
+    let mut send = |message: Message<N>| {
+        let ok = solvers[sent % solvers.len()].send(message).is_ok();
+        sent += 1;
+        ok
+    };
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
         .buffer_capacity(1 << 16)
         .from_reader(input);
     if let Err(e) = check_header(&mut rdr, layout.header_in) {
-        let _ = tx.send(Err(e));
+        send(Err(e));
         return;
     }
     let mut rec = csv::ByteRecord::new();
     loop {
-        // Reuse the chunks the solver is done with: no fresh pages per chunk.
+        // Reuse the chunks already written: no fresh pages per chunk.
         let mut chunk = match recycled.try_recv() {
             Ok(mut c) => {
                 c.clear();
@@ -308,11 +343,11 @@ fn read_chunks<R: Read, const N: usize>(
             }
         }
         chunk.end_byte = rdr.position().byte();
-        if tx.send(Ok(chunk)).is_err() {
+        if !send(Ok(chunk)) {
             return;
         }
         if let Some(e) = failure {
-            let _ = tx.send(Err(e));
+            send(Err(e));
             return;
         }
         if done {
@@ -375,66 +410,92 @@ fn leg_text(leg: LegId) -> &'static [u8] {
     [b"1", b"2", b"3", b"4"][leg.index()]
 }
 
-/// The writing thread's side: formats solved chunks into a buffer and
-/// writes it out every [`WRITE_BUFFER_BYTES`]. Formatting here, solving on
-/// the consumer's thread and parsing on the reader's spreads a row's work
-/// over the two cores.
-struct Sink<W: Write> {
-    out: W,
+/// A solving thread's formatter: turns a solved chunk's rows into output
+/// text (`Chunk::text`), so that formatting runs on the solving threads and
+/// the writer only writes.
+struct Formatter {
     buf: Vec<u8>,
     format: BatchFormat,
     float: zmij::Buffer,
 }
 
-impl<W: Write> Sink<W> {
-    fn new(out: W, format: BatchFormat, names: &[&str]) -> Sink<W> {
-        let mut buf = Vec::with_capacity(WRITE_BUFFER_BYTES + 4096);
-        if format == BatchFormat::Csv {
-            buf.extend_from_slice(names.join(",").as_bytes());
-            buf.push(b'\n');
-        }
-        Sink {
-            out,
-            buf,
+impl Formatter {
+    fn new(format: BatchFormat) -> Formatter {
+        Formatter {
+            buf: Vec::new(),
             format,
             float: zmij::Buffer::new(),
         }
     }
 
-    /// Formats and writes every row of a solved chunk.
-    fn chunk<const N: usize>(&mut self, chunk: &Chunk<N>, layout: &Layout) -> io::Result<()> {
+    /// Formats every row of a solved chunk into its `text`.
+    fn chunk<const N: usize>(&mut self, chunk: &mut Chunk<N>, layout: &Layout) {
+        // The chunk's text buffer, borrowed while its rows are read.
+        self.buf = std::mem::take(&mut chunk.text);
+        self.buf.clear();
+        self.rows(chunk, layout);
+        chunk.text = std::mem::take(&mut self.buf);
+    }
+
+    fn rows<const N: usize>(&mut self, chunk: &Chunk<N>, layout: &Layout) {
         for (input, outcome) in chunk.rows.iter().zip(&chunk.outcomes) {
-            let mut values = [None; 12];
-            let row = match (&input.parsed, outcome) {
+            match (&input.parsed, outcome) {
+                (Ok((leg, _)), Some(out)) if self.format == BatchFormat::Csv => {
+                    self.parsed_csv_row(chunk, input, *leg, out)
+                }
                 (Ok((leg, given)), Some(out)) => {
+                    let mut values = [None; 12];
                     values[..3].copy_from_slice(&given.map(Some));
                     values[3..3 + N].copy_from_slice(&out.values);
-                    Row {
+                    let row = Row {
                         names: layout.header_out,
                         leg: Some(*leg),
                         values: &values[..3 + N],
                         status: out.status,
-                    }
+                    };
+                    self.row(chunk, input, &row);
                 }
-                _ => Row {
-                    names: layout.header_out,
-                    leg: None,
-                    values: &[],
-                    status: "malformed",
-                },
-            };
-            self.row(chunk, input, &row)?;
+                _ => {
+                    let row = Row {
+                        names: layout.header_out,
+                        leg: None,
+                        values: &[],
+                        status: "malformed",
+                    };
+                    self.row(chunk, input, &row);
+                }
+            }
         }
-        Ok(())
     }
 
-    /// Formats one row. In CSV the input columns are echoed from `chunk`.
-    fn row<const N: usize>(
+    /// A CSV row whose input parsed: its fields are a leg and numbers as
+    /// given, with no delimiter, quote or line break, so they are echoed
+    /// without quoting.
+    fn parsed_csv_row<const N: usize>(
         &mut self,
         chunk: &Chunk<N>,
         input: &InRow,
-        row: &Row<'_>,
-    ) -> io::Result<()> {
+        leg: LegId,
+        out: &Outcome<N>,
+    ) {
+        self.buf.extend_from_slice(leg_text(leg));
+        for i in 1..4 {
+            self.buf.push(b',');
+            self.buf.extend_from_slice(chunk.field(input, i));
+        }
+        for v in &out.values {
+            self.buf.push(b',');
+            if let Some(v) = v {
+                self.buf.extend_from_slice(self.float.format(*v).as_bytes());
+            }
+        }
+        self.buf.push(b',');
+        self.buf.extend_from_slice(out.status.as_bytes());
+        self.buf.push(b'\n');
+    }
+
+    /// Formats one row. In CSV the input columns are echoed from `chunk`.
+    fn row<const N: usize>(&mut self, chunk: &Chunk<N>, input: &InRow, row: &Row<'_>) {
         match self.format {
             BatchFormat::Csv => {
                 let echoed = input.field_count.min(4);
@@ -460,21 +521,12 @@ impl<W: Write> Sink<W> {
                 self.buf.push(b'\n');
             }
             BatchFormat::JsonLines => {
-                serde_json::to_writer(&mut self.buf, row)?;
+                // Serialising a map of numbers, strings and nulls into a
+                // Vec cannot fail.
+                let _ = serde_json::to_writer(&mut self.buf, row);
                 self.buf.push(b'\n');
             }
         }
-        if self.buf.len() >= WRITE_BUFFER_BYTES {
-            self.out.write_all(&self.buf)?;
-            self.buf.clear();
-        }
-        Ok(())
-    }
-
-    /// Writes what is left and flushes.
-    fn finish(mut self) -> io::Result<()> {
-        self.out.write_all(&self.buf)?;
-        self.out.flush()
     }
 }
 
@@ -514,15 +566,16 @@ impl Failures {
 }
 
 /// What one input row became: status, and output values (None = blank).
-/// A failure keeps its error, not its message: the message is written only
-/// for the rows that are reported, so a failed row costs what a good one
-/// does.
 #[derive(Clone, Copy)]
 struct Outcome<const N: usize> {
     values: [Option<f64>; N],
     status: &'static str,
-    failure: Option<Failure>,
 }
+
+/// A row's outcome and, if it failed, why. The failure keeps its error,
+/// not its message: the message is written only for the rows that are
+/// reported, so a failed row costs what a good one does.
+type Computed<const N: usize> = (Outcome<N>, Option<Failure>);
 
 /// Why a row failed, formatted only when it is reported.
 #[derive(Debug, Clone, Copy)]
@@ -556,43 +609,135 @@ impl std::fmt::Display for Failure {
     }
 }
 
-/// The solving side: takes chunks in order, solves every row, counts the
-/// failures, and hands the chunk on to be written.
-fn consume<const N: usize>(
-    rx: Receiver<Result<Chunk<N>, BatchError>>,
-    to_writer: SyncSender<Chunk<N>>,
+/// Solves every row of a chunk: its outcomes, and its failures in order.
+fn solve_chunk<const N: usize>(
+    chunk: &mut Chunk<N>,
+    compute: &impl Fn(LegId, [f64; 3]) -> Computed<N>,
+) {
+    chunk.outcomes.clear();
+    chunk.failures.clear();
+    for (i, input) in chunk.rows.iter().enumerate() {
+        let outcome = match &input.parsed {
+            Err(_) => {
+                chunk.failures.push((i, None));
+                None
+            }
+            Ok((leg, given)) => {
+                let (out, failure) = compute(*leg, *given);
+                if failure.is_some() {
+                    chunk.failures.push((i, failure));
+                }
+                Some(out)
+            }
+        };
+        chunk.outcomes.push(outcome);
+    }
+}
+
+/// Counts a solved chunk's rows and failures, in input order.
+fn count_chunk<const N: usize>(chunk: &Chunk<N>, fails: &mut Failures) -> Result<(), BatchError> {
+    fails.summary.rows += chunk.rows.len() as u64;
+    for (i, failure) in &chunk.failures {
+        let row = &chunk.rows[*i];
+        match (failure, &row.parsed, &chunk.outcomes[*i]) {
+            (Some(failure), _, Some(out)) => {
+                fails.record(row.line, out.status, || failure.to_string())?
+            }
+            (_, Err(message), _) => fails.record(row.line, "malformed", || message.clone())?,
+            // Not produced by `solve_chunk`.
+            _ => fails.record(row.line, "malformed", String::new)?,
+        }
+    }
+    Ok(())
+}
+
+/// Threads that solve chunks. Solving (IK and its FK check) is the
+/// heaviest stage; two solvers beside the reader and the writer keep two
+/// cores busy.
+const SOLVERS: usize = 2;
+
+/// A chunk of parsed rows, or the error that ended the input.
+type Message<const N: usize> = Result<Chunk<N>, BatchError>;
+
+/// Runs the stages: the reading thread (parse) hands chunk k to solver
+/// k mod [`SOLVERS`]; the calling thread takes the solved chunks back in
+/// the same order, counts failures, reports progress, formats and writes;
+/// written chunks go back to the reader for reuse. Rows come out in input
+/// order, and the first failures are the first in the input.
+fn stream<R: Read + Send, W: Write + Send, const N: usize>(
+    input: R,
+    output: W,
     opts: &BatchOptions,
     progress: &mut dyn FnMut(u64),
-    compute: &impl Fn(LegId, [f64; 3]) -> Outcome<N>,
+    layout: &Layout,
+    compute: impl Fn(LegId, [f64; 3]) -> Computed<N> + Sync,
+) -> Result<BatchSummary, BatchError> {
+    let compute = &compute;
+    std::thread::scope(|scope| {
+        let (recycle, recycled) = sync_channel::<Chunk<N>>(CHANNEL_CHUNKS * SOLVERS);
+        let mut to_solvers = Vec::with_capacity(SOLVERS);
+        let mut solved = Vec::with_capacity(SOLVERS);
+        for _ in 0..SOLVERS {
+            let (tx, rx) = sync_channel::<Message<N>>(CHANNEL_CHUNKS);
+            let (done_tx, done_rx) = sync_channel::<Message<N>>(CHANNEL_CHUNKS);
+            let format = opts.format;
+            scope.spawn(move || {
+                let mut formatter = Formatter::new(format);
+                for mut message in rx {
+                    if let Ok(chunk) = message.as_mut() {
+                        solve_chunk(chunk, compute);
+                        formatter.chunk(chunk, layout);
+                    }
+                    if done_tx.send(message).is_err() {
+                        return;
+                    }
+                }
+            });
+            to_solvers.push(tx);
+            solved.push(done_rx);
+        }
+        scope.spawn(move || read_chunks(input, layout, to_solvers, recycled));
+        collect(solved, output, opts, progress, layout, recycle)
+    })
+}
+
+/// The calling thread's stage of [`stream`]: solved chunks in input order
+/// (from solver k mod [`SOLVERS`]) until the reader is done.
+fn collect<W: Write, const N: usize>(
+    solved: Vec<Receiver<Message<N>>>,
+    output: W,
+    opts: &BatchOptions,
+    progress: &mut dyn FnMut(u64),
+    layout: &Layout,
+    recycle: SyncSender<Chunk<N>>,
 ) -> Result<BatchSummary, BatchError> {
     let mut fails = Failures {
         summary: BatchSummary::default(),
         strict: opts.strict,
     };
+    let mut output = output;
     let mut any = false;
-    for message in rx {
-        let mut chunk = message?;
-        any = true;
-        chunk.outcomes.clear();
-        for input in &chunk.rows {
-            fails.summary.rows += 1;
-            let outcome = match &input.parsed {
-                Err(message) => {
-                    fails.record(input.line, "malformed", || message.clone())?;
-                    None
-                }
-                Ok((leg, given)) => {
-                    let out = compute(*leg, *given);
-                    if let Some(failure) = out.failure {
-                        fails.record(input.line, out.status, || failure.to_string())?;
-                    }
-                    Some(out)
-                }
-            };
-            chunk.outcomes.push(outcome);
-        }
+    for k in 0.. {
+        // A hung-up solver: the reader sent everything it had.
+        let Ok(message) = solved[k % SOLVERS].recv() else {
+            break;
+        };
+        let chunk = message?;
+        count_chunk(&chunk, &mut fails)?;
         progress(chunk.end_byte);
-        to_writer.send(chunk).map_err(|_| writer_gone())?;
+        // The header is written once the input's header is known good (a
+        // chunk came).
+        if !any && opts.format == BatchFormat::Csv {
+            let header = layout.header_out.join(",") + "\n";
+            output
+                .write_all(header.as_bytes())
+                .map_err(BatchError::Write)?;
+        }
+        any = true;
+        output.write_all(&chunk.text).map_err(BatchError::Write)?;
+        // Hand the chunk back for reuse; if the reader is gone or has
+        // enough spare chunks, drop it.
+        let _ = recycle.try_send(chunk);
     }
     if !any {
         // The reader ended without sending anything (it reports every
@@ -602,63 +747,8 @@ fn consume<const N: usize>(
             message: "the input is empty: a header line is needed".to_string(),
         });
     }
+    output.flush().map_err(BatchError::Write)?;
     Ok(fails.summary)
-}
-
-/// The writing thread hung up (its own error is reported instead).
-fn writer_gone() -> BatchError {
-    BatchError::Io(io::Error::new(io::ErrorKind::BrokenPipe, "output closed"))
-}
-
-/// Runs the three stages: the reading thread (parse), the solving stage on
-/// the calling thread, the writing thread (format and write); solved chunks
-/// go back to the reader for reuse.
-fn stream<R: Read + Send, W: Write + Send, const N: usize>(
-    input: R,
-    output: W,
-    opts: &BatchOptions,
-    progress: &mut dyn FnMut(u64),
-    layout: &Layout,
-    compute: impl Fn(LegId, [f64; 3]) -> Outcome<N>,
-) -> Result<BatchSummary, BatchError> {
-    let format = opts.format;
-    std::thread::scope(|scope| {
-        let (tx, rx) = sync_channel(CHANNEL_CHUNKS);
-        let (recycle, recycled) = sync_channel::<Chunk<N>>(CHANNEL_CHUNKS);
-        scope.spawn(move || read_chunks(input, layout, tx, recycled));
-        let (to_writer, solved_chunks) = sync_channel::<Chunk<N>>(CHANNEL_CHUNKS);
-        let writer = scope.spawn(move || -> io::Result<()> {
-            let mut sink: Option<Sink<W>> = None;
-            let mut output = Some(output);
-            for chunk in solved_chunks {
-                // The header is written once the input's header is known
-                // good (a chunk came).
-                if let Some(out) = output.take() {
-                    sink = Some(Sink::new(out, format, layout.header_out));
-                }
-                if let Some(sink) = sink.as_mut() {
-                    sink.chunk(&chunk, layout)?;
-                }
-                // Hand the chunk back for reuse; if the reader is gone or
-                // has enough spare chunks, drop it.
-                let _ = recycle.try_send(chunk);
-            }
-            match sink {
-                Some(s) => s.finish(),
-                None => Ok(()),
-            }
-        });
-        let solved = consume(rx, to_writer, opts, progress, &compute);
-        let written = writer
-            .join()
-            .unwrap_or_else(|_| Err(io::Error::other("the writing thread failed")));
-        // A write error (a closed pipe, a full disk) explains a stopped
-        // consumer better than the consumer's own "output closed".
-        match (solved, written) {
-            (_, Err(e)) => Err(BatchError::Write(e)),
-            (solved, Ok(())) => solved,
-        }
-    })
 }
 
 /// Streams IK over `input` (CSV `leg,x,y,z`) into `output`.
@@ -688,16 +778,20 @@ pub fn solve_stream<R: Read + Send, W: Write + Send>(
         progress,
         &layout,
         |leg_id, p| match solve_target(robot, leg_id, p, frame, knee) {
-            Ok(sol) => Outcome {
-                values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
-                status: "ok",
-                failure: None,
-            },
-            Err(e) => Outcome {
-                values: [None; 3],
-                status: e.code(),
-                failure: Some(Failure::Ik(e)),
-            },
+            Ok(sol) => (
+                Outcome {
+                    values: sol.q_rad.map(|a| Some(unit.from_rad(a))),
+                    status: "ok",
+                },
+                None,
+            ),
+            Err(e) => (
+                Outcome {
+                    values: [None; 3],
+                    status: e.code(),
+                },
+                Some(Failure::Ik(e)),
+            ),
         },
     )
 }
@@ -815,31 +909,118 @@ pub fn fk_stream<R: Read + Send, W: Write + Send>(
         let a = match fk_target(robot, leg_id, q_in, unit) {
             Ok(a) => a,
             Err(e) => {
-                return Outcome {
+                let out = Outcome {
                     values: [None; 6],
                     status: "non_finite",
-                    failure: Some(Failure::FkNonFinite(e)),
                 };
+                return (out, Some(Failure::FkNonFinite(e)));
             }
         };
         let (l, b) = (a.foot_leg, a.foot_body);
         let values = [l.x, l.y, l.z, b.x, b.y, b.z].map(Some);
         match a.first_outside() {
-            None => Outcome {
-                values,
-                status: "ok",
-                failure: None,
-            },
-            Some(j) => Outcome {
-                values,
-                status: super::ik::limit_code(leg_id, j),
-                failure: Some(Failure::FkLimit {
+            None => (
+                Outcome {
+                    values,
+                    status: "ok",
+                },
+                None,
+            ),
+            Some(j) => (
+                Outcome {
+                    values,
+                    status: super::ik::limit_code(leg_id, j),
+                },
+                Some(Failure::FkLimit {
                     leg: leg_id,
                     joint: j,
                     value: q_in[j - 1],
                     unit,
                 }),
-            },
+            ),
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::parse_f64;
+
+    /// The byte parser accepts and rejects what `str::parse::<f64>` does,
+    /// to the bit.
+    fn agrees(text: &str) {
+        let std = text.parse::<f64>().ok().map(f64::to_bits);
+        let ours = parse_f64(text.as_bytes()).map(f64::to_bits);
+        // Every NaN is a NaN; the bits of one need not be those of another.
+        let nan = |b: Option<u64>| b.map(|b| f64::from_bits(b).is_nan());
+        if nan(std) == Some(true) {
+            assert_eq!(nan(ours), Some(true), "{text:?}");
+        } else {
+            assert_eq!(ours, std, "{text:?}");
+        }
+    }
+
+    #[test]
+    fn parse_f64_reads_what_str_parse_reads() {
+        for text in [
+            "1",
+            "-1.5",
+            "+1.5",
+            ".5",
+            "5.",
+            "1e5",
+            "1E-5",
+            "1e400",
+            "-1e400",
+            "1e-400",
+            "inf",
+            "-inf",
+            "+Infinity",
+            "INF",
+            "nan",
+            "NaN",
+            "-nan",
+            "",
+            "-",
+            "+",
+            ".",
+            "e5",
+            "1e",
+            "1e+",
+            "0x10",
+            " 1",
+            "1 ",
+            "1_0",
+            "1,5",
+            "00012.500",
+            "1.7976931348623157e308",
+            "4.9e-324",
+            "0.1234567890123456789012345",
+            "123456789012345678901234567890",
+            "--1",
+            "infinit",
+            "nan(1)",
+            "1.2.3",
+            "١",
+            "\u{a0}1",
+        ] {
+            agrees(text);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn parse_f64_agrees_on_number_like_text(text in "[-+0-9.eEinfatyINFATY_ ]{0,24}") {
+            agrees(&text);
+        }
+
+        #[test]
+        fn parse_f64_agrees_on_printed_numbers(x in any::<f64>(), digits in 0usize..20) {
+            agrees(&format!("{x}"));
+            agrees(&format!("{x:e}"));
+            agrees(&format!("{x:.digits$}"));
+        }
+    }
 }

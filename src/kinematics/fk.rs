@@ -38,14 +38,53 @@ pub fn foot_leg_planar(leg: &Leg, q_rad: &JointAngles) -> Point3<f64> {
     let (s1, c1) = th1.sin_cos();
     let (s2, c2) = th2.sin_cos();
     let (s23, c23) = th23.sin_cos();
-    let (sa, ca) = j1.alpha_rad.sin_cos();
+    let (sa, ca) = twist_sin_cos(j1.alpha_rad);
     let x = j1.a_mm + j2.a_mm * c2 + j3.a_mm * c23;
     let y = j2.a_mm * s2 + j3.a_mm * s23;
     Point3::new(c1 * x - s1 * ca * y, s1 * x + c1 * ca * y, j1.d_mm + sa * y)
+}
+
+/// `cos(π/2)` as `f64::sin_cos` gives it (a test checks the bits).
+const COS_FRAC_PI_2: f64 = 6.123_233_995_736_766e-17;
+
+/// `alpha_rad.sin_cos()`, without the call for the ±90° coxa twist that
+/// the robot loader snaps every leg to (same bits; batches run it once per
+/// row).
+#[inline]
+fn twist_sin_cos(alpha_rad: f64) -> (f64, f64) {
+    if alpha_rad == std::f64::consts::FRAC_PI_2 {
+        (1.0, COS_FRAC_PI_2)
+    } else if alpha_rad == -std::f64::consts::FRAC_PI_2 {
+        (-1.0, COS_FRAC_PI_2)
+    } else {
+        alpha_rad.sin_cos()
+    }
 }
 
 /// Foot position (mm) in the body frame for joint angles `q_rad`.
 pub fn foot_body(robot: &Robot, leg: LegId, q_rad: &JointAngles) -> Point3<f64> {
     let leg = robot.leg(leg);
     leg.body_from_leg_point(&foot_leg(leg, q_rad))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcut gives exactly what the call gives, for the twist the
+    /// loader produces and for any other.
+    #[test]
+    fn twist_sin_cos_has_the_bits_of_sin_cos() {
+        let loaded = crate::units::deg_to_rad(90.0);
+        for alpha in [loaded, -loaded, 0.0, 0.3, -2.0, std::f64::consts::PI] {
+            let (s, c) = twist_sin_cos(alpha);
+            let (s0, c0) = alpha.sin_cos();
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (s0.to_bits(), c0.to_bits()),
+                "{alpha}"
+            );
+        }
+        assert_eq!(loaded, std::f64::consts::FRAC_PI_2);
+    }
 }

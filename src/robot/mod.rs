@@ -38,6 +38,27 @@ pub enum LegId {
 }
 
 impl LegId {
+    /// The leg named by `name` exactly (no surrounding space): `1`..`4`
+    /// or `FR`, `FL`, `BL`, `BR` in any case. Case-insensitive without
+    /// allocating or UTF-8 decoding, since batches parse one per row.
+    pub fn from_ascii(name: &[u8]) -> Option<LegId> {
+        let leg = match name {
+            b"1" => LegId::FrontRight,
+            b"2" => LegId::FrontLeft,
+            b"3" => LegId::BackLeft,
+            b"4" => LegId::BackRight,
+            [a, b] => match [a.to_ascii_uppercase(), b.to_ascii_uppercase()] {
+                [b'F', b'R'] => LegId::FrontRight,
+                [b'F', b'L'] => LegId::FrontLeft,
+                [b'B', b'L'] => LegId::BackLeft,
+                [b'B', b'R'] => LegId::BackRight,
+                _ => return None,
+            },
+            _ => return None,
+        };
+        Some(leg)
+    }
+
     /// All legs in number order, Leg1 first.
     pub const ALL: [LegId; 4] = [
         LegId::FrontRight,
@@ -114,22 +135,7 @@ impl FromStr for LegId {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let t = s.trim();
-        // Case-insensitive without allocating (batches parse one per row).
-        let leg = match t.as_bytes() {
-            b"1" => LegId::FrontRight,
-            b"2" => LegId::FrontLeft,
-            b"3" => LegId::BackLeft,
-            b"4" => LegId::BackRight,
-            [a, b] => match [a.to_ascii_uppercase(), b.to_ascii_uppercase()] {
-                [b'F', b'R'] => LegId::FrontRight,
-                [b'F', b'L'] => LegId::FrontLeft,
-                [b'B', b'L'] => LegId::BackLeft,
-                [b'B', b'R'] => LegId::BackRight,
-                _ => return Err(ParseLegError(t.to_string())),
-            },
-            _ => return Err(ParseLegError(t.to_string())),
-        };
-        Ok(leg)
+        LegId::from_ascii(t.as_bytes()).ok_or_else(|| ParseLegError(t.to_string()))
     }
 }
 
