@@ -35,7 +35,7 @@ group_args() {
     calibrate) echo "--file src/calibrate/mod.rs -- --lib --test calibrate" ;;
     kinematics)
       echo "--file src/kinematics/*.rs --file src/reach.rs" \
-        "-- --lib --test kinematics --test gait --test urdf --test hostile" ;;
+        "-- --lib --test kinematics --test batch --test gait --test urdf --test hostile" ;;
     gait)
       echo "--file src/geometry.rs --file src/gait/plan.rs --file src/gait/check.rs" \
         "--file src/gait/stability.rs --file src/gait/sway.rs --file src/gait/transition.rs" \
