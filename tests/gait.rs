@@ -499,3 +499,33 @@ fn an_unreachable_stance_height_is_a_plan_error() {
     );
     assert!(err.contains("change stance_height_mm"), "{err}");
 }
+
+/// The static servo load reported by `spider-gait check` (docs/gaits.md
+/// "Servo load"): the shipped forward gait holds its FL femur at the stall
+/// torque on three feet; the paper's plain sequence, on its frames that
+/// stand, needs more than the stall torque.
+#[test]
+fn servo_load_figures_of_the_shipped_forward_gait_and_the_plain_sequence() {
+    use spider_kit::gait::check::max_servo_load;
+    let robot = shipped_robot();
+    let forward = plan_file(&robot, "gaits/forward.yaml");
+    let peak = max_servo_load(&robot, &forward).expect("frames stand");
+    assert_eq!(
+        (peak.frame, peak.leg, peak.joint),
+        (25, LegId::FrontLeft, 2)
+    );
+    assert!((peak.torque_nm - 1.10).abs() < 0.005, "{peak:?}");
+    assert!((peak.fraction - peak.torque_nm / 1.1).abs() < 1e-12);
+    let plain = plan_file(&robot, "docs/examples/paper-plain-forward.yaml");
+    let peak = max_servo_load(&robot, &plain).expect("some frames stand");
+    assert_eq!(
+        (peak.frame, peak.leg, peak.joint),
+        (22, LegId::BackRight, 2)
+    );
+    assert!((peak.torque_nm - 1.23).abs() < 0.005, "{peak:?}");
+}
+
+fn plan_file(robot: &Robot, rel: &str) -> GaitTable {
+    let spec = gait::load(&root().join(rel)).unwrap_or_else(|e| panic!("{e}"));
+    gait::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
+}

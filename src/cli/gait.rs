@@ -771,6 +771,17 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
         sleg.joint_name(sj),
         speed
     );
+    if let Some(load) = report.max_servo_load {
+        let _ = writeln!(
+            out,
+            "  servo load (static estimate): at most {:.0} % of stall torque, {} {:.2} N·m at frame {} ({})",
+            load.fraction * 100.0,
+            load.leg.joint_name(load.joint),
+            load.torque_nm,
+            load.frame,
+            phase_leg(table, load.frame)
+        );
+    }
     const SHOWN: usize = 12;
     for issue in report.issues.iter().take(SHOWN) {
         let _ = writeln!(out, "  FAIL {issue}");

@@ -98,6 +98,50 @@ pub struct CheckReport {
     pub min_margin: (f64, usize),
     /// Highest joint speed (°/s) and where: frame, leg, joint 1..=3.
     pub max_joint_speed: (f64, usize, LegId, usize),
+    /// The most loaded servo by statics ([`super::statics`]), over the
+    /// frames that stand (three or four feet down, every angle known);
+    /// `None` when none does. Reported, not yet a check (issue 15).
+    pub max_servo_load: Option<ServoLoadPeak>,
+}
+
+/// The largest static servo torque of a table, against its stall torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoLoadPeak {
+    /// |torque| / stall torque.
+    pub fraction: f64,
+    /// |torque| (N·m).
+    pub torque_nm: f64,
+    /// Frame index.
+    pub frame: usize,
+    /// The leg.
+    pub leg: LegId,
+    /// Joint 1..=3.
+    pub joint: usize,
+}
+
+/// The most loaded servo of `table`'s frames (see [`CheckReport::max_servo_load`]).
+pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak> {
+    let mut peak: Option<ServoLoadPeak> = None;
+    for f in &table.frames {
+        let Some(q) = f.joints_rad.iter().copied().collect::<Option<Vec<_>>>() else {
+            continue;
+        };
+        let q = [q[0], q[1], q[2], q[3]];
+        let Ok(load) = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q) else {
+            continue;
+        };
+        let (leg, joint, fraction) = load.worst_fraction(robot);
+        if peak.is_none_or(|p| fraction > p.fraction) {
+            peak = Some(ServoLoadPeak {
+                fraction,
+                torque_nm: load.torques_nm[leg.index()][joint - 1].abs(),
+                frame: f.index,
+                leg,
+                joint,
+            });
+        }
+    }
+    peak
 }
 
 impl CheckReport {
@@ -198,6 +242,7 @@ fn check_with(
     CheckReport {
         issues,
         min_margin: table.min_margin(),
+        max_servo_load: max_servo_load(robot, table),
         max_joint_speed,
     }
 }

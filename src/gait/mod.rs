@@ -20,6 +20,7 @@ pub mod check;
 pub mod load;
 pub mod plan;
 pub mod stability;
+pub mod statics;
 pub mod sway;
 pub mod transition;
 
