@@ -579,3 +579,88 @@ fn an_unreachable_target_reports_the_candidate_that_misses_least() {
         "{turned_reported} / {direct_reported}"
     );
 }
+
+/// Fully folded legs round trip too (the inner boundary of the workspace,
+/// |L2 − L3| from the femur joint), for both knee branches.
+#[test]
+fn folded_targets_round_trip() {
+    let robot = robot_at("tests/fixtures/wide.yaml");
+    let l = robot.leg(LegId::FrontLeft);
+    for k in 0..64 {
+        let th2 = -3.0 + 6.0 * f64::from(k) / 63.0;
+        let q = [
+            0.3,
+            th2 - l.dh[1].theta_offset_rad,
+            std::f64::consts::PI - l.dh[2].theta_offset_rad,
+        ];
+        let target = foot_leg(l, &q);
+        for knee in [Knee::Up, Knee::Down] {
+            let sol = solve_leg(l, &target, knee).unwrap_or_else(|e| panic!("{e}"));
+            let err = (foot_leg(l, &sol.q_rad) - target).norm();
+            assert!(err < 1e-9, "folded leg off by {err} mm at θ2 = {th2}");
+        }
+    }
+}
+
+/// The workspace boundary's slack (a relative 1e-12) is inclusive: a
+/// target exactly that far beyond full stretch, or exactly that far inside
+/// full fold, is answered; one a little further is not. The targets are
+/// built so that the femur-joint distance is the boundary value to the bit
+/// (y = 0 and z = d1, or x = a1).
+#[test]
+fn the_boundary_slack_is_inclusive() {
+    let robot = robot_at("tests/fixtures/wide.yaml");
+    let l = robot.leg(LegId::FrontLeft);
+    let (a1, d1) = (l.dh[0].a_mm, l.dh[0].d_mm);
+    let (l2, l3) = (l.dh[1].a_mm, l.dh[2].a_mm);
+    let slack = 1e-12;
+    // Stretched along x: r = x − a1 exactly.
+    let far = (l2 + l3) * (1.0 + slack);
+    let x = far + a1;
+    assert_eq!(
+        x - a1,
+        far,
+        "the test's target must hit the boundary exactly"
+    );
+    for knee in [Knee::Up, Knee::Down] {
+        let at = Point3::new(x, 0.0, d1);
+        assert!(solve_leg(l, &at, knee).is_ok(), "{knee:?}");
+        let beyond = Point3::new(x + 1e-9, 0.0, d1);
+        assert!(
+            matches!(
+                solve_leg(l, &beyond, knee),
+                Err(IkError::Unreachable {
+                    reason: Reason::TooFar { .. },
+                    ..
+                })
+            ),
+            "{knee:?}"
+        );
+    }
+    // Folded straight down: r = 0, |z| = |z_target − d1| exactly. The
+    // turned coxa (femur joint on the other side, r = −2·a1) also reaches
+    // these targets, so the direct candidate's verdict shows in
+    // `coxa_turned`.
+    let near = (l2 - l3).abs() * (1.0 - slack);
+    let z = d1 - near;
+    assert_eq!(
+        (z - d1).abs(),
+        near,
+        "the test's target must hit the boundary exactly"
+    );
+    for knee in [Knee::Up, Knee::Down] {
+        let at = Point3::new(a1, 0.0, z);
+        let sol = solve_leg(l, &at, knee).unwrap_or_else(|e| panic!("{knee:?}: {e}"));
+        assert!(
+            !sol.coxa_turned,
+            "{knee:?}: the direct candidate reaches the boundary"
+        );
+        assert!((foot_leg(l, &sol.q_rad) - at).norm() < 1e-9);
+        let inside = Point3::new(a1, 0.0, z + 1e-9);
+        let sol = solve_leg(l, &inside, knee).unwrap_or_else(|e| panic!("{knee:?}: {e}"));
+        assert!(
+            sol.coxa_turned,
+            "{knee:?}: too close for the direct candidate"
+        );
+    }
+}
