@@ -664,3 +664,42 @@ fn the_boundary_slack_is_inclusive() {
         );
     }
 }
+
+/// `solve_leg` itself bounds its target (±MAX_TARGET_MM, inclusive): a
+/// coordinate of exactly 1 km is a (far) target, one beyond is out of
+/// range, a non-finite one is not a number; the bound comes before any
+/// arithmetic, for every axis.
+#[test]
+fn solve_leg_bounds_its_target_on_every_axis() {
+    use spider_kit::kinematics::MAX_TARGET_MM;
+    let robot = shipped();
+    let leg = robot.leg(LegId::FrontRight);
+    for axis in 0..3 {
+        let with = |v: f64| {
+            let mut p = [100.0, 0.0, -100.0];
+            p[axis] = v;
+            Point3::new(p[0], p[1], p[2])
+        };
+        for sign in [1.0, -1.0] {
+            match solve_leg(leg, &with(sign * MAX_TARGET_MM), Knee::Up) {
+                Err(IkError::Unreachable {
+                    reason: Reason::TooFar { .. },
+                    ..
+                }) => {}
+                other => panic!("axis {axis}, {sign} km: {other:?}"),
+            }
+            let beyond = sign * (MAX_TARGET_MM + 1.0);
+            match solve_leg(leg, &with(beyond), Knee::Up) {
+                Err(e @ IkError::OutOfRange { value, .. }) => {
+                    assert_eq!(value, beyond);
+                    assert!(e.is_bad_input());
+                }
+                other => panic!("axis {axis}, beyond: {other:?}"),
+            }
+        }
+        assert!(matches!(
+            solve_leg(leg, &with(f64::NAN), Knee::Up),
+            Err(IkError::NonFinite { .. })
+        ));
+    }
+}
