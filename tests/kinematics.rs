@@ -368,6 +368,13 @@ fn foot_behind_the_coxa_uses_the_turned_coxa() {
 /// round-trip: the factored discriminant keeps them accurate.
 #[test]
 fn boundary_targets_round_trip() {
+    // θ3 = 0: fully stretched.
+    round_trips_with_tibia_at(0.0, "stretched");
+}
+
+/// For θ2 all round and θ3 fixed, the FK target of a wide-limit leg is
+/// solved back onto itself by both knee branches.
+fn round_trips_with_tibia_at(th3: f64, what: &str) {
     let robot = robot_at("tests/fixtures/wide.yaml");
     let l = robot.leg(LegId::FrontLeft);
     for k in 0..64 {
@@ -375,13 +382,13 @@ fn boundary_targets_round_trip() {
         let q = [
             0.3,
             th2 - l.dh[1].theta_offset_rad,
-            -l.dh[2].theta_offset_rad,
+            th3 - l.dh[2].theta_offset_rad,
         ];
         let target = foot_leg(l, &q);
         for knee in [Knee::Up, Knee::Down] {
             let sol = solve_leg(l, &target, knee).unwrap_or_else(|e| panic!("{e}"));
             let err = (foot_leg(l, &sol.q_rad) - target).norm();
-            assert!(err < 1e-9, "stretched leg off by {err} mm at θ2 = {th2}");
+            assert!(err < 1e-9, "{what} leg off by {err} mm at θ2 = {th2}");
         }
     }
 }
@@ -584,22 +591,7 @@ fn an_unreachable_target_reports_the_candidate_that_misses_least() {
 /// |L2 − L3| from the femur joint), for both knee branches.
 #[test]
 fn folded_targets_round_trip() {
-    let robot = robot_at("tests/fixtures/wide.yaml");
-    let l = robot.leg(LegId::FrontLeft);
-    for k in 0..64 {
-        let th2 = -3.0 + 6.0 * f64::from(k) / 63.0;
-        let q = [
-            0.3,
-            th2 - l.dh[1].theta_offset_rad,
-            std::f64::consts::PI - l.dh[2].theta_offset_rad,
-        ];
-        let target = foot_leg(l, &q);
-        for knee in [Knee::Up, Knee::Down] {
-            let sol = solve_leg(l, &target, knee).unwrap_or_else(|e| panic!("{e}"));
-            let err = (foot_leg(l, &sol.q_rad) - target).norm();
-            assert!(err < 1e-9, "folded leg off by {err} mm at θ2 = {th2}");
-        }
-    }
+    round_trips_with_tibia_at(std::f64::consts::PI, "folded");
 }
 
 /// The workspace boundary's slack (a relative 1e-12) is inclusive: a

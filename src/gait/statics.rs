@@ -26,7 +26,7 @@
 //! sum the ground force on its foot (stance legs only) and the weights of
 //! its own links beyond each joint.
 
-use nalgebra::{Matrix3, Point2, Point3, Vector3};
+use nalgebra::{Matrix3, Matrix4, Point2, Point3, Vector3};
 
 use crate::kinematics::{JointAngles, joint_frames_leg};
 use crate::robot::urdf::{FOOT_MASS_FRACTION, LINK_MASS_FRACTION};
@@ -127,14 +127,7 @@ pub fn joint_torques_nm(
     foot_mass_kg: f64,
 ) -> [f64; 3] {
     let frames = joint_frames_leg(leg, q_rad);
-    let origin = |i: usize| -> Point3<f64> {
-        if i == 0 {
-            Point3::origin()
-        } else {
-            let t = frames[i - 1];
-            Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)])
-        }
-    };
+    let origins = joint_origins_leg(&frames);
     let axis = |i: usize| -> Vector3<f64> {
         if i == 0 {
             Vector3::z()
@@ -151,7 +144,7 @@ pub fn joint_torques_nm(
     let g = GRAVITY_M_S2;
     // Loads: (point in the leg frame (mm), force (N), first joint index it
     // lies beyond, 0-based: the link of joint i lies beyond joints 0..=i).
-    let [coxa, femur, tibia, foot] = link_points_leg(leg, q_rad);
+    let [coxa, femur, tibia, foot] = link_points_leg(&origins);
     let loads = [
         (coxa, down_leg * (link_mass_kg * g), 0),
         (femur, down_leg * (link_mass_kg * g), 1),
@@ -164,7 +157,7 @@ pub fn joint_torques_nm(
     ];
     let mut tau = [0.0; 3];
     for (j, t) in tau.iter_mut().enumerate() {
-        let (o, z) = (origin(j), axis(j));
+        let (o, z) = (origins[j], axis(j));
         let mut moment = 0.0;
         for (p, f, last_joint) in &loads {
             if *last_joint >= j {
@@ -216,7 +209,8 @@ pub fn centre_of_mass_body_mm(robot: &Robot, joints_rad: &[JointAngles; 4]) -> P
     let mut moment = robot.body.com_body_mm.coords * body;
     for id in LegId::ALL {
         let leg = robot.leg(id);
-        let [coxa, femur, tibia, toe] = link_points_leg(leg, &joints_rad[id.index()]);
+        let frames = joint_frames_leg(leg, &joints_rad[id.index()]);
+        let [coxa, femur, tibia, toe] = link_points_leg(&joint_origins_leg(&frames));
         for (p, m) in [(coxa, link), (femur, link), (tibia, link), (toe, foot)] {
             moment += leg.body_from_leg_point(&p).coords * m;
         }
@@ -224,19 +218,24 @@ pub fn centre_of_mass_body_mm(robot: &Robot, joints_rad: &[JointAngles; 4]) -> P
     Point3::from(moment / mass)
 }
 
-/// Where the URDF puts a leg's masses, leg frame (mm): the middles of the
-/// coxa, femur and tibia segments, and the foot.
-fn link_points_leg(leg: &Leg, q_rad: &JointAngles) -> [Point3<f64>; 4] {
-    let t = joint_frames_leg(leg, q_rad);
-    let o = |i: usize| -> Point3<f64> {
-        if i == 0 {
-            Point3::origin()
-        } else {
-            Point3::new(t[i - 1][(0, 3)], t[i - 1][(1, 3)], t[i - 1][(2, 3)])
-        }
-    };
+/// The origins of a leg's joint frames 0..=3 (leg frame, mm): the leg
+/// frame's origin, then the translations of `^0T_1`, `^0T_2`, `^0T_3` (the
+/// last is the foot).
+fn joint_origins_leg(frames: &[Matrix4<f64>; 3]) -> [Point3<f64>; 4] {
+    let at = |t: &Matrix4<f64>| Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)]);
+    [
+        Point3::origin(),
+        at(&frames[0]),
+        at(&frames[1]),
+        at(&frames[2]),
+    ]
+}
+
+/// Where the URDF puts a leg's masses, leg frame (mm), from the joint
+/// origins: the middles of the coxa, femur and tibia segments, and the foot.
+fn link_points_leg(o: &[Point3<f64>; 4]) -> [Point3<f64>; 4] {
     let mid = |a: Point3<f64>, b: Point3<f64>| Point3::from((a.coords + b.coords) / 2.0);
-    [mid(o(0), o(1)), mid(o(1), o(2)), mid(o(2), o(3)), o(3)]
+    [mid(o[0], o[1]), mid(o[1], o[2]), mid(o[2], o[3]), o[3]]
 }
 
 /// The static load of a frame whose feet are at `feet_body_mm` with joint
