@@ -529,3 +529,268 @@ fn plan_file(robot: &Robot, rel: &str) -> GaitTable {
     let spec = gait::load(&root().join(rel)).unwrap_or_else(|e| panic!("{e}"));
     gait::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// The shipped gait file `name` with servo timing in place of its frames
+/// and cycle time (`extra` added at the end).
+fn servo_timed(name: &str, extra: &str) -> GaitSpec {
+    let text = std::fs::read_to_string(root().join(format!("gaits/{name}.yaml"))).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("frames:") && !l.starts_with("cycle_time_ms:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let text = format!("{text}timing: {{frame_period_ms: 20, limit_fraction: 0.6}}\n{extra}");
+    gait::load_str(&text, Path::new("servo.yaml")).unwrap()
+}
+
+/// Each joint's steps and second differences, over the cycle and its wrap
+/// (the angles repeat from cycle to cycle), against `fraction` of the
+/// robot's speed and acceleration limits.
+fn assert_within_servo_limits(robot: &Robot, table: &GaitTable, fraction: f64) {
+    let p = table.frame_period_ms / 1000.0;
+    let n = table.frames.len();
+    let q = |k: usize, leg: usize, j: usize| {
+        table.frames[k % n].joints_rad[leg].unwrap()[j].to_degrees()
+    };
+    for leg in LegId::ALL {
+        let i = leg.index();
+        let l = robot.leg(leg);
+        for j in 0..3 {
+            let v = fraction * l.max_speed_deg_s[j] * p;
+            let a = fraction * l.dynamics[j].max_accel_deg_s2 * p * p;
+            for k in 0..n {
+                let step = q(k + 1, i, j) - q(k, i, j);
+                assert!(
+                    step.abs() <= v * (1.0 + 1e-9),
+                    "{leg} joint {} frame {k}: {step}",
+                    j + 1
+                );
+                let second = q(k + 2, i, j) - 2.0 * q(k + 1, i, j) + q(k, i, j);
+                assert!(
+                    second.abs() <= a * (1.0 + 1e-9),
+                    "{leg} joint {} frame {}: {second} > {a}",
+                    j + 1,
+                    k + 1
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn servo_timing_keeps_every_joint_within_its_share_of_the_limits() {
+    let robot = shipped_robot();
+    // docs/gaits.md#servo-timing: the cycle times at 60 % of the limits.
+    for (name, cycle_ms) in [
+        ("forward", 6520.0),
+        ("backward", 6440.0),
+        ("left", 6820.0),
+        ("right", 6620.0),
+    ] {
+        let spec = servo_timed(name, "");
+        let table = gait::plan(&robot, &spec).unwrap();
+        let report = gait::check(&robot, &table);
+        assert!(report.passed(), "{name}: {:#?}", report.issues);
+        assert_eq!(table.frame_period_ms, 20.0);
+        assert_eq!(table.cycle_time_ms, 20.0 * table.frames.len() as f64);
+        assert_within_servo_limits(&robot, &table, 0.6);
+        assert_eq!(table.cycle_time_ms, cycle_ms, "{name}");
+    }
+}
+
+/// docs/gaits.md#servo-timing's figures: forward timed at 60 % of the
+/// limits cycles in 6.52 s (19.8 mm/s), at 80 % in 5.18 s (24.9 mm/s).
+#[test]
+fn servo_timing_figures_of_the_forward_gait() {
+    let robot = shipped_robot();
+    let example = gait::load(&root().join("docs/examples/forward-servo-timed.yaml")).unwrap();
+    let t60 = gait::plan(&robot, &example).unwrap();
+    assert_eq!(t60.cycle_time_ms, 6520.0);
+    assert!(
+        (t60.speed_mm_s() - 19.8).abs() < 0.05,
+        "{}",
+        t60.speed_mm_s()
+    );
+    let mut faster = example.clone();
+    if let gait::Timing::Servo(t) = &mut faster.timing {
+        t.limit_fraction = 0.8;
+    }
+    let t80 = gait::plan(&robot, &faster).unwrap();
+    assert_eq!(t80.cycle_time_ms, 5180.0);
+    assert!(gait::check(&robot, &t80).passed());
+    assert_within_servo_limits(&robot, &t80, 0.8);
+}
+
+#[test]
+fn a_cycle_time_with_servo_timing_is_a_floor() {
+    let robot = shipped_robot();
+    let fastest = gait::plan(&robot, &servo_timed("forward", "")).unwrap();
+    let floored = gait::plan(&robot, &servo_timed("forward", "cycle_time_ms: 9000\n")).unwrap();
+    assert!(fastest.cycle_time_ms < 9000.0);
+    assert!(floored.cycle_time_ms >= 9000.0, "{}", floored.cycle_time_ms);
+    // Every stretch rounded up by less than a frame: at most one frame more
+    // per stretch (20 of them) than the floor.
+    assert!(
+        floored.cycle_time_ms < 9000.0 + 20.0 * 20.0,
+        "{}",
+        floored.cycle_time_ms
+    );
+    assert!(gait::check(&robot, &floored).passed());
+    // A floor below the fastest cycle changes nothing.
+    let low = gait::plan(&robot, &servo_timed("forward", "cycle_time_ms: 1000\n")).unwrap();
+    assert_eq!(low, fastest);
+}
+
+#[test]
+fn transitions_between_servo_timed_gaits_pass_their_checks() {
+    let robot = shipped_robot();
+    let specs: Vec<GaitSpec> = ["forward", "left", "backward"]
+        .iter()
+        .map(|n| servo_timed(n, ""))
+        .collect();
+    let tables: Vec<GaitTable> = specs
+        .iter()
+        .map(|s| gait::plan(&robot, s).unwrap())
+        .collect();
+    for a in 0..3 {
+        for b in 0..3 {
+            if a == b {
+                continue;
+            }
+            let t = gait::plan_transition(&robot, &tables[a], &tables[b], &specs[b]).unwrap();
+            assert_eq!(t.frame_period_ms, 20.0);
+            let report = gait::check_transition(&robot, &tables[a], &t, &tables[b]);
+            assert!(
+                report.passed(),
+                "{} -> {}: {:#?}",
+                specs[a].name,
+                specs[b].name,
+                report.issues
+            );
+        }
+    }
+}
+
+#[test]
+fn servo_timing_fields_are_checked() {
+    let base =
+        std::fs::read_to_string(root().join("docs/examples/forward-servo-timed.yaml")).unwrap();
+    let timing = "timing: {frame_period_ms: 20, limit_fraction: 0.6}";
+    assert_eq!(base.matches(timing).count(), 1);
+    let line = line_of(&base, "timing:");
+    for (to, want) in [
+        (
+            "timing: {frame_period_ms: 20, limit_fraction: 0}",
+            "timing.limit_fraction must lie in (0, 1], got 0",
+        ),
+        (
+            "timing: {frame_period_ms: 20, limit_fraction: 1.5}",
+            "timing.limit_fraction must lie in (0, 1], got 1.5",
+        ),
+        (
+            "timing: {frame_period_ms: 0.5}",
+            "timing.frame_period_ms must lie within [1, 60000] ms, got 0.5",
+        ),
+        (
+            "timing: {frame_period_ms: 20, refresh_hz: 50}",
+            "unknown field `refresh_hz`",
+        ),
+    ] {
+        let msg = gait_error(&base.replace(timing, to));
+        assert!(
+            msg.starts_with(&format!("gaits/bad.yaml:{line}:")),
+            "{to}: {msg}"
+        );
+        assert!(msg.contains(want), "{to}: {msg}");
+    }
+    // Defaults: 20 ms and 60 % of the limits.
+    let spec = gait::load_str(&base.replace(timing, "timing: {}"), Path::new("t.yaml")).unwrap();
+    assert_eq!(
+        spec.timing,
+        gait::Timing::Servo(gait::ServoTiming {
+            frame_period_ms: 20.0,
+            limit_fraction: 0.6,
+            min_cycle_time_ms: None,
+        })
+    );
+    // Without timing, frames and cycle_time_ms are required, and the error
+    // says what else would do.
+    let no_frames = shipped_forward_with("frames: {swing: 20, push: 8, sway: 8}\n", "");
+    let msg = gait_error(&no_frames);
+    assert!(
+        msg.contains("missing field `frames`; give the frames per phase, or `timing`"),
+        "{msg}"
+    );
+    let no_cycle = shipped_forward_with("cycle_time_ms: 10000\n", "");
+    let msg = gait_error(&no_cycle);
+    assert!(msg.starts_with("gaits/bad.yaml:"), "{msg}");
+    assert!(
+        msg.contains("missing field `cycle_time_ms`; give the cycle time, or `timing`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn issue_kinds_have_the_documented_names() {
+    use gait::IssueKind::*;
+    let names: Vec<&str> = [
+        Plan, OutOfReach, JointLimit, FkMismatch, Slip, Stride, Margin, Zmp, JointSpeed,
+        JointAccel, JointStep,
+    ]
+    .iter()
+    .map(|k| k.name())
+    .collect();
+    // docs/gaits.md's table of check kinds.
+    assert_eq!(
+        names,
+        [
+            "plan", "reach", "limits", "fk", "slip", "stride", "margin", "zmp", "speed", "accel",
+            "step"
+        ]
+    );
+}
+
+#[test]
+fn transitions_join_only_gaits_of_one_stance_and_names_that_fit() {
+    let robot = shipped_robot();
+    let forward = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let left = gait::load(&root().join("gaits/left.yaml")).unwrap();
+    let plan = |s: &GaitSpec| gait::plan(&robot, s).unwrap();
+    let (f, l) = (plan(&forward), plan(&left));
+    let t = gait::plan_transition(&robot, &f, &l, &left).unwrap();
+    // A transition's cycle time is its frames at the period of the gait it enters.
+    assert_eq!(t.frame_period_ms, l.frame_period_ms);
+    assert_eq!(t.cycle_time_ms, t.frames.len() as f64 * l.frame_period_ms);
+    // Another stance height, or another knee branch, is refused.
+    let mut lower = left.clone();
+    lower.stance_height_mm = -105.0;
+    let e = gait::plan_transition(&robot, &f, &plan(&lower), &lower).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("differ in stance height or knee branch"),
+        "{e}"
+    );
+    let mut down = left.clone();
+    down.knee = Some(spider_kit::robot::Knee::Down);
+    if let Ok(t_down) = gait::plan(&robot, &down) {
+        let e = gait::plan_transition(&robot, &f, &t_down, &down).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("differ in stance height or knee branch"),
+            "{e}"
+        );
+    }
+    // "A-to-B" must fit the tables' 31-byte name: 13 + 4 + 14 bytes do, one more does not.
+    let named = |s: &GaitSpec, n: &str| {
+        let mut s = s.clone();
+        s.name = n.to_string();
+        (plan(&s), s)
+    };
+    let (a, _) = named(&forward, "aaaaaaaaaaaaa");
+    let (b, bs) = named(&left, "bbbbbbbbbbbbbb");
+    let t = gait::plan_transition(&robot, &a, &b, &bs).unwrap();
+    assert_eq!(t.gait_name.len(), 31);
+    let (b, bs) = named(&left, "bbbbbbbbbbbbbbb");
+    let e = gait::plan_transition(&robot, &a, &b, &bs).unwrap_err();
+    assert!(e.to_string().contains("longer than 31 bytes"), "{e}");
+}

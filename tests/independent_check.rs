@@ -124,6 +124,19 @@ fn every_shipped_table_passes_the_independent_checker_and_agrees_with_the_librar
             found.max_speed_deg_s,
             report.max_joint_speed.0
         );
+        assert!(
+            (found.max_accel_deg_s2 - report.max_joint_accel.0).abs() <= 1e-6,
+            "{name}: {} vs {}",
+            found.max_accel_deg_s2,
+            report.max_joint_accel.0
+        );
+        assert!(
+            (found.min_zmp_margin.0 - report.min_zmp_margin.0).abs() <= 1e-6,
+            "{name}: {:?} vs {:?}",
+            found.min_zmp_margin,
+            report.min_zmp_margin
+        );
+        assert_eq!(found.min_zmp_margin.1, report.min_zmp_margin.1, "{name}");
         check_pulses(&rj, &json, &dir.path().join(format!("{name}.bin")));
     }
     // Transitions: 12, each checked as a table played once.
@@ -370,6 +383,74 @@ fn a_joint_faster_than_its_servo_is_rejected() {
         doc["frame_period_ms"] = serde_json::json!(p / 5.0);
     });
     assert_rejected(&b, IssueKind::JointSpeed, None, "speed frame");
+}
+
+#[test]
+fn a_joint_accelerating_faster_than_its_servo_is_rejected() {
+    // 1.4 times the pace: the fastest joint moves at 1.4 × 190 = 267 deg/s,
+    // under its 300 deg/s, but accelerates at 1.96 × 3672 = 7197 deg/s^2,
+    // above its 6000.
+    let b = broken(|doc, _, _| {
+        let p = doc["frame_period_ms"].as_f64().unwrap();
+        doc["frame_period_ms"] = serde_json::json!(p / 1.4);
+    });
+    assert_rejected(&b, IssueKind::JointAccel, None, "accel frame");
+    assert!(
+        b.issues.iter().all(|(k, _)| *k == IssueKind::JointAccel),
+        "{:?}",
+        b.issues
+    );
+}
+
+#[test]
+fn a_body_that_jerks_its_zero_moment_point_out_of_the_support_is_rejected() {
+    // While Leg1 (FR) is carried, the body of one frame is put 0.5 mm
+    // towards FR, across the edge FL-BR of the support triangle, and its
+    // joints solved again for the feet that stand where they stood: every
+    // frame still holds its feet, limits and a static margin of at least
+    // 15 mm, but the body jumps out and back within two frame periods, and
+    // its acceleration throws the zero-moment point
+    // 0.5 + 110 * 2 * 0.5 / (9807 * 0.0694^2) = 2.8 mm towards the edge,
+    // below the required margin.
+    let robot = shipped_robot();
+    let k = b_frame();
+    let b = broken(|doc, _, _| {
+        let f = &mut doc["frames"][k];
+        let mut body = get3(&f["body_world_mm"]);
+        let s = 0.5 / 2f64.sqrt();
+        body[0] += s;
+        body[1] -= s;
+        set3(&mut f["body_world_mm"], body);
+        let mut support = Vec::new();
+        for leg in robot::LegId::ALL {
+            let i = leg.index();
+            let w = get3(&f["feet_world_mm"][i]);
+            let foot = [w[0] - body[0], w[1] - body[1], w[2] - body[2]];
+            set3(&mut f["feet_body_mm"][i], foot);
+            let l = robot.leg(leg);
+            let p = l.leg_from_body_point(&nalgebra::Point3::from(foot));
+            let q = spider_kit::kinematics::solve_leg(l, &p, robot.default_knee).unwrap();
+            set3(&mut f["joints_deg"][i], q.q_rad.map(f64::to_degrees));
+            if f["stance"][i] == true {
+                support.push(nalgebra::Point2::new(w[0], w[1]));
+            }
+        }
+        let com = nalgebra::Point2::new(
+            body[0] + robot.body.com_body_mm.x,
+            body[1] + robot.body.com_body_mm.y,
+        );
+        let m = spider_kit::gait::stability::stability_margin(&support, &com);
+        assert!(m >= 15.0, "static margin {m}");
+        f["stability_margin_mm"] = serde_json::json!(m);
+    });
+    assert_rejected(&b, IssueKind::Zmp, Some(k), &format!("zmp frame {k}:"));
+    assert!(
+        b.issues
+            .iter()
+            .all(|(kind, _)| matches!(kind, IssueKind::Zmp | IssueKind::JointAccel)),
+        "{:?}",
+        b.issues
+    );
 }
 
 #[test]

@@ -219,3 +219,52 @@ fn the_default_time_step_suits_the_shipped_servos_and_a_longer_one_is_refused() 
         other => panic!("{other:?}"),
     }
 }
+
+/// docs/gaits.md#servo-timing: the forward gait timed from the servo limits
+/// at 60 % (docs/examples/forward-servo-timed.yaml) walks, 1.5 times as
+/// fast as the shipped gait; at 80 % of the limits it tilts past 5° and a
+/// swing foot drags.
+#[test]
+fn the_servo_timed_example_walks_at_sixty_percent_of_the_limits_and_not_at_eighty() {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let file = root().join("docs/examples/forward-servo-timed.yaml");
+    let (t, table) = play_table(&robot, &file);
+    assert!(
+        (table.cycle_time_ms - 6520.0).abs() < 1e-9,
+        "{}",
+        table.cycle_time_ms
+    );
+    let two = PhysicsOptions {
+        cycles: 2,
+        ..PhysicsOptions::default()
+    };
+    let run = simulate(&robot, &t, &two, &mut |_| {}).unwrap();
+    assert!(run.walks(), "{:#?}", run.misses);
+    for c in &run.metrics.cycles {
+        assert!((0.9..=1.1).contains(&c.stride_ratio), "{c:?}");
+    }
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("limit_fraction: 0.6", "limit_fraction: 0.8");
+    let dir = tempfile::tempdir().unwrap();
+    let faster = dir.path().join("faster.yaml");
+    std::fs::write(&faster, text).unwrap();
+    let (t, table) = play_table(&robot, &faster);
+    assert!(
+        (table.cycle_time_ms - 5180.0).abs() < 1e-9,
+        "{}",
+        table.cycle_time_ms
+    );
+    let run = simulate(&robot, &t, &two, &mut |_| {}).unwrap();
+    assert!(!run.walks());
+    assert!(
+        run.metrics.swings.iter().any(|s| s.touched),
+        "{:#?}",
+        run.metrics.swings
+    );
+    assert!(
+        run.metrics.cycles.iter().any(|c| c.max_roll_deg > 5.0),
+        "{:#?}",
+        run.metrics.cycles
+    );
+}

@@ -771,6 +771,16 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
         sleg.joint_name(sj),
         speed
     );
+    let (zmp, zf) = report.min_zmp_margin;
+    let (accel, af, aleg, aj) = report.max_joint_accel;
+    let _ = writeln!(
+        out,
+        "  min zero-moment-point margin {:.1} mm at frame {zf} ({}); fastest joint acceleration {} at {:.0} deg/s^2 (frame {af})",
+        tidy(zmp, 1),
+        phase_leg(table, zf),
+        aleg.joint_name(aj),
+        accel
+    );
     if let Some(load) = report.max_servo_load {
         let _ = writeln!(
             out,

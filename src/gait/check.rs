@@ -1,5 +1,6 @@
 //! Checks of a planned gait table: reach, joint limits, FK consistency,
-//! slip, stride, stability margin, joint speed and joint step.
+//! slip, stride, static and dynamic (ZMP) stability margins, joint speed,
+//! joint acceleration and joint step.
 //!
 //! Every issue names the frame and leg. A table with no issues is safe to
 //! export as far as statics and kinematics go.
@@ -40,8 +41,13 @@ pub enum IssueKind {
     Stride,
     /// The static stability margin is below the required minimum.
     Margin,
+    /// The zero-moment point's margin (the cart-table model, [`super::zmp`])
+    /// is below the required minimum.
+    Zmp,
     /// A joint moves faster than the robot's `max_speed_deg_s`.
     JointSpeed,
+    /// A joint accelerates faster than the robot's `max_accel_deg_s2`.
+    JointAccel,
     /// A joint jumps more than `max_joint_step_deg` between frames.
     JointStep,
 }
@@ -56,7 +62,9 @@ impl IssueKind {
             IssueKind::Slip => "slip",
             IssueKind::Stride => "stride",
             IssueKind::Margin => "margin",
+            IssueKind::Zmp => "zmp",
             IssueKind::JointSpeed => "speed",
+            IssueKind::JointAccel => "accel",
             IssueKind::JointStep => "step",
             IssueKind::Plan => "plan",
         }
@@ -96,8 +104,12 @@ pub struct CheckReport {
     pub issues: Vec<Issue>,
     /// Smallest margin (mm) and its frame.
     pub min_margin: (f64, usize),
+    /// Smallest zero-moment-point margin (mm) and its frame.
+    pub min_zmp_margin: (f64, usize),
     /// Highest joint speed (°/s) and where: frame, leg, joint 1..=3.
     pub max_joint_speed: (f64, usize, LegId, usize),
+    /// Highest joint acceleration (°/s²) and where: frame, leg, joint 1..=3.
+    pub max_joint_accel: (f64, usize, LegId, usize),
     /// The most loaded servo by statics ([`super::statics`]), over the
     /// frames that stand (three or four feet down, every angle known);
     /// `None` when none does. Reported, not yet a check (issue 15).
@@ -234,16 +246,20 @@ fn check_with(
         check_joints(robot, table, f, &mut issues);
     }
     let max_joint_speed = check_motion(robot, table, pairs, &mut issues);
+    let max_joint_accel = check_accelerations(robot, table, pairs, cycle, &mut issues);
     if cycle {
         check_strides(table, &mut issues);
     }
     check_margins(robot, table, &mut issues);
+    let min_zmp_margin = check_zmp(robot, table, pairs, cycle, &mut issues);
     issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
     CheckReport {
         issues,
         min_margin: table.min_margin(),
+        min_zmp_margin,
         max_servo_load: max_servo_load(robot, table),
         max_joint_speed,
+        max_joint_accel,
     }
 }
 
@@ -365,6 +381,129 @@ fn check_motion(
         }
     }
     max_speed
+}
+
+/// Consecutive pairs of `pairs`, `(pairs[k], pairs[k + 1])`: the frame
+/// between them is `pairs[k].1` (= `pairs[k + 1].0`, perhaps moved in the
+/// world by a stride), and second differences are taken as the difference of
+/// the two pairs' steps, each within its pair, so that a pair's own shift
+/// (the cycle's wrap, a transition's seams) cancels. A cycle wraps (the last
+/// pair is followed by the first); a transition's first and last frames,
+/// joined to the gaits on either side by its seam pairs, are inside too.
+fn step_pairs<'a>(
+    pairs: &'a [(TableFrame, &'a TableFrame)],
+    cycle: bool,
+) -> impl Iterator<
+    Item = (
+        &'a (TableFrame, &'a TableFrame),
+        &'a (TableFrame, &'a TableFrame),
+    ),
+> {
+    let n = pairs.len();
+    let count = if cycle { n } else { n.saturating_sub(1) };
+    (0..count).map(move |k| (&pairs[k], &pairs[(k + 1) % n]))
+}
+
+/// Joint acceleration: the second difference of each joint's angle over
+/// three consecutive frames, divided by the frame period squared, against
+/// the servo's `max_accel_deg_s2`; returns the highest (°/s²) and where.
+fn check_accelerations(
+    robot: &Robot,
+    table: &GaitTable,
+    pairs: &[(TableFrame, &TableFrame)],
+    cycle: bool,
+    issues: &mut Vec<Issue>,
+) -> (f64, usize, LegId, usize) {
+    let period_s = table.frame_period_ms / 1000.0;
+    let mut max_accel = (0.0, 0, LegId::FrontRight, 1);
+    for ((fa, fb), (gb, gc)) in step_pairs(pairs, cycle) {
+        for leg in LegId::ALL {
+            let i = leg.index();
+            let (Some(qa), Some(qb), Some(qb2), Some(qc)) = (
+                fa.joints_rad[i],
+                fb.joints_rad[i],
+                gb.joints_rad[i],
+                gc.joints_rad[i],
+            ) else {
+                continue;
+            };
+            for j in 0..3 {
+                let second = (qc[j] - qb2[j]) - (qb[j] - qa[j]);
+                let accel = rad_to_deg(second.abs()) / (period_s * period_s);
+                if accel > max_accel.0 {
+                    max_accel = (accel, fb.index, leg, j + 1);
+                }
+                let limit = robot.leg(leg).dynamics[j].max_accel_deg_s2;
+                if accel > limit {
+                    issues.push(Issue {
+                        kind: IssueKind::JointAccel,
+                        frame: Some(fb.index),
+                        leg: Some(leg),
+                        message: format!(
+                            "{} accelerates at {accel:.0} deg/s^2, above its limit of {limit:.0} deg/s^2",
+                            leg.joint_name(j + 1)
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    max_accel
+}
+
+/// The zero-moment point of every frame ([`super::zmp`]) and its margin in
+/// the frame's support polygon, against the required margin; returns the
+/// smallest margin and its frame.
+fn check_zmp(
+    robot: &Robot,
+    table: &GaitTable,
+    pairs: &[(TableFrame, &TableFrame)],
+    cycle: bool,
+    issues: &mut Vec<Issue>,
+) -> (f64, usize) {
+    let period_s = table.frame_period_ms / 1000.0;
+    let mut accel_of = vec![Vector3::zeros(); table.frames.len()];
+    for ((fa, fb), (gb, gc)) in step_pairs(pairs, cycle) {
+        if let Some(slot) = accel_of.get_mut(fb.index) {
+            // The second frame of the later pair, moved into the earlier
+            // pair's world.
+            let fc = fb.body_world_mm + (gc.body_world_mm - gb.body_world_mm);
+            *slot =
+                super::zmp::body_accel_mm_s2(&fa.body_world_mm, &fb.body_world_mm, &fc, period_s);
+        }
+    }
+    let mut min = (f64::INFINITY, 0);
+    for f in &table.frames {
+        // The feet on the ground: the stance feet, and a swing foot from
+        // the frame it touches down (the last frame of its place), which
+        // bears load while the body starts its next move.
+        let support: Vec<Point2<f64>> = (0..4)
+            .filter(|&i| f.stance[i] || f.feet_world_mm[i].z.abs() <= POSITION_TOLERANCE_MM)
+            .map(|i| f.feet_world_mm[i].xy())
+            .collect();
+        let com = f.body_world_mm + robot.body.com_body_mm.coords;
+        let zmp = super::zmp::zmp_world_mm(&com, &accel_of[f.index]);
+        let margin = stability_margin(&support, &zmp);
+        if margin < min.0 {
+            min = (margin, f.index);
+        }
+        if margin < table.required_margin_mm {
+            issues.push(Issue {
+                kind: IssueKind::Zmp,
+                frame: Some(f.index),
+                leg: f.swing_leg,
+                message: format!(
+                    "zero-moment point margin {:.1} mm in {}{} is below the required {:.1} mm (body acceleration {:.0} mm/s^2)",
+                    margin,
+                    f.phase.name(),
+                    f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default(),
+                    table.required_margin_mm,
+                    accel_of[f.index].xy().norm()
+                ),
+            });
+        }
+    }
+    min
 }
 
 /// Each leg swings once per cycle, by exactly one stride along the travel

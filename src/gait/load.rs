@@ -10,7 +10,7 @@ use nalgebra::{Point2, Vector2};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
-use super::{FrameCounts, GaitSpec, NeutralRule, PushStyle, TravelDirection};
+use super::{FrameCounts, GaitSpec, NeutralRule, PushStyle, ServoTiming, Timing, TravelDirection};
 use crate::io::validate::{Fields, Num};
 use crate::io::yaml::{self, FileError, Spanned, position};
 use crate::reach::Direction;
@@ -35,6 +35,8 @@ pub mod bounds {
     /// One cycle: from a millisecond (frame periods of at least a
     /// microsecond stay meaningful) to an hour.
     pub const CYCLE_TIME_MS: Bound = Bound::closed(1.0, 3_600_000.0, "ms");
+    /// The frame period of servo timing: from a millisecond to a minute.
+    pub const FRAME_PERIOD_MS: Bound = Bound::closed(1.0, 60_000.0, "ms");
     /// The largest joint step between frames.
     pub const JOINT_STEP_DEG: Bound = Bound::above(0.0, 360.0, "deg");
     /// Frames of one swing, push or sway: at most this many, so that a
@@ -51,8 +53,9 @@ pub fn load(path: &Path) -> Result<GaitSpec, GaitFileError> {
 
 /// Validates a gait description given as text; `path` names it in errors.
 pub fn load_str(text: &str, path: &Path) -> Result<GaitSpec, GaitFileError> {
-    let raw: RawGait = yaml::parse(text, path)?;
-    validate(raw, path)
+    let raw: Spanned<RawGait> = yaml::parse(text, path)?;
+    let at = position(&raw);
+    validate(raw.value, at, path)
 }
 
 #[derive(Debug, Deserialize)]
@@ -72,12 +75,16 @@ struct RawGait {
     lift_height_mm: Num,
     #[serde(default)]
     neutral: Option<Spanned<RawNeutral>>,
-    frames: Spanned<RawFrames>,
+    #[serde(default)]
+    frames: Option<Spanned<RawFrames>>,
     #[serde(default)]
     push: Option<RawPush>,
     #[serde(default)]
     sway: Option<bool>,
-    cycle_time_ms: Num,
+    #[serde(default)]
+    cycle_time_ms: Option<Num>,
+    #[serde(default)]
+    timing: Option<Spanned<RawTiming>>,
     min_stability_margin_mm: Num,
     #[serde(default)]
     max_joint_step_deg: Option<Num>,
@@ -97,6 +104,15 @@ enum RawKnee {
 enum RawPush {
     Single,
     Shared,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTiming {
+    #[serde(default)]
+    frame_period_ms: Option<Num>,
+    #[serde(default)]
+    limit_fraction: Option<Num>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -163,7 +179,7 @@ fn valid_name(name: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
-fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
+fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitFileError> {
     let f = Fields::new(path);
     if !valid_name(&raw.name.value) {
         return f.fail(
@@ -212,8 +228,66 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
         None => NeutralRule::Robot,
         Some(n) => neutral(&f, n)?,
     };
-    let frames = frame_counts(&f, &raw.frames.value)?;
-    let cycle_time_ms = f.within(&raw.cycle_time_ms, "cycle_time_ms", CYCLE_TIME_MS)?;
+    let cycle_time_ms = raw
+        .cycle_time_ms
+        .as_ref()
+        .map(|c| f.within(c, "cycle_time_ms", CYCLE_TIME_MS))
+        .transpose()?;
+    let (frames, timing) = match (&raw.timing, &raw.frames, cycle_time_ms) {
+        (None, Some(frames), Some(cycle_time_ms)) => (
+            frame_counts(&f, &frames.value)?,
+            Timing::Uniform { cycle_time_ms },
+        ),
+        (None, None, _) => {
+            return f.fail(
+                at,
+                "missing field `frames`; give the frames per phase, or `timing` to time them from the servo limits".to_string(),
+            );
+        }
+        (None, Some(_), None) => {
+            return f.fail(
+                at,
+                "missing field `cycle_time_ms`; give the cycle time, or `timing` to time the frames from the servo limits".to_string(),
+            );
+        }
+        (Some(t), frames, min_cycle_time_ms) => {
+            let frames = match frames {
+                Some(frames) => frame_counts(&f, &frames.value)?,
+                None => FrameCounts {
+                    swing: 3,
+                    push: 1,
+                    sway: 1,
+                },
+            };
+            let frame_period_ms = f.within_or(
+                t.value.frame_period_ms.as_ref(),
+                "timing.frame_period_ms",
+                FRAME_PERIOD_MS,
+                ServoTiming::DEFAULT_FRAME_PERIOD_MS,
+            )?;
+            let limit_fraction = match &t.value.limit_fraction {
+                None => ServoTiming::DEFAULT_LIMIT_FRACTION,
+                Some(v) => {
+                    let x = f.finite(v, "timing.limit_fraction")?;
+                    if !(x > 0.0 && x <= 1.0) {
+                        return f.fail(
+                            position(v),
+                            format!("timing.limit_fraction must lie in (0, 1], got {x}"),
+                        );
+                    }
+                    x
+                }
+            };
+            (
+                frames,
+                Timing::Servo(ServoTiming {
+                    frame_period_ms,
+                    limit_fraction,
+                    min_cycle_time_ms,
+                }),
+            )
+        }
+    };
     let min_stability_margin_mm =
         f.finite(&raw.min_stability_margin_mm, "min_stability_margin_mm")?;
     if min_stability_margin_mm < 0.0 {
@@ -251,7 +325,7 @@ fn validate(raw: RawGait, path: &Path) -> Result<GaitSpec, GaitFileError> {
             Some(RawPush::Shared) => PushStyle::Shared,
         },
         sway: raw.sway.unwrap_or(true),
-        cycle_time_ms,
+        timing,
         min_stability_margin_mm,
         max_joint_step_deg,
         knee: raw.knee.map(|k| match k {

@@ -14,6 +14,7 @@
 //! - [`sway`]: the body shift before each lift;
 //! - [`transition`]: tables from one gait's cycle end to another's start;
 //! - [`stability`]: support polygon and margin;
+//! - [`zmp`]: the zero-moment point of the cart-table model;
 //! - [`check`]: every check of a planned table.
 
 pub mod check;
@@ -23,6 +24,7 @@ pub mod stability;
 pub mod statics;
 pub mod sway;
 pub mod transition;
+pub mod zmp;
 
 use nalgebra::{Point2, Vector2};
 
@@ -87,6 +89,43 @@ pub struct FrameCounts {
     pub sway: u32,
 }
 
+/// How the frames of a cycle are timed (docs/gait-format.md#timing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Timing {
+    /// Every frame gets the same share of `cycle_time_ms`; each phase has
+    /// the frames of [`GaitSpec::frames`].
+    Uniform {
+        /// Time of one whole cycle (ms).
+        cycle_time_ms: f64,
+    },
+    /// Timing from the servo limits (see [`ServoTiming`]).
+    Servo(ServoTiming),
+}
+
+/// A fixed frame period, and for each stretch of the plan (a lift, carry,
+/// place, push or sway) the fewest frames, at least those of
+/// [`GaitSpec::frames`], at which every joint's speed and acceleration stay
+/// within `limit_fraction` of its servo's `max_speed_deg_s` and
+/// `max_accel_deg_s2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoTiming {
+    /// The time of every frame (ms): the rate the firmware plays at.
+    pub frame_period_ms: f64,
+    /// The share of each servo limit the timing may use, in (0, 1].
+    pub limit_fraction: f64,
+    /// The shortest cycle allowed (ms): a floor, when the file gives
+    /// `cycle_time_ms`.
+    pub min_cycle_time_ms: Option<f64>,
+}
+
+impl ServoTiming {
+    /// The frame period when the gait file gives none: a 50 Hz servo
+    /// refresh.
+    pub const DEFAULT_FRAME_PERIOD_MS: f64 = 20.0;
+    /// The share of the servo limits used when the gait file gives none.
+    pub const DEFAULT_LIMIT_FRACTION: f64 = 0.6;
+}
+
 /// A validated gait description (see docs/gait-format.md).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GaitSpec {
@@ -117,8 +156,8 @@ pub struct GaitSpec {
     /// Whether the body sways before each lift to keep the CoM inside the
     /// support triangle.
     pub sway: bool,
-    /// Time of one whole cycle (ms).
-    pub cycle_time_ms: f64,
+    /// How the frames are timed.
+    pub timing: Timing,
     /// Smallest acceptable static stability margin (mm).
     pub min_stability_margin_mm: Millimetres,
     /// Largest acceptable joint change between consecutive frames (°).

@@ -16,7 +16,7 @@ use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 use super::stability::stability_margin;
 use super::sway::sway_offset;
-use super::{GaitSpec, NeutralRule, PushStyle};
+use super::{GaitSpec, NeutralRule, PushStyle, ServoTiming, Timing};
 use crate::kinematics::{joint_frames_leg, solve_leg};
 use crate::reach::{ReachError, reach_segment};
 use crate::robot::{Knee, LegId, Robot};
@@ -65,10 +65,12 @@ pub(super) struct Pose {
 }
 
 /// A stretch of the plan between two poses.
+#[derive(Clone)]
 pub(super) struct Segment {
     pub(super) phase: Phase,
     pub(super) leg: Option<LegId>,
     pub(super) frames: u32,
+    pub(super) ease: Ease,
     pub(super) from: Pose,
     pub(super) to: Pose,
 }
@@ -76,6 +78,48 @@ pub(super) struct Segment {
 /// Smooth 0 → 1 with zero slope at both ends (3s² − 2s³).
 fn smoothstep(s: f64) -> f64 {
     s * s * (3.0 - 2.0 * s)
+}
+
+/// How a segment moves from its first pose to its last: the fraction of
+/// the way done at a fraction of its time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Ease {
+    /// Smoothstep: zero speed and smooth at both ends; its peak speed is
+    /// 1.5 times the mean. Every uniformly timed gait uses it.
+    Smoothstep,
+    /// Constant acceleration for the fraction `r` (0 < r ≤ ½) of the time
+    /// at each end and constant speed between: peak speed `1/(1 − r)`
+    /// times the mean. Servo timing may choose it.
+    Trapezoid(f64),
+}
+
+impl Ease {
+    /// The candidates servo timing tries, gentlest first.
+    const SERVO_CANDIDATES: [Ease; 6] = [
+        Ease::Smoothstep,
+        Ease::Trapezoid(0.5),
+        Ease::Trapezoid(0.4),
+        Ease::Trapezoid(0.3),
+        Ease::Trapezoid(0.2),
+        Ease::Trapezoid(0.1),
+    ];
+
+    /// The fraction of the way at the fraction `u` of the time, 0 → 1.
+    pub(super) fn at(self, u: f64) -> f64 {
+        match self {
+            Ease::Smoothstep => smoothstep(u),
+            Ease::Trapezoid(r) => {
+                let peak = 1.0 / (1.0 - r);
+                if u < r {
+                    peak * u * u / (2.0 * r)
+                } else if u <= 1.0 - r {
+                    peak * (u - 0.5 * r)
+                } else {
+                    1.0 - peak * (1.0 - u) * (1.0 - u) / (2.0 * r)
+                }
+            }
+        }
+    }
 }
 
 pub(super) fn lerp(a: &Point3<f64>, b: &Point3<f64>, s: f64) -> Point3<f64> {
@@ -88,9 +132,24 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
     let d = spec.direction.unit_body;
     let (reach, stride) = stride_plan(robot, spec, knee)?;
     let start = start_pose(spec, &reach, stride);
-    let (segments, notes) = cycle_segments(robot, knee, spec, start, stride);
-    let total: u32 = segments.iter().map(|s| s.frames).sum();
-    let period = spec.cycle_time_ms / f64::from(total);
+    let (mut segments, notes) = cycle_segments(robot, knee, spec, start, stride);
+    let (period, cycle_time_ms) = match spec.timing {
+        Timing::Uniform { cycle_time_ms } => {
+            let total: u32 = segments.iter().map(|s| s.frames).sum();
+            (cycle_time_ms / f64::from(total), cycle_time_ms)
+        }
+        Timing::Servo(timing) => {
+            servo_frames(robot, knee, spec, &timing, &mut segments);
+            if let Some(floor) = timing.min_cycle_time_ms {
+                stretch_to(&mut segments, floor, timing.frame_period_ms);
+            }
+            let total: u32 = segments.iter().map(|s| s.frames).sum();
+            (
+                timing.frame_period_ms,
+                f64::from(total) * timing.frame_period_ms,
+            )
+        }
+    };
     let frames = interpolate(robot, knee, &segments, period);
     Ok(GaitTable {
         robot_name: robot.name.clone(),
@@ -106,7 +165,7 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
         push: spec.push,
         sway: spec.sway,
         knee,
-        cycle_time_ms: spec.cycle_time_ms,
+        cycle_time_ms,
         frame_period_ms: period,
         required_margin_mm: spec.min_stability_margin_mm,
         max_joint_step_deg: spec.max_joint_step_deg,
@@ -239,6 +298,7 @@ pub(super) fn swing_segments(
         phase,
         leg: Some(leg),
         frames,
+        ease: Ease::Smoothstep,
         from,
         to,
     };
@@ -282,6 +342,7 @@ fn cycle_segments(
                     phase: Phase::Sway,
                     leg: None,
                     frames: spec.frames.sway,
+                    ease: Ease::Smoothstep,
                     from: pose,
                     to,
                 });
@@ -303,6 +364,7 @@ fn cycle_segments(
                 phase: Phase::Push,
                 leg: None,
                 frames: spec.frames.push,
+                ease: Ease::Smoothstep,
                 from: pose,
                 to,
             });
@@ -312,7 +374,154 @@ fn cycle_segments(
     (plan, notes)
 }
 
-/// The frames of a plan: each segment's poses eased by smoothstep, one frame
+/// The most frames servo timing gives one stretch (at 20 ms, 12 s): 20
+/// stretches of 600 keep a cycle within the 12 000 frames of uniform timing.
+const MAX_SEGMENT_FRAMES: u32 = 600;
+
+/// Servo timing: gives each segment the fewest frames (at least the
+/// `frames` it has, the gait file's floor) at which, with the frames
+/// `timing.frame_period_ms` apart and the segment eased by smoothstep or
+/// by a trapezoid of speed (whichever needs fewer frames), every joint
+/// keeps within `timing.limit_fraction` of its servo limits:
+///
+/// - speed: each step `|q[k] − q[k−1]| ≤ f · max_speed · P`, and at most
+///   the gait's `max_joint_step_deg`;
+/// - acceleration: each second difference inside the segment
+///   `|q[k+1] − 2q[k] + q[k−1]| ≤ f · max_accel · P²`, and its first and
+///   last steps at most half that, so that the second difference across a
+///   seam between two segments, the difference of those two steps, stays
+///   within the limit too.
+///
+/// The search starts at the floor, jumps by the ratio of the worst joint
+/// to its limit (speeds scale as 1/n, accelerations as 1/n²) until the
+/// segment fits, then steps back while one frame fewer still fits. Feet
+/// out of reach are skipped here (the checks report them).
+pub(super) fn servo_frames(
+    robot: &Robot,
+    knee: Knee,
+    spec: &GaitSpec,
+    timing: &ServoTiming,
+    segments: &mut [Segment],
+) {
+    for seg in segments.iter_mut() {
+        let floor = seg.frames.clamp(1, MAX_SEGMENT_FRAMES);
+        let mut best: Option<(u32, Ease)> = None;
+        for ease in Ease::SERVO_CANDIDATES {
+            let candidate = Segment {
+                ease,
+                ..seg.clone()
+            };
+            let n = fewest_frames(robot, knee, spec, timing, &candidate, floor);
+            if best.is_none_or(|(m, _)| n < m) {
+                best = Some((n, ease));
+            }
+        }
+        if let Some((n, ease)) = best {
+            seg.frames = n;
+            seg.ease = ease;
+        }
+    }
+}
+
+/// The fewest frames, at least `floor`, at which `seg` fits the limits of
+/// [`servo_frames`] (or [`MAX_SEGMENT_FRAMES`] when none does).
+fn fewest_frames(
+    robot: &Robot,
+    knee: Knee,
+    spec: &GaitSpec,
+    timing: &ServoTiming,
+    seg: &Segment,
+    floor: u32,
+) -> u32 {
+    let fits = |n: u32| worst_ratio(robot, knee, spec, timing, seg, n);
+    let mut n = floor;
+    let mut ratio = fits(n);
+    while ratio > 1.0 && n < MAX_SEGMENT_FRAMES {
+        let jump = (f64::from(n) * ratio)
+            .ceil()
+            .min(f64::from(MAX_SEGMENT_FRAMES)) as u32;
+        n = jump.max(n + 1);
+        ratio = fits(n);
+    }
+    while n > floor && fits(n - 1) <= 1.0 {
+        n -= 1;
+    }
+    n
+}
+
+/// How far the segment played in `n` frames goes past the servo limits of
+/// [`servo_frames`]: the worst joint's speed, step or end step over its
+/// limit, or the square root of its acceleration over its limit (so that
+/// `n · ratio` frames would fit); at most 1 when it fits.
+fn worst_ratio(
+    robot: &Robot,
+    knee: Knee,
+    spec: &GaitSpec,
+    timing: &ServoTiming,
+    seg: &Segment,
+    n: u32,
+) -> f64 {
+    let p_s = timing.frame_period_ms / 1000.0;
+    let f = timing.limit_fraction;
+    let q: Vec<[Option<[f64; 3]>; 4]> = (0..=n)
+        .map(|k| {
+            let s = seg.ease.at(f64::from(k) / f64::from(n));
+            let body = lerp(&seg.from.body, &seg.to.body, s);
+            LegId::ALL.map(|leg| {
+                let l = robot.leg(leg);
+                let foot = lerp(&seg.from.feet[leg.index()], &seg.to.feet[leg.index()], s);
+                let p = l.leg_from_body_point(&Point3::from(foot - body));
+                solve_leg(l, &p, knee)
+                    .ok()
+                    .map(|sol| sol.q_rad.map(f64::to_degrees))
+            })
+        })
+        .collect();
+    let mut ratio: f64 = 0.0;
+    let last = n as usize;
+    for leg in LegId::ALL {
+        let i = leg.index();
+        let l = robot.leg(leg);
+        for j in 0..3 {
+            let v_max = f * l.max_speed_deg_s[j] * p_s;
+            let a_max = f * l.dynamics[j].max_accel_deg_s2 * p_s * p_s;
+            let step_max = spec.max_joint_step_deg;
+            let angle = |k: usize| q[k][i].map(|a| a[j]);
+            for k in 1..=last {
+                let (Some(a), Some(b)) = (angle(k - 1), angle(k)) else {
+                    continue;
+                };
+                let step = (b - a).abs();
+                ratio = ratio.max(step / v_max).max(step / step_max);
+                if k == 1 || k == last {
+                    ratio = ratio.max((step / (0.5 * a_max)).sqrt());
+                }
+                if k < last {
+                    if let Some(c) = angle(k + 1) {
+                        ratio = ratio.max(((c - 2.0 * b + a).abs() / a_max).sqrt());
+                    }
+                }
+            }
+        }
+    }
+    ratio
+}
+
+/// Stretches the segments' frame counts in proportion so that the cycle
+/// lasts at least `floor_ms` (`period_ms` per frame).
+fn stretch_to(segments: &mut [Segment], floor_ms: f64, period_ms: f64) {
+    let total: u32 = segments.iter().map(|s| s.frames).sum();
+    let time = f64::from(total) * period_ms;
+    if time >= floor_ms {
+        return;
+    }
+    let scale = floor_ms / time;
+    for seg in segments {
+        seg.frames = ((f64::from(seg.frames) * scale).ceil() as u32).min(MAX_SEGMENT_FRAMES);
+    }
+}
+
+/// The frames of a plan: each segment's poses eased by its [`Ease`], one frame
 /// every `period_ms`, with the IK of every foot.
 pub(super) fn interpolate(
     robot: &Robot,
@@ -324,7 +533,7 @@ pub(super) fn interpolate(
     let mut frames = Vec::with_capacity(total as usize);
     for seg in segments {
         for j in 1..=seg.frames {
-            let s = smoothstep(f64::from(j) / f64::from(seg.frames));
+            let s = seg.ease.at(f64::from(j) / f64::from(seg.frames));
             let body = lerp(&seg.from.body, &seg.to.body, s);
             let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
             let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
@@ -395,5 +604,79 @@ fn make_frame(
         joints_rad: joints,
         stability_margin_mm: stability_margin(&support, &com),
         skeleton_body_mm: skeleton,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn example() -> (Robot, GaitSpec, ServoTiming) {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = crate::robot::load(&root.join("robots/spider.yaml")).unwrap();
+        let spec = crate::gait::load(&root.join("docs/examples/forward-servo-timed.yaml")).unwrap();
+        let Timing::Servo(timing) = spec.timing else {
+            panic!("the example is servo-timed");
+        };
+        (robot, spec, timing)
+    }
+
+    #[test]
+    fn the_trapezoid_runs_from_zero_to_one_continuously_at_its_peak_speed() {
+        for r in [0.1, 0.25, 0.5] {
+            let e = Ease::Trapezoid(r);
+            assert_eq!(e.at(0.0), 0.0);
+            assert!((e.at(1.0) - 1.0).abs() < 1e-15);
+            assert!((e.at(0.5) - 0.5).abs() < 1e-15);
+            let peak = 1.0 / (1.0 - r);
+            let h = 1e-7;
+            for u in [r, 1.0 - r] {
+                // Continuous, and at the peak speed where the ramps meet the coast.
+                assert!((e.at(u - 1e-12) - e.at(u + 1e-12)).abs() < 1e-10);
+                let slope = (e.at(u + h) - e.at(u - h)) / (2.0 * h);
+                assert!((slope - peak).abs() < 1e-6, "{r} {u} {slope}");
+            }
+            // Monotone.
+            let mut last = 0.0;
+            for k in 1..=1000 {
+                let s = e.at(f64::from(k) / 1000.0);
+                assert!(s >= last);
+                last = s;
+            }
+        }
+    }
+
+    /// Each segment fits its limits, and with one frame fewer no ease fits.
+    #[test]
+    fn servo_timing_gives_each_segment_its_fewest_frames() {
+        let (robot, spec, timing) = example();
+        let knee = robot.default_knee;
+        let (reach, stride) = stride_plan(&robot, &spec, knee).unwrap();
+        let start = start_pose(&spec, &reach, stride);
+        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, stride);
+        servo_frames(&robot, knee, &spec, &timing, &mut segments);
+        assert_eq!(segments.len(), 20);
+        for (k, seg) in segments.iter().enumerate() {
+            let n = seg.frames;
+            assert!(
+                worst_ratio(&robot, knee, &spec, &timing, seg, n) <= 1.0,
+                "segment {k}"
+            );
+            if n > 1 {
+                for ease in Ease::SERVO_CANDIDATES {
+                    let other = Segment {
+                        ease,
+                        ..seg.clone()
+                    };
+                    let r = worst_ratio(&robot, knee, &spec, &timing, &other, n - 1);
+                    assert!(
+                        r > 1.0,
+                        "segment {k} fits in {} frames with {ease:?}",
+                        n - 1
+                    );
+                }
+            }
+        }
     }
 }

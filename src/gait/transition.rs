@@ -3,10 +3,10 @@
 
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 
-use super::GaitSpec;
-use super::plan::{PlanError, Pose, Segment, interpolate, swing_segments};
+use super::plan::{Ease, PlanError, Pose, Segment, interpolate, servo_frames, swing_segments};
 use super::stability::incentre;
 use super::sway::sway_offset;
+use super::{GaitSpec, Timing};
 use crate::robot::{LegId, Robot};
 use crate::table::{GaitTable, Phase};
 use spider_table::MAX_NAME_BYTES;
@@ -173,6 +173,7 @@ impl TransitionSearch<'_> {
                 phase: Phase::Sway,
                 leg: None,
                 frames: self.spec.frames.sway,
+                ease: Ease::Smoothstep,
                 from: *pose,
                 to: moved,
             });
@@ -198,6 +199,7 @@ impl TransitionSearch<'_> {
                 phase: Phase::Sway,
                 leg: None,
                 frames: self.spec.frames.sway.max(1),
+                ease: Ease::Smoothstep,
                 from: pose,
                 to: Pose {
                     body: self.body0,
@@ -210,7 +212,14 @@ impl TransitionSearch<'_> {
     fn table(&self, name: String, segments: &[Segment], notes: Vec<String>) -> GaitTable {
         let (robot, to, knee) = (self.robot, self.to, self.to.knee);
         let period = to.frame_period_ms;
-        let frames = interpolate(robot, knee, segments, period);
+        let frames = match self.spec.timing {
+            Timing::Uniform { .. } => interpolate(robot, knee, segments, period),
+            Timing::Servo(timing) => {
+                let mut timed = segments.to_vec();
+                servo_frames(robot, knee, self.spec, &timing, &mut timed);
+                interpolate(robot, knee, &timed, period)
+            }
+        };
         GaitTable {
             robot_name: robot.name.clone(),
             gait_name: name,

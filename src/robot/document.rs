@@ -95,6 +95,8 @@ pub struct LegDocument {
     pub stiffness_nm_per_deg: [f64; 3],
     /// Damping per joint (N·m·s/°).
     pub damping_nm_s_per_deg: [f64; 3],
+    /// Acceleration limit per joint (°/s²).
+    pub max_accel_deg_s2: [f64; 3],
 }
 
 /// Mount pose.
@@ -154,6 +156,7 @@ fn leg_document(leg: &Leg) -> LegDocument {
         stall_torque_nm: leg.dynamics.map(|d| d.stall_torque_nm),
         stiffness_nm_per_deg: leg.dynamics.map(|d| d.stiffness_nm_per_deg),
         damping_nm_s_per_deg: leg.dynamics.map(|d| d.damping_nm_s_per_deg),
+        max_accel_deg_s2: leg.dynamics.map(|d| d.max_accel_deg_s2),
     }
 }
 

@@ -57,6 +57,8 @@ pub mod bounds {
     pub const STIFFNESS_NM_PER_DEG: Bound = Bound::above(0.0, 1_000.0, "N*m/deg");
     /// Servo damping.
     pub const DAMPING_NM_S_PER_DEG: Bound = Bound::closed(0.0, 100.0, "N*m*s/deg");
+    /// Joint acceleration limits.
+    pub const ACCEL_DEG_S2: Bound = Bound::above(0.0, 10_000_000.0, "deg/s^2");
 }
 
 use bounds::*;
@@ -205,6 +207,8 @@ struct RawTemplate {
     stiffness_nm_per_deg: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    max_accel_deg_s2: Option<Spanned<[f64; 3]>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -231,6 +235,8 @@ struct RawLeg {
     stiffness_nm_per_deg: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    max_accel_deg_s2: Option<Spanned<[f64; 3]>>,
 }
 
 const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
@@ -607,16 +613,24 @@ impl Validator<'_> {
                 d.damping_nm_s_per_deg,
                 DAMPING_NM_S_PER_DEG,
             ),
+            (
+                &r.max_accel_deg_s2,
+                template.map(|t| &t.max_accel_deg_s2),
+                "max_accel_deg_s2",
+                d.max_accel_deg_s2,
+                ACCEL_DEG_S2,
+            ),
         ];
-        let mut values = [[0.0; 3]; 3];
+        let mut values = [[0.0; 3]; 4];
         for (v, (leg_raw, tpl_raw, name, default, bound)) in values.iter_mut().zip(fields) {
             *v = per_joint(leg_raw, tpl_raw, name, [default; 3], bound)?;
         }
-        let [stall, stiffness, damping] = values;
+        let [stall, stiffness, damping, accel] = values;
         let dynamics = [0, 1, 2].map(|j| ServoDynamics {
             stall_torque_nm: stall[j],
             stiffness_nm_per_deg: stiffness[j],
             damping_nm_s_per_deg: damping[j],
+            max_accel_deg_s2: accel[j],
         });
 
         Ok(dynamics)
@@ -862,7 +876,7 @@ mod tests {
             assert_eq!(leg.dynamics, [ServoDynamics::MG996R; 3]);
         }
         let text = with_template(
-            "  stall_torque_nm: [2, 2.5, 3]\n  stiffness_nm_per_deg: [0.2, 0.3, 0.4]\n",
+            "  stall_torque_nm: [2, 2.5, 3]\n  stiffness_nm_per_deg: [0.2, 0.3, 0.4]\n  max_accel_deg_s2: [1000, 2000, 3000]\n",
         )
         .replacen(
             "  - id: 1\n",
@@ -874,6 +888,7 @@ mod tests {
         assert_eq!(d.map(|j| j.stall_torque_nm), [4.0, 4.0, 4.0]);
         assert_eq!(d.map(|j| j.stiffness_nm_per_deg), [0.2, 0.3, 0.4]);
         assert_eq!(d.map(|j| j.damping_nm_s_per_deg), [0.0, 0.01, 0.02]);
+        assert_eq!(d.map(|j| j.max_accel_deg_s2), [1000.0, 2000.0, 3000.0]);
         let d2 = r.legs[1].dynamics;
         assert_eq!(d2.map(|j| j.stall_torque_nm), [2.0, 2.5, 3.0]);
         assert_eq!(
@@ -884,6 +899,7 @@ mod tests {
         let doc = r.document();
         assert_eq!(doc.legs[0].stall_torque_nm, [4.0, 4.0, 4.0]);
         assert_eq!(doc.legs[1].stiffness_nm_per_deg, [0.2, 0.3, 0.4]);
+        assert_eq!(doc.legs[1].max_accel_deg_s2, [1000.0, 2000.0, 3000.0]);
     }
 
     #[test]
@@ -901,6 +917,10 @@ mod tests {
             (
                 "  damping_nm_s_per_deg: [-1, 0, 0]\n",
                 "damping_nm_s_per_deg must be three numbers within [0, 100] N*m*s/deg",
+            ),
+            (
+                "  max_accel_deg_s2: [6000, .nan, 6000]\n",
+                "max_accel_deg_s2 must be three numbers within (0, 10000000] deg/s^2",
             ),
         ] {
             let e = load_str(&with_template(extra), p).unwrap_err().to_string();

@@ -248,6 +248,9 @@ pub struct ServoDynamics {
     pub stiffness_nm_per_deg: f64,
     /// Torque per °/s of speed error (N·m·s/°).
     pub damping_nm_s_per_deg: f64,
+    /// The highest joint acceleration the gait may ask of the servo (°/s²):
+    /// the gait checks and the servo timing of the planner use it.
+    pub max_accel_deg_s2: f64,
 }
 
 impl ServoDynamics {
@@ -255,11 +258,14 @@ impl ServoDynamics {
     /// torque 11 kg·cm = 1.08 N·m (datasheet), rounded to 1.1 N·m; full
     /// torque at about 6.3° of error (0.1745 N·m/°, 10 N·m/rad; an estimate,
     /// datasheets do not give it); damping 0.0017 N·m·s/° (about
-    /// 0.1 N·m·s/rad, near critical for the tibia's inertia).
+    /// 0.1 N·m·s/rad, near critical for the tibia's inertia); acceleration
+    /// 6000 °/s² (an estimate: 300 °/s reached in 50 ms; datasheets do not
+    /// give it).
     pub const MG996R: ServoDynamics = ServoDynamics {
         stall_torque_nm: 1.1,
         stiffness_nm_per_deg: 0.1745,
         damping_nm_s_per_deg: 0.0017,
+        max_accel_deg_s2: 6000.0,
     };
 }
 

@@ -7,8 +7,9 @@
 //! against the stated feet (its own DH product), joint limits, the body and
 //! feet frames agreeing, stance feet not slipping in the world, the support
 //! polygon and the stability margin of the centre of mass (its own hull),
-//! joint speeds and steps from angles and times, the swing order, and the
-//! ¾ rule of the reach segments. It shares no code with `spider_kit` but
+//! joint speeds, accelerations and steps from angles and times, the
+//! zero-moment point of the body's accelerations (cart-table model) and its
+//! margin, the swing order, and the ¾ rule of the reach segments. It shares no code with `spider_kit` but
 //! serde_json, so a bug in the library's checks cannot hide itself here.
 
 // `!(a <= b)` on purpose: a NaN must fail every check. Indices follow the
@@ -33,6 +34,10 @@ pub struct Findings {
     pub max_step_deg: f64,
     /// The largest FK miss (mm).
     pub max_fk_miss_mm: f64,
+    /// The largest joint acceleration (°/s²), from the angles.
+    pub max_accel_deg_s2: f64,
+    /// The smallest zero-moment-point margin and its frame.
+    pub min_zmp_margin: (f64, usize),
 }
 
 type V3 = [f64; 3];
@@ -89,6 +94,7 @@ struct Leg {
     dh: [(f64, f64, f64, f64); 3], // a, alpha, d, theta offset (rad)
     limits_deg: [[f64; 2]; 3],
     speed_deg_s: [f64; 3],
+    accel_deg_s2: [f64; 3],
 }
 
 impl Robot {
@@ -121,6 +127,7 @@ impl Robot {
                         [num(&l["limits_deg"][j][0]), num(&l["limits_deg"][j][1])]
                     }),
                     speed_deg_s: std::array::from_fn(|j| num(&l["max_speed_deg_s"][j])),
+                    accel_deg_s2: std::array::from_fn(|j| num(&l["max_accel_deg_s2"][j])),
                 }
             })
             .collect();
@@ -230,6 +237,7 @@ pub enum Kind {
 pub fn check(robot: &Robot, t: &Value, kind: Kind) -> Findings {
     let mut f = Findings {
         min_margin: (f64::INFINITY, 0),
+        min_zmp_margin: (f64::INFINITY, 0),
         ..Findings::default()
     };
     let frames = t["frames"].as_array().expect("frames");
@@ -261,11 +269,120 @@ pub fn check(robot: &Robot, t: &Value, kind: Kind) -> Findings {
         };
         check_pair(robot, a, b, shift, period_s, max_step, &mut f);
     }
+    check_dynamics(
+        robot,
+        frames,
+        kind,
+        [dir[0] * stride, dir[1] * stride, 0.0],
+        period_s,
+        required,
+        &mut f,
+    );
     check_swings(t, frames, kind, &mut f);
     if kind == Kind::Cycle {
         check_reach_rule(t, &mut f);
     }
     f
+}
+
+/// Second differences over each frame and its neighbours (a cycle wraps,
+/// its next cycle one `stride` on; a transition's first and last frames,
+/// whose neighbours are in other tables, count as unaccelerated): joint
+/// accelerations against the servo limits, and the zero-moment point
+/// `c − z·a/(g + a_z)` of the centre of mass against the polygon of the
+/// feet on the ground (stance feet, and a swing foot at ground height).
+fn check_dynamics(
+    robot: &Robot,
+    frames: &[Value],
+    kind: Kind,
+    stride: V3,
+    period_s: f64,
+    required: f64,
+    f: &mut Findings,
+) {
+    const G_MM_S2: f64 = 9806.65;
+    let n = frames.len();
+    let p2 = period_s * period_s;
+    for k in 0..n {
+        let inner = k > 0 && k + 1 < n;
+        let neighbours = match kind {
+            Kind::Cycle => Some(((k + n - 1) % n, (k + 1) % n)),
+            Kind::Transition if inner => Some((k - 1, k + 1)),
+            Kind::Transition => None,
+        };
+        let fr = &frames[k];
+        let body = v3(&fr["body_world_mm"]);
+        let mut accel = [0.0; 3];
+        if let Some((a, c)) = neighbours {
+            let before = v3(&frames[a]["body_world_mm"]);
+            let after = v3(&frames[c]["body_world_mm"]);
+            // Across the wrap the neighbour lies a stride before or after.
+            let before = if k == 0 { sub(before, stride) } else { before };
+            let after = if k + 1 == n {
+                [
+                    after[0] + stride[0],
+                    after[1] + stride[1],
+                    after[2] + stride[2],
+                ]
+            } else {
+                after
+            };
+            for d in 0..3 {
+                accel[d] = (after[d] - 2.0 * body[d] + before[d]) / p2;
+            }
+            for i in 0..4 {
+                let (qa, qb, qc) = (
+                    &frames[a]["joints_deg"][i],
+                    &fr["joints_deg"][i],
+                    &frames[c]["joints_deg"][i],
+                );
+                if qa.is_null() || qb.is_null() || qc.is_null() {
+                    continue;
+                }
+                let (qa, qb, qc) = (v3(qa), v3(qb), v3(qc));
+                for j in 0..3 {
+                    let acc = ((qc[j] - qb[j]) - (qb[j] - qa[j])).abs() / p2;
+                    f.max_accel_deg_s2 = f.max_accel_deg_s2.max(acc);
+                    let limit = robot.legs[i].accel_deg_s2[j];
+                    if !(acc <= limit) {
+                        f.problems.push(format!(
+                            "accel frame {k} leg {} joint {}: {acc} deg/s^2 above {limit}",
+                            i + 1,
+                            j + 1
+                        ));
+                    }
+                }
+            }
+        }
+        let on_ground: Vec<[f64; 2]> = (0..4)
+            .filter(|&i| {
+                fr["stance"][i].as_bool() == Some(true)
+                    || num(&fr["feet_world_mm"][i][2]).abs() <= 1e-9
+            })
+            .map(|i| {
+                [
+                    num(&fr["feet_world_mm"][i][0]),
+                    num(&fr["feet_world_mm"][i][1]),
+                ]
+            })
+            .collect();
+        let com = [
+            body[0] + robot.com[0],
+            body[1] + robot.com[1],
+            body[2] + robot.com[2],
+        ];
+        let scale = com[2] / (G_MM_S2 + accel[2]);
+        let zmp = [com[0] - scale * accel[0], com[1] - scale * accel[1]];
+        let m = margin(&on_ground, zmp);
+        if m < f.min_zmp_margin.0 {
+            f.min_zmp_margin = (m, k);
+        }
+        if !(m >= required) {
+            f.problems.push(format!(
+                "zmp frame {k}: zero-moment point margin {m} mm below the required {required} mm"
+            ));
+        }
+    }
 }
 
 fn check_frame(robot: &Robot, fr: &Value, required: f64, f: &mut Findings) {
