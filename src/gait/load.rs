@@ -195,19 +195,7 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
         None => DEFAULT_SWING_ORDER,
         Some(order) => swing_order(&f, order)?,
     };
-    let reach_fraction = match &raw.reach_fraction {
-        None => 0.75,
-        Some(v) => {
-            let x = f.finite(v, "reach_fraction")?;
-            if !(x > 0.0 && x <= 1.0) {
-                return f.fail(
-                    position(v),
-                    format!("reach_fraction must lie in (0, 1], got {x}"),
-                );
-            }
-            x
-        }
-    };
+    let reach_fraction = fraction_or(&f, raw.reach_fraction.as_ref(), "reach_fraction", 0.75)?;
     let reach_clearance_mm = f.within_or(
         raw.reach_clearance_mm.as_ref(),
         "reach_clearance_mm",
@@ -265,19 +253,12 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
                 FRAME_PERIOD_MS,
                 ServoTiming::DEFAULT_FRAME_PERIOD_MS,
             )?;
-            let limit_fraction = match &t.value.limit_fraction {
-                None => ServoTiming::DEFAULT_LIMIT_FRACTION,
-                Some(v) => {
-                    let x = f.finite(v, "timing.limit_fraction")?;
-                    if !(x > 0.0 && x <= 1.0) {
-                        return f.fail(
-                            position(v),
-                            format!("timing.limit_fraction must lie in (0, 1], got {x}"),
-                        );
-                    }
-                    x
-                }
-            };
+            let limit_fraction = fraction_or(
+                &f,
+                t.value.limit_fraction.as_ref(),
+                "timing.limit_fraction",
+                ServoTiming::DEFAULT_LIMIT_FRACTION,
+            )?;
             (
                 frames,
                 Timing::Servo(ServoTiming {
@@ -333,6 +314,23 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
             RawKnee::Down => Knee::Down,
         }),
     })
+}
+
+/// A fraction in (0, 1], or `default` when the file gives none.
+fn fraction_or(
+    f: &Fields<'_>,
+    v: Option<&Num>,
+    what: &str,
+    default: f64,
+) -> Result<f64, GaitFileError> {
+    let Some(v) = v else {
+        return Ok(default);
+    };
+    let x = f.finite(v, what)?;
+    if !(x > 0.0 && x <= 1.0) {
+        return f.fail(position(v), format!("{what} must lie in (0, 1], got {x}"));
+    }
+    Ok(x)
 }
 
 /// The paper's forward order, Leg1 → Leg3 → Leg4 → Leg2.
