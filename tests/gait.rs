@@ -794,3 +794,130 @@ fn transitions_join_only_gaits_of_one_stance_and_names_that_fit() {
     let e = gait::plan_transition(&robot, &a, &b, &bs).unwrap_err();
     assert!(e.to_string().contains("longer than 31 bytes"), "{e}");
 }
+
+/// A small grid around the shipped forward gait (the full one is run by
+/// `spider-gait tune` and its bench): three stance heights, two lifts,
+/// both push styles, sway on and off.
+fn small_space(robot: &Robot, base: &GaitSpec) -> gait::tune::SearchSpace {
+    use gait::tune::{Parameter, SearchSpace};
+    let mut space = SearchSpace::around(base, robot, 20.0);
+    space.fix(Parameter::ReachFraction, base);
+    space.fix(Parameter::ReachClearance, base);
+    space.fix(Parameter::Neutral, base);
+    space.stance_height_mm = vec![-170.0, -150.0, -110.0];
+    space.lift_height_mm = vec![24.0, 40.0];
+    space
+}
+
+/// `tune` ranks exactly the candidates that pass: each candidate of a small
+/// grid is planned in full (servo timing, no screen) and checked, and it
+/// passes (every check, every servo within its load allowance) exactly when
+/// the search ranks it. So the screen drops no candidate that would pass.
+/// The ranking is by speed, and the same on one thread and on three.
+#[test]
+fn tune_ranks_exactly_the_candidates_that_pass_fastest_first_on_any_thread_count() {
+    use gait::tune::{Objective, evaluate, tune};
+    let robot = shipped_robot();
+    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let space = small_space(&robot, &base);
+    assert_eq!(space.len(), 24);
+    let one = tune(&robot, &base, &space, Objective::Speed, 1, &|_| {});
+    let three = tune(&robot, &base, &space, Objective::Speed, 3, &|_| {});
+    assert_eq!(one, three);
+    assert_eq!(one.evaluated, 24);
+    let ranked: Vec<usize> = one.ranked.iter().map(|e| e.index).collect();
+    let mut passing = Vec::new();
+    for i in 0..space.len() {
+        let spec = space.candidate(&base, i);
+        let full = evaluate(&robot, &spec, i);
+        let passes = full.passing().is_some();
+        // Recomputed here, not read from the evaluation: the checks and
+        // the load peak of the planned table.
+        if let Ok(table) = gait::plan(&robot, &spec) {
+            let report = gait::check(&robot, &table);
+            let load = gait::check::max_servo_load(&robot, &table).unwrap();
+            assert_eq!(passes, report.passed() && load.fraction <= 0.8, "#{i}");
+        } else {
+            assert!(!passes);
+        }
+        if passes {
+            passing.push(i);
+        }
+    }
+    let mut sorted = ranked.clone();
+    sorted.sort();
+    assert_eq!(sorted, passing, "ranked {ranked:?}");
+    assert!(passing.len() >= 2, "{passing:?}");
+    let speeds: Vec<f64> = one
+        .ranked
+        .iter()
+        .map(|e| e.passing().unwrap().speed_mm_s)
+        .collect();
+    assert!(speeds.windows(2).all(|w| w[0] >= w[1]), "{speeds:?}");
+    // The shipped stance (-110 mm) holds a femur at the stall torque: no
+    // candidate at it passes, and the file as given is over its allowance.
+    assert!(one.ranked.iter().all(|e| e.spec.stance_height_mm != -110.0));
+    let base_load = one.base.outcome.as_ref().unwrap().load.unwrap();
+    assert!(!base_load.within_limit(), "{base_load:?}");
+}
+
+/// The best of the small grid, pinned (runs of 2026-12-16): stance
+/// -150 mm, lift 24 mm, shared push, sway; 20.7 mm/s (1.6 × the shipped
+/// 12.9), the FL femur at 78 % of its stall torque.
+#[test]
+fn tune_figures_of_the_small_grid_around_the_forward_gait() {
+    use gait::tune::{Objective, tune};
+    let robot = shipped_robot();
+    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let report = tune(
+        &robot,
+        &base,
+        &small_space(&robot, &base),
+        Objective::Speed,
+        2,
+        &|_| {},
+    );
+    let best = report.best().expect("a candidate passes");
+    let s = best.passing().unwrap();
+    assert_eq!(
+        (
+            best.spec.stance_height_mm,
+            best.spec.lift_height_mm,
+            best.spec.push,
+            best.spec.sway
+        ),
+        (-150.0, 24.0, PushStyle::Shared, true)
+    );
+    assert!((s.speed_mm_s - 20.7).abs() < 0.05, "{s:?}");
+    assert!((s.cycle_time_ms - 4900.0).abs() < 1e-6, "{s:?}");
+    let load = s.load.unwrap();
+    assert_eq!((load.leg, load.joint), (LegId::FrontLeft, 2));
+    assert!((load.fraction - 0.78).abs() < 0.005, "{load:?}");
+}
+
+/// The screen's quick sway test says what the full plan says: the first
+/// sway note of the table, for sways that hold and sways that fall short.
+#[test]
+fn the_first_sway_shortfall_is_the_plans_first_note() {
+    let robot = shipped_robot();
+    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let mut short = 0;
+    for (h, reach) in [
+        (-110.0, 130.0),
+        (-170.0, 150.0),
+        (-90.0, 100.0),
+        (-130.0, 150.0),
+    ] {
+        for rf in [0.5, 0.75] {
+            let mut spec = base.clone();
+            spec.stance_height_mm = h;
+            spec.reach_fraction = rf;
+            spec.neutral = gait::NeutralRule::ReachMm(reach);
+            let quick = gait::plan::first_sway_shortfall(&robot, &spec).unwrap();
+            let table = gait::plan(&robot, &spec).unwrap();
+            assert_eq!(quick.as_ref(), table.notes.first(), "{h} {reach} {rf}");
+            short += usize::from(quick.is_some());
+        }
+    }
+    assert!((1..8).contains(&short), "{short} of 8 fall short");
+}

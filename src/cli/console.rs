@@ -87,6 +87,15 @@ pub fn warn(message: &str) {
     }
 }
 
+/// A note on stderr (`PROGRAM: …`), unless `--quiet`: a fact about the
+/// run (such as how long it took) that would make stdout differ from run
+/// to run.
+pub fn note(message: &str) {
+    if level() > Level::Quiet {
+        line(&format!("{}: {message}", program()));
+    }
+}
+
 /// A detail on stderr (`PROGRAM: …`), only with `--verbose`.
 pub fn info(message: &str) {
     if level() == Level::Verbose {
@@ -113,6 +122,26 @@ pub fn spinner() -> indicatif::ProgressBar {
             indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
         s.enable_steady_tick(std::time::Duration::from_millis(100));
         s
+    } else {
+        indicatif::ProgressBar::hidden()
+    }
+}
+
+/// A progress bar over `len` items called `what`, drawn only when stderr
+/// is a terminal; never in pipes.
+pub fn count_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    if io::stderr().is_terminal() && level() > Level::Quiet {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(len),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{{bar:40}} {{pos}}/{{len}} {what} eta {{eta}}"
+            ))
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
     } else {
         indicatif::ProgressBar::hidden()
     }

@@ -60,6 +60,11 @@ enum Command {
         after_help = "Examples:\n  spider-gait inspect out/forward.bin\n  spider-gait inspect out/            # every file against manifest.json"
     )]
     Inspect(InspectArgs),
+    /// Search a gait file's free parameters for the fastest variant that passes every check, and write it.
+    #[command(
+        after_help = "Examples:\n  spider-gait tune forward                       # writes out/forward-tuned.yaml\n  spider-gait tune gaits/left.yaml --out my-left.yaml --top 6"
+    )]
+    Tune(super::tune::TuneArgs),
     #[command(flatten)]
     Shell(ShellCommand),
 }
@@ -258,6 +263,7 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
             Exit::Success
         }
         Command::Check(a) => check(&robot, a, &mut out)?,
+        Command::Tune(a) => super::tune::run(&robot, a, &mut out)?,
         Command::Plot(a) => {
             let exit = plot(&robot, a, &mut out)?;
             print_summary(&out)?;
@@ -784,8 +790,9 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
     if let Some(load) = report.max_servo_load {
         let _ = writeln!(
             out,
-            "  servo load (static estimate): at most {:.0} % of stall torque, {} {:.2} N·m at frame {} ({})",
+            "  servo load (static estimate): at most {:.0} % of stall torque (allowed {:.0} %, not yet a failing check), {} {:.2} N·m at frame {} ({})",
             load.fraction * 100.0,
+            load.limit_fraction * 100.0,
             load.leg.joint_name(load.joint),
             load.torque_nm,
             load.frame,

@@ -9,7 +9,7 @@
 //! - [`output`]: stdout or an atomically written file;
 //! - [`exit`]: exit statuses, derived from the library's error types;
 //! - [`shell`]: `completions` and `man`, the same in every binary;
-//! - [`ik`], [`gait`], [`run`], [`calibrate`]: the subcommands.
+//! - [`ik`], [`gait`], [`tune`], [`run`], [`calibrate`]: the subcommands.
 //!
 //! Exit statuses (the same in every binary, documented in README and in
 //! [`exit`]): 0 success; 1 the answer is no (unreachable target, failed
@@ -26,6 +26,7 @@ pub mod output;
 pub mod physics;
 pub mod run;
 pub mod shell;
+pub mod tune;
 
 use std::process::ExitCode;
 

@@ -121,6 +121,8 @@ pub struct CheckReport {
 pub struct ServoLoadPeak {
     /// |torque| / stall torque.
     pub fraction: f64,
+    /// The joint's allowance: the robot file's `max_load_fraction`.
+    pub limit_fraction: f64,
     /// |torque| (N·m).
     pub torque_nm: f64,
     /// Frame index.
@@ -131,9 +133,19 @@ pub struct ServoLoadPeak {
     pub joint: usize,
 }
 
-/// The most loaded servo of `table`'s frames (see [`CheckReport::max_servo_load`]).
+impl ServoLoadPeak {
+    /// True when the joint holds no more than its allowance.
+    pub fn within_limit(&self) -> bool {
+        self.fraction <= self.limit_fraction
+    }
+}
+
+/// The servo of `table`'s frames that uses most of its allowance
+/// (|torque| / stall torque / `max_load_fraction`; with one allowance for
+/// every joint, the most loaded servo), the first such frame on a tie (see
+/// [`CheckReport::max_servo_load`]).
 pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak> {
-    let mut peak: Option<ServoLoadPeak> = None;
+    let mut peak: Option<(f64, ServoLoadPeak)> = None;
     for f in &table.frames {
         let Some(q) = f.joints_rad.iter().copied().collect::<Option<Vec<_>>>() else {
             continue;
@@ -142,18 +154,27 @@ pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak>
         let Ok(load) = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q) else {
             continue;
         };
-        let (leg, joint, fraction) = load.worst_fraction(robot);
-        if peak.is_none_or(|p| fraction > p.fraction) {
-            peak = Some(ServoLoadPeak {
-                fraction,
-                torque_nm: load.torques_nm[leg.index()][joint - 1].abs(),
-                frame: f.index,
-                leg,
-                joint,
-            });
+        for leg in LegId::ALL {
+            for j in 0..3 {
+                let servo = robot.leg(leg).dynamics[j];
+                let torque_nm = load.torques_nm[leg.index()][j].abs();
+                let fraction = torque_nm / servo.stall_torque_nm;
+                let used = fraction / servo.max_load_fraction;
+                if peak.is_none_or(|(u, _)| used > u) {
+                    let at = ServoLoadPeak {
+                        fraction,
+                        limit_fraction: servo.max_load_fraction,
+                        torque_nm,
+                        frame: f.index,
+                        leg,
+                        joint: j + 1,
+                    };
+                    peak = Some((used, at));
+                }
+            }
         }
     }
-    peak
+    peak.map(|(_, p)| p)
 }
 
 impl CheckReport {

@@ -15,7 +15,9 @@
 //! - [`transition`]: tables from one gait's cycle end to another's start;
 //! - [`stability`]: support polygon and margin;
 //! - [`zmp`]: the zero-moment point of the cart-table model;
-//! - [`check`]: every check of a planned table.
+//! - [`check`]: every check of a planned table;
+//! - [`tune`]: the fastest variant of a gait file that passes them;
+//! - [`write`]: a spec back as a gait file.
 
 pub mod check;
 pub mod load;
@@ -24,6 +26,8 @@ pub mod stability;
 pub mod statics;
 pub mod sway;
 pub mod transition;
+pub mod tune;
+pub mod write;
 pub mod zmp;
 
 use nalgebra::{Point2, Vector2};

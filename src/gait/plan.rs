@@ -126,13 +126,26 @@ pub(super) fn lerp(a: &Point3<f64>, b: &Point3<f64>, s: f64) -> Point3<f64> {
     a + (b - a) * s
 }
 
+/// The planner's note on the first sway of the cycle that falls short of
+/// the required margin, found without planning the rest: a quick test of
+/// whether [`plan`]'s table would carry a `plan` issue
+/// ([`super::tune::screen`]). `None` when every sway reaches the margin,
+/// or the gait does not sway.
+pub fn first_sway_shortfall(robot: &Robot, spec: &GaitSpec) -> Result<Option<String>, PlanError> {
+    let knee = spec.knee.unwrap_or(robot.default_knee);
+    let (reach, stride) = stride_plan(robot, spec, knee)?;
+    let start = start_pose(spec, &reach, stride);
+    let (_, notes) = cycle_segments(robot, knee, spec, start, stride, true);
+    Ok(notes.into_iter().next())
+}
+
 /// Plans one cycle of the gait on the robot.
 pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
     let knee = spec.knee.unwrap_or(robot.default_knee);
     let d = spec.direction.unit_body;
     let (reach, stride) = stride_plan(robot, spec, knee)?;
     let start = start_pose(spec, &reach, stride);
-    let (mut segments, notes) = cycle_segments(robot, knee, spec, start, stride);
+    let (mut segments, notes) = cycle_segments(robot, knee, spec, start, stride, false);
     let (period, cycle_time_ms) = match spec.timing {
         Timing::Uniform { cycle_time_ms } => {
             let total: u32 = segments.iter().map(|s| s.frames).sum();
@@ -315,13 +328,16 @@ pub(super) fn swing_segments(
 /// The key poses of one cycle as segments: per leg in the swing order a
 /// sway (when the gait sways and the support needs it), the swing, and a
 /// push (after every swing when the push is shared, else after the last);
-/// with the planner's notes on any sway that falls short.
+/// with the planner's notes on any sway that falls short (with
+/// `stop_at_shortfall`, the segments up to the first such sway and its
+/// note).
 fn cycle_segments(
     robot: &Robot,
     knee: Knee,
     spec: &GaitSpec,
     start: Pose,
     stride: f64,
+    stop_at_shortfall: bool,
 ) -> (Vec<Segment>, Vec<String>) {
     let d = spec.direction.unit_body;
     let d3 = Vector3::new(d.x, d.y, 0.0);
@@ -334,6 +350,9 @@ fn cycle_segments(
             let sway = sway_offset(robot, knee, spec, &pose, leg, &landing);
             if let Some(note) = sway.shortfall {
                 notes.push(note);
+                if stop_at_shortfall {
+                    return (plan, notes);
+                }
             }
             if sway.offset != Vector2::zeros() {
                 let mut to = pose;
@@ -654,7 +673,7 @@ mod tests {
         let knee = robot.default_knee;
         let (reach, stride) = stride_plan(&robot, &spec, knee).unwrap();
         let start = start_pose(&spec, &reach, stride);
-        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, stride);
+        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, stride, false);
         servo_frames(&robot, knee, &spec, &timing, &mut segments);
         assert_eq!(segments.len(), 20);
         for (k, seg) in segments.iter().enumerate() {

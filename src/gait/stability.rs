@@ -22,7 +22,12 @@ pub fn support_polygon(feet: &[Point2<f64>]) -> Vec<Point2<f64>> {
 /// the polygon). With fewer than three feet there is no area to stand on and
 /// the margin is minus the distance to the point or segment (at best 0).
 pub fn stability_margin(feet: &[Point2<f64>], com: &Point2<f64>) -> f64 {
-    let poly = support_polygon(feet);
+    polygon_margin(&support_polygon(feet), com)
+}
+
+/// [`stability_margin`] over a support polygon already built by
+/// [`support_polygon`] (for many CoM positions over the same feet).
+pub fn polygon_margin(poly: &[Point2<f64>], com: &Point2<f64>) -> f64 {
     match poly.len() {
         0 => f64::NEG_INFINITY,
         1 => -(com - poly[0]).norm(),

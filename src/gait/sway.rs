@@ -6,7 +6,7 @@ use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 use super::GaitSpec;
 use super::plan::{Pose, lerp};
-use super::stability::{incentre, stability_margin};
+use super::stability::{incentre, polygon_margin, support_polygon};
 use crate::kinematics::solve_leg;
 use crate::robot::{Knee, LegId, Robot};
 
@@ -51,9 +51,14 @@ pub(super) fn sway_offset(
             .filter(|&n| n != swing.index())
             .map(|n| pose.feet[n].xy())
             .collect(),
+        polygon: Vec::new(),
         com0: pose.body.xy() + robot.body.com_body_mm.coords.xy(),
         required: spec.min_stability_margin_mm,
         lift: Vector3::new(0.0, 0.0, spec.lift_height_mm),
+    };
+    let search = Search {
+        polygon: support_polygon(&search.support),
+        ..search
     };
     let zero = Vector2::zeros();
     let m0 = search.margin(&zero);
@@ -83,6 +88,8 @@ struct Search<'a> {
     landing: &'a Point3<f64>,
     /// The three feet that stay down (world x, y).
     support: Vec<Point2<f64>>,
+    /// Their support polygon.
+    polygon: Vec<Point2<f64>>,
     /// The CoM before the sway (world x, y).
     com0: Point2<f64>,
     required: f64,
@@ -92,7 +99,7 @@ struct Search<'a> {
 impl Search<'_> {
     /// The margin with the body shifted by `v`.
     fn margin(&self, v: &Vector2<f64>) -> f64 {
-        stability_margin(&self.support, &Point2::from(self.com0 + v))
+        polygon_margin(&self.polygon, &Point2::from(self.com0 + v))
     }
 
     /// True when every foot stays inside reach and limits on the way to
@@ -132,17 +139,27 @@ impl Search<'_> {
     /// best reachable shift seen, for the shortfall.
     fn rings(&self, best_reachable: &mut Option<(f64, Vector2<f64>)>) -> Option<Vector2<f64>> {
         let rings = (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize;
+        let mut ring_points: Vec<(f64, Vector2<f64>)> = Vec::new();
         for ring in 1..=rings {
             let r = ring as f64 * SWAY_STEP_MM;
             let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
-            let mut found: Option<(f64, Vector2<f64>)> = None;
-            for j in 0..n {
+            ring_points.clear();
+            ring_points.extend((0..n).map(|j| {
                 let a = std::f64::consts::TAU * j as f64 / n as f64;
                 let v = Vector2::new(r * a.cos(), r * a.sin());
-                let m = self.margin(&v);
-                let better_than_best = best_reachable.is_none_or(|(bm, _)| m > bm);
+                (self.margin(&v), v)
+            }));
+            // Largest margin first, ring order among equals (a stable
+            // sort): the first reachable point is then both the ring's best
+            // reachable shift and, when it keeps the margin, its answer, so
+            // reach (the costly test) is tried only until it holds once.
+            ring_points.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let best_before = best_reachable.map(|(m, _)| m);
+            for &(m, v) in &ring_points {
+                let better_than_best = best_before.is_none_or(|bm| m > bm);
                 if m < self.required && !better_than_best {
-                    continue;
+                    // Every later point has a margin at most this one's.
+                    break;
                 }
                 if !self.reachable(&v) {
                     continue;
@@ -150,12 +167,10 @@ impl Search<'_> {
                 if better_than_best {
                     *best_reachable = Some((m, v));
                 }
-                if m >= self.required && found.is_none_or(|(fm, _)| m > fm) {
-                    found = Some((m, v));
+                if m >= self.required {
+                    return Some(v);
                 }
-            }
-            if let Some((_, v)) = found {
-                return Some(v);
+                break;
             }
         }
         None

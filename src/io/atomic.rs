@@ -301,6 +301,14 @@ fn readable_by_all(file: &File) -> io::Result<()> {
 mod tests {
     use super::*;
 
+    /// [`remove_live_temps`] removes every temporary file of the process,
+    /// so the tests that write files run one at a time (the library's other
+    /// tests write none).
+    fn serial() -> std::sync::MutexGuard<'static, ()> {
+        static SERIAL: Mutex<()> = Mutex::new(());
+        SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     /// Names of the files in `dir`, sorted.
     fn listing(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(dir)
@@ -313,6 +321,7 @@ mod tests {
 
     #[test]
     fn the_target_changes_only_at_commit_and_a_dropped_file_leaves_no_trace() {
+        let _serial = serial();
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("table.bin");
         std::fs::write(&target, b"old").unwrap();
@@ -343,6 +352,7 @@ mod tests {
 
     #[test]
     fn prepared_files_appear_only_when_renamed() {
+        let _serial = serial();
         let dir = tempfile::tempdir().unwrap();
         let a = dir.path().join("a");
         let mut f = AtomicFile::create(&a).unwrap();
@@ -360,6 +370,7 @@ mod tests {
 
     #[test]
     fn live_temps_are_removed_on_request_and_stale_ones_by_the_next_writer() {
+        let _serial = serial();
         let dir = tempfile::tempdir().unwrap();
         let mut f = AtomicFile::create(&dir.path().join("x")).unwrap();
         f.write_all(b"half").unwrap();
@@ -391,6 +402,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn a_special_file_is_written_in_place_never_replaced() {
+        let _serial = serial();
         use std::os::unix::fs::FileTypeExt;
         let mut f = AtomicFile::create(Path::new("/dev/null")).unwrap();
         assert!(f.is_in_place());
@@ -406,6 +418,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn committed_files_are_readable_by_all() {
+        let _serial = serial();
         use std::os::unix::fs::PermissionsExt;
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("x.csv");

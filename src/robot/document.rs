@@ -97,6 +97,8 @@ pub struct LegDocument {
     pub damping_nm_s_per_deg: [f64; 3],
     /// Acceleration limit per joint (°/s²).
     pub max_accel_deg_s2: [f64; 3],
+    /// Largest held load per joint, as a share of its stall torque.
+    pub max_load_fraction: [f64; 3],
 }
 
 /// Mount pose.
@@ -157,6 +159,7 @@ fn leg_document(leg: &Leg) -> LegDocument {
         stiffness_nm_per_deg: leg.dynamics.map(|d| d.stiffness_nm_per_deg),
         damping_nm_s_per_deg: leg.dynamics.map(|d| d.damping_nm_s_per_deg),
         max_accel_deg_s2: leg.dynamics.map(|d| d.max_accel_deg_s2),
+        max_load_fraction: leg.dynamics.map(|d| d.max_load_fraction),
     }
 }
 

@@ -59,6 +59,8 @@ pub mod bounds {
     pub const DAMPING_NM_S_PER_DEG: Bound = Bound::closed(0.0, 100.0, "N*m*s/deg");
     /// Joint acceleration limits.
     pub const ACCEL_DEG_S2: Bound = Bound::above(0.0, 10_000_000.0, "deg/s^2");
+    /// Held servo loads, as a share of the stall torque.
+    pub const LOAD_FRACTION: Bound = Bound::above(0.0, 1.0, "of the stall torque");
 }
 
 use bounds::*;
@@ -209,6 +211,8 @@ struct RawTemplate {
     damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     max_accel_deg_s2: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    max_load_fraction: Option<Spanned<[f64; 3]>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -237,6 +241,8 @@ struct RawLeg {
     damping_nm_s_per_deg: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     max_accel_deg_s2: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    max_load_fraction: Option<Spanned<[f64; 3]>>,
 }
 
 const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
@@ -620,17 +626,25 @@ impl Validator<'_> {
                 d.max_accel_deg_s2,
                 ACCEL_DEG_S2,
             ),
+            (
+                &r.max_load_fraction,
+                template.map(|t| &t.max_load_fraction),
+                "max_load_fraction",
+                d.max_load_fraction,
+                LOAD_FRACTION,
+            ),
         ];
-        let mut values = [[0.0; 3]; 4];
+        let mut values = [[0.0; 3]; 5];
         for (v, (leg_raw, tpl_raw, name, default, bound)) in values.iter_mut().zip(fields) {
             *v = per_joint(leg_raw, tpl_raw, name, [default; 3], bound)?;
         }
-        let [stall, stiffness, damping, accel] = values;
+        let [stall, stiffness, damping, accel, load] = values;
         let dynamics = [0, 1, 2].map(|j| ServoDynamics {
             stall_torque_nm: stall[j],
             stiffness_nm_per_deg: stiffness[j],
             damping_nm_s_per_deg: damping[j],
             max_accel_deg_s2: accel[j],
+            max_load_fraction: load[j],
         });
 
         Ok(dynamics)
@@ -876,7 +890,7 @@ mod tests {
             assert_eq!(leg.dynamics, [ServoDynamics::MG996R; 3]);
         }
         let text = with_template(
-            "  stall_torque_nm: [2, 2.5, 3]\n  stiffness_nm_per_deg: [0.2, 0.3, 0.4]\n  max_accel_deg_s2: [1000, 2000, 3000]\n",
+            "  stall_torque_nm: [2, 2.5, 3]\n  stiffness_nm_per_deg: [0.2, 0.3, 0.4]\n  max_accel_deg_s2: [1000, 2000, 3000]\n  max_load_fraction: [0.5, 0.6, 1]\n",
         )
         .replacen(
             "  - id: 1\n",
@@ -889,6 +903,7 @@ mod tests {
         assert_eq!(d.map(|j| j.stiffness_nm_per_deg), [0.2, 0.3, 0.4]);
         assert_eq!(d.map(|j| j.damping_nm_s_per_deg), [0.0, 0.01, 0.02]);
         assert_eq!(d.map(|j| j.max_accel_deg_s2), [1000.0, 2000.0, 3000.0]);
+        assert_eq!(d.map(|j| j.max_load_fraction), [0.5, 0.6, 1.0]);
         let d2 = r.legs[1].dynamics;
         assert_eq!(d2.map(|j| j.stall_torque_nm), [2.0, 2.5, 3.0]);
         assert_eq!(
@@ -900,6 +915,7 @@ mod tests {
         assert_eq!(doc.legs[0].stall_torque_nm, [4.0, 4.0, 4.0]);
         assert_eq!(doc.legs[1].stiffness_nm_per_deg, [0.2, 0.3, 0.4]);
         assert_eq!(doc.legs[1].max_accel_deg_s2, [1000.0, 2000.0, 3000.0]);
+        assert_eq!(doc.legs[1].max_load_fraction, [0.5, 0.6, 1.0]);
     }
 
     #[test]
@@ -921,6 +937,10 @@ mod tests {
             (
                 "  max_accel_deg_s2: [6000, .nan, 6000]\n",
                 "max_accel_deg_s2 must be three numbers within (0, 10000000] deg/s^2",
+            ),
+            (
+                "  max_load_fraction: [0.8, 1.2, 0.8]\n",
+                "max_load_fraction must be three numbers within (0, 1] of the stall torque, got [0.8, 1.2, 0.8]",
             ),
         ] {
             let e = load_str(&with_template(extra), p).unwrap_err().to_string();

@@ -251,6 +251,9 @@ pub struct ServoDynamics {
     /// The highest joint acceleration the gait may ask of the servo (°/s²):
     /// the gait checks and the servo timing of the planner use it.
     pub max_accel_deg_s2: f64,
+    /// The largest share of `stall_torque_nm` a gait may ask the servo to
+    /// hold still, by the static loads of `gait::statics`, in (0, 1].
+    pub max_load_fraction: f64,
 }
 
 impl ServoDynamics {
@@ -260,12 +263,15 @@ impl ServoDynamics {
     /// datasheets do not give it); damping 0.0017 N·m·s/° (about
     /// 0.1 N·m·s/rad, near critical for the tibia's inertia); acceleration
     /// 6000 °/s² (an estimate: 300 °/s reached in 50 ms; datasheets do not
-    /// give it).
+    /// give it); a held load of at most 80 % of the stall torque (a
+    /// design margin: a servo holding its stall torque has no torque left
+    /// to correct an error, and heats).
     pub const MG996R: ServoDynamics = ServoDynamics {
         stall_torque_nm: 1.1,
         stiffness_nm_per_deg: 0.1745,
         damping_nm_s_per_deg: 0.0017,
         max_accel_deg_s2: 6000.0,
+        max_load_fraction: 0.8,
     };
 }
 

@@ -1,6 +1,6 @@
 //! `spider-gait`: generate, check, reach.
 
-use crate::common::{spider_gait, stderr, stdout, write};
+use crate::common::{root, spider_gait, stderr, stdout, write};
 
 #[test]
 fn check_passes_every_shipped_gait() {
@@ -242,4 +242,168 @@ fn generate_csv_of_a_gait_with_a_foot_out_of_reach_names_frame_and_leg() {
     let table = spider_gait().arg("generate").arg(&high).output().unwrap();
     assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
     assert!(stdout(&table).contains("n/a"));
+}
+
+/// `spider-gait tune GAIT --fix FIXED EXTRA... --out TARGET`.
+fn tune(
+    gait: impl AsRef<std::ffi::OsStr>,
+    fixed: &str,
+    extra: &[&str],
+    target: &std::path::Path,
+) -> std::process::Output {
+    spider_gait()
+        .arg("tune")
+        .arg(gait)
+        .args(["--fix", fixed])
+        .args(extra)
+        .arg("--out")
+        .arg(target)
+        .output()
+        .unwrap()
+}
+
+/// `spider-gait tune` on a narrowed grid (`--fix`, so that it runs in
+/// seconds in a debug build): the table on stdout, the chosen gait file
+/// written, commented with how it was found, and passing `check`; the same
+/// bytes on a second run and on one thread.
+#[test]
+fn tune_writes_the_fastest_passing_gait_file_deterministically() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixed = "reach_fraction,reach_clearance_mm,neutral,sway";
+    let run = |file: &str, threads: &str| {
+        let target = dir.path().join(file);
+        let out = tune("forward", fixed, &["--threads", threads], &target);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}{}",
+            stdout(&out),
+            stderr(&out)
+        );
+        (stdout(&out), std::fs::read_to_string(&target).unwrap())
+    };
+    let (text, file) = run("a/b/forward-tuned.yaml", "2");
+    assert!(
+        text.starts_with("gaits/forward.yaml: 30 candidates evaluated ("),
+        "{text}"
+    );
+    for row in [
+        "speed mm/s",
+        "ZMP margin mm",
+        "servo load",
+        "stance_height_mm",
+        "checks",
+    ] {
+        assert!(text.contains(&format!("  {row} ")), "{row}: {text}");
+    }
+    assert!(text.contains("as given"), "{text}");
+    assert!(
+        text.contains("\n  candidates failing each check: plan 18, load 9\n"),
+        "{text}"
+    );
+    assert!(text.contains("(candidate #7, the fastest)"), "{text}");
+    assert!(
+        file.starts_with(
+            "# Found by `spider-gait tune gaits/forward.yaml` for robot 'spider-sbrio'"
+        ),
+        "{file}"
+    );
+    assert!(file.contains("# candidate #7 of 30,"), "{file}");
+    assert!(file.contains("\nstance_height_mm: -150\n"), "{file}");
+    assert!(
+        file.contains("\ntiming: {frame_period_ms: 20, limit_fraction: 0.6}\n"),
+        "{file}"
+    );
+    let (text2, file2) = run("again.yaml", "1");
+    let table = |t: &str| {
+        t.lines()
+            .filter(|l| !l.starts_with("wrote "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(table(&text2), table(&text));
+    assert_eq!(file2, file);
+    // The written file is a gait file like any other, and it passes.
+    let written = dir.path().join("a/b/forward-tuned.yaml");
+    let out = spider_gait().arg("check").arg(&written).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stdout(&out));
+    assert!(stdout(&out).contains("speed 20.7 mm/s"), "{}", stdout(&out));
+}
+
+/// When nothing passes, `tune` says so in one line, exits 1 and writes
+/// nothing; an output that cannot be written is exit 3; a bad `--fix` is
+/// a usage error.
+#[test]
+fn tune_without_a_passing_candidate_or_a_writable_output_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("gaits/forward.yaml"))
+        .unwrap()
+        .replace("min_stability_margin_mm: 15", "min_stability_margin_mm: 90");
+    let gait = write(dir.path(), "wide.yaml", &text);
+    let target = dir.path().join("wide-tuned.yaml");
+    let out = tune(
+        &gait,
+        "reach_fraction,reach_clearance_mm,neutral,push,lift_height_mm",
+        &[],
+        &target,
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    let errors: Vec<&str> = err.lines().filter(|l| l.contains("error:")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    assert!(
+        errors[0]
+            .contains("wide.yaml: none of the 10 candidates passes every check; no file written"),
+        "{err}"
+    );
+    assert!(!target.exists());
+
+    let blocker = write(dir.path(), "file", "");
+    let out = tune(
+        "forward",
+        "reach_fraction,reach_clearance_mm,neutral,sway,push,lift_height_mm",
+        &[],
+        &blocker.join("x.yaml"),
+    );
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("cannot write"), "{}", stderr(&out));
+
+    let out = spider_gait()
+        .args(["tune", "forward", "--fix", "stride"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
+
+/// `tune --physics 1` plays the best candidate on the simulated robot and
+/// refuses it when it does not walk: around forward with only the stance
+/// height free, the best (−150 mm, the file's 40 mm lift) passes every
+/// check but tilts past 5° and drags its swing feet (docs/gaits.md, "They
+/// do not walk yet").
+#[test]
+fn tune_with_physics_refuses_a_candidate_that_does_not_walk() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("t.yaml");
+    let out = tune(
+        "forward",
+        "reach_fraction,reach_clearance_mm,lift_height_mm,neutral,push,sway",
+        &["--physics", "1"],
+        &target,
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}{}",
+        stdout(&out),
+        stderr(&out)
+    );
+    let text = stdout(&out);
+    assert!(text.contains("\n  physics "), "{text}");
+    assert!(text.contains(" misses "), "{text}");
+    assert!(
+        stderr(&out).contains("none of the 1 best candidates walks in physics; no file written"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!target.exists());
 }
