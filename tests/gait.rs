@@ -525,6 +525,150 @@ fn servo_load_figures_of_the_shipped_forward_gait_and_the_plain_sequence() {
     assert!((peak.torque_nm - 1.23).abs() < 0.005, "{peak:?}");
 }
 
+/// docs/gaits.md#sag: the shipped forward gait keeps 29.4 mm of its 40 mm
+/// lift with the servos sagging; compensated, all of it.
+#[test]
+fn sag_figures_of_the_shipped_forward_gait_and_its_compensated_twin() {
+    let robot = shipped_robot();
+    let forward = plan_file(&robot, "gaits/forward.yaml");
+    let report = gait::check(&robot, &forward);
+    let sag = report.sag.expect("frames stand");
+    let (mm, planned, frame, leg) = sag.min_clearance.expect("carry frames");
+    assert_eq!((frame, leg), (22, LegId::FrontRight));
+    assert!((mm - 29.4).abs() < 0.05, "{mm}");
+    assert!((planned - 40.0).abs() < 1e-9, "{planned}");
+    assert!((sag.max_drop.0 - 3.6).abs() < 0.05, "{:?}", sag.max_drop);
+    assert!((sag.max_tilt.0 - 0.9).abs() < 0.05, "{:?}", sag.max_tilt);
+    assert!(
+        (sag.max_deflection.0 - 3.0).abs() < 0.05,
+        "{:?}",
+        sag.max_deflection
+    );
+    assert_eq!(sag.required_clearance_mm, 10.0);
+    assert!(forward.frames.iter().all(|f| f.sag_offset_rad.is_none()));
+
+    let compensated = compensated("forward", "");
+    let table = gait::plan(&robot, &compensated).unwrap();
+    let report = gait::check(&robot, &table);
+    assert!(report.passed(), "{:#?}", report.issues);
+    let (mm, planned, _, _) = report.sag.unwrap().min_clearance.unwrap();
+    assert!((mm - planned).abs() < 1e-6, "{mm} of {planned}");
+    // The same feet, other angles: the commands less their offsets are the
+    // uncompensated plan.
+    for (f, g) in table.frames.iter().zip(&forward.frames) {
+        assert_eq!(f.feet_body_mm, g.feet_body_mm);
+        let offset = f.sag_offset_rad.expect("every frame compensated");
+        for (i, planned) in f.planned_rad().iter().enumerate() {
+            let (p, q) = (planned.unwrap(), g.joints_rad[i].unwrap());
+            for j in 0..3 {
+                assert!((p[j] - q[j]).abs() < 1e-12);
+            }
+        }
+        assert!(offset.iter().flatten().any(|d| d.abs() > 1e-3));
+    }
+}
+
+/// The shipped gait file `name` with `sag_compensation: true` (and
+/// `extra`).
+fn compensated(name: &str, extra: &str) -> GaitSpec {
+    let text = std::fs::read_to_string(root().join(format!("gaits/{name}.yaml"))).unwrap();
+    let text = format!("{text}sag_compensation: true\n{extra}");
+    gait::load_str(&text, Path::new("compensated.yaml")).unwrap()
+}
+
+/// Servos a third as stiff sag the forward gait's swing feet below the
+/// required clearance, and the check says so per swing; compensation
+/// restores every millimetre, and the compensated table passes every
+/// check, survives its JSON, and fails when its commands are tampered with.
+#[test]
+fn soft_servos_fail_the_sag_check_and_compensation_restores_the_clearance() {
+    let mut robot = shipped_robot();
+    for leg in &mut robot.legs {
+        for d in &mut leg.dynamics {
+            d.stiffness_nm_per_deg /= 3.0;
+        }
+    }
+    let table = plan_file(&robot, "gaits/forward.yaml");
+    let report = gait::check(&robot, &table);
+    let sags: Vec<_> = report
+        .issues
+        .iter()
+        .filter(|i| i.kind == gait::IssueKind::Sag)
+        .collect();
+    assert!(!sags.is_empty(), "{:#?}", report.issues);
+    let (mm, _, frame, leg) = report.sag.unwrap().min_clearance.unwrap();
+    assert!(mm < 10.0, "{mm}");
+    assert!(
+        sags.iter()
+            .any(|i| i.frame == Some(frame) && i.leg == Some(leg)),
+        "{sags:#?}"
+    );
+    for i in &sags {
+        assert!(table.frames[i.frame.unwrap()].phase == Phase::Carry, "{i}");
+    }
+
+    let spec = compensated("forward", "");
+    let table = gait::plan(&robot, &spec).unwrap();
+    let report = gait::check(&robot, &table);
+    assert!(report.passed(), "{:#?}", report.issues);
+    let (mm, planned, _, _) = report.sag.unwrap().min_clearance.unwrap();
+    assert!((mm - planned).abs() < 1e-6, "{mm} of {planned}");
+
+    // Read back from its JSON, the table carries its offsets and passes.
+    let doc = table.document();
+    let text = serde_json::to_string(&doc).unwrap();
+    assert!(text.contains("sag_offset_deg"));
+    let back: spider_kit::table::TableDocument = serde_json::from_str(&text).unwrap();
+    let back = GaitTable::from_document(&back, &robot).unwrap();
+    assert!(gait::check(&robot, &back).passed());
+
+    // Tampering: offsets dropped (the commands are then not the plan's IK),
+    // or the command and offset moved together (the plan is the same, but
+    // the command no longer settles where planned).
+    let mut dropped = table.clone();
+    dropped.frames[30].sag_offset_rad = None;
+    let kinds = |t: &GaitTable| -> Vec<(gait::IssueKind, Option<usize>)> {
+        gait::check(&robot, t)
+            .issues
+            .iter()
+            .map(|i| (i.kind, i.frame))
+            .collect()
+    };
+    assert!(kinds(&dropped).contains(&(gait::IssueKind::FkMismatch, Some(30))));
+    let mut moved = table.clone();
+    let f = &mut moved.frames[0];
+    f.joints_rad[1].as_mut().unwrap()[1] += 0.01;
+    f.sag_offset_rad.as_mut().unwrap()[1][1] += 0.01;
+    assert!(kinds(&moved).contains(&(gait::IssueKind::FkMismatch, Some(0))));
+}
+
+/// Transitions into a compensated gait are compensated, and they and the
+/// gaits pass every check (servo-timed, so that the commanded path is
+/// what servo timing timed).
+#[test]
+fn compensated_servo_timed_gaits_and_their_transitions_pass_their_checks() {
+    let robot = shipped_robot();
+    let specs: Vec<GaitSpec> = ["forward", "left"]
+        .iter()
+        .map(|n| servo_timed(n, "sag_compensation: true\n"))
+        .collect();
+    let tables: Vec<GaitTable> = specs
+        .iter()
+        .map(|s| gait::plan(&robot, s).unwrap())
+        .collect();
+    for (s, t) in specs.iter().zip(&tables) {
+        let report = gait::check(&robot, t);
+        assert!(report.passed(), "{}: {:#?}", s.name, report.issues);
+        assert!(t.frames.iter().all(|f| f.sag_offset_rad.is_some()));
+    }
+    for (a, b) in [(0, 1), (1, 0)] {
+        let t = gait::plan_transition(&robot, &tables[a], &tables[b], &specs[b]).unwrap();
+        assert!(t.frames.iter().all(|f| f.sag_offset_rad.is_some()));
+        let report = gait::check_transition(&robot, &tables[a], &t, &tables[b]);
+        assert!(report.passed(), "{:#?}", report.issues);
+    }
+}
+
 fn plan_file(robot: &Robot, rel: &str) -> GaitTable {
     let spec = gait::load(&root().join(rel)).unwrap_or_else(|e| panic!("{e}"));
     gait::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
@@ -735,7 +879,7 @@ fn issue_kinds_have_the_documented_names() {
     use gait::IssueKind::*;
     let names: Vec<&str> = [
         Plan, OutOfReach, JointLimit, FkMismatch, Slip, Stride, Margin, Zmp, JointSpeed,
-        JointAccel, JointStep,
+        JointAccel, JointStep, Sag,
     ]
     .iter()
     .map(|k| k.name())
@@ -745,7 +889,7 @@ fn issue_kinds_have_the_documented_names() {
         names,
         [
             "plan", "reach", "limits", "fk", "slip", "stride", "margin", "zmp", "speed", "accel",
-            "step"
+            "step", "sag"
         ]
     );
 }

@@ -799,6 +799,23 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
             phase_leg(table, load.frame)
         );
     }
+    if let Some(sag) = report.sag {
+        let (d, frame, leg, joint) = sag.max_deflection;
+        let clearance = match sag.min_clearance {
+            Some((mm, planned, f, swing)) => format!(
+                "swing clearance at least {mm:.1} mm (planned {planned:.1}, required {:.1}), {swing} at frame {f}",
+                sag.required_clearance_mm
+            ),
+            None => "no carry frames".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "  servo sag (static estimate): {clearance}; body up to {:.1} mm lower and {:.1} deg tilted; {} deflects up to {d:.1} deg at frame {frame}",
+            sag.max_drop.0,
+            sag.max_tilt.0,
+            leg.joint_name(joint),
+        );
+    }
     const SHOWN: usize = 12;
     for issue in report.issues.iter().take(SHOWN) {
         let _ = writeln!(out, "  FAIL {issue}");

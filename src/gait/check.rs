@@ -11,13 +11,20 @@ use nalgebra::{Point2, Point3, Vector3};
 
 use super::stability::stability_margin;
 
+use crate::kinematics::JointAngles;
 use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
 use crate::robot::{LegId, Robot};
+use crate::table::Phase;
 use crate::table::{GaitTable, TableFrame};
 use crate::units::rad_to_deg;
 
 /// Tolerance for positions that must agree exactly (mm).
 pub const POSITION_TOLERANCE_MM: f64 = 1e-9;
+
+/// How far FK of a sag-compensated frame's settled pose may be from its
+/// foot (mm): the settled pose is a fixed point found to
+/// [`super::sag::CONVERGED_RAD`].
+pub const SETTLED_TOLERANCE_MM: f64 = 1e-6;
 
 /// How far a table's stored margin may be from the one recomputed from its
 /// feet (mm).
@@ -50,6 +57,9 @@ pub enum IssueKind {
     JointAccel,
     /// A joint jumps more than `max_joint_step_deg` between frames.
     JointStep,
+    /// A swing foot's clearance, with every servo sagging under its load
+    /// ([`super::sag`]), is below the gait's `min_swing_clearance_mm`.
+    Sag,
 }
 
 impl IssueKind {
@@ -66,6 +76,7 @@ impl IssueKind {
             IssueKind::JointSpeed => "speed",
             IssueKind::JointAccel => "accel",
             IssueKind::JointStep => "step",
+            IssueKind::Sag => "sag",
             IssueKind::Plan => "plan",
         }
     }
@@ -114,6 +125,25 @@ pub struct CheckReport {
     /// frames that stand (three or four feet down, every angle known);
     /// `None` when none does. Reported, not yet a check (issue 15).
     pub max_servo_load: Option<ServoLoadPeak>,
+    /// What the servos' sag under load does ([`super::sag`]); `None` when no
+    /// frame stands with every angle known.
+    pub sag: Option<SagSummary>,
+}
+
+/// The predicted effect of servo sag on a table ([`super::sag`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagSummary {
+    /// The lowest swing clearance over every carry frame, `None` without
+    /// carry frames: (settled mm, planned mm, frame, leg).
+    pub min_clearance: Option<(f64, f64, usize, LegId)>,
+    /// The gait's `min_swing_clearance_mm`.
+    pub required_clearance_mm: f64,
+    /// The largest drop of the body towards the floor (mm) and its frame.
+    pub max_drop: (f64, usize),
+    /// The largest tilt of the body from the floor (°) and its frame.
+    pub max_tilt: (f64, usize),
+    /// The largest joint deflection (°): (°, frame, leg, joint 1..=3).
+    pub max_deflection: (f64, usize, LegId, usize),
 }
 
 /// The largest static servo torque of a table, against its stall torque.
@@ -147,10 +177,9 @@ impl ServoLoadPeak {
 pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak> {
     let mut peak: Option<(f64, ServoLoadPeak)> = None;
     for f in &table.frames {
-        let Some(q) = f.joints_rad.iter().copied().collect::<Option<Vec<_>>>() else {
+        let Some(q) = pose_rad(f) else {
             continue;
         };
-        let q = [q[0], q[1], q[2], q[3]];
         let Ok(load) = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q) else {
             continue;
         };
@@ -175,6 +204,43 @@ pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak>
         }
     }
     peak.map(|(_, p)| p)
+}
+
+/// Every leg's joint angles of frame `f` (the commanded ones), `None` when
+/// one is missing.
+fn angles_rad(f: &TableFrame) -> Option<[JointAngles; 4]> {
+    let [a, b, c, d] = f.joints_rad;
+    Some([a?, b?, c?, d?])
+}
+
+/// The planned pose of frame `f` (its angles less any sag offset), `None`
+/// when an angle is missing.
+fn pose_rad(f: &TableFrame) -> Option<[JointAngles; 4]> {
+    let [a, b, c, d] = f.planned_rad();
+    Some([a?, b?, c?, d?])
+}
+
+/// For a sag-compensated frame whose command should settle exactly at the
+/// plan (no foot between floor and lift height), the feet down: every foot
+/// but one carried at full lift, or all four.
+fn settles_on(table: &GaitTable, f: &TableFrame) -> Option<[bool; 4]> {
+    f.sag_offset_rad?;
+    match f.swing_leg {
+        None => Some([true; 4]),
+        Some(leg) => {
+            let share =
+                super::sag::swing_share(f.feet_world_mm[leg.index()].z, table.lift_height_mm);
+            let mut stance = [true; 4];
+            if share >= 1.0 {
+                stance[leg.index()] = false;
+                Some(stance)
+            } else if share <= 0.0 {
+                Some(stance)
+            } else {
+                None
+            }
+        }
+    }
 }
 
 impl CheckReport {
@@ -273,19 +339,41 @@ fn check_with(
     }
     check_margins(robot, table, &mut issues);
     let min_zmp_margin = check_zmp(robot, table, pairs, cycle, &mut issues);
+    let sag = check_sag(robot, table, &mut issues);
     issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
     CheckReport {
         issues,
         min_margin: table.min_margin(),
         min_zmp_margin,
         max_servo_load: max_servo_load(robot, table),
+        sag,
         max_joint_speed,
         max_joint_accel,
     }
 }
 
-/// Reach, limits and FK consistency of one frame's joint angles.
+/// Reach, limits and FK consistency of one frame's joint angles. With sag
+/// compensation: FK of the planned angles (the commanded ones less the
+/// offset) gives the feet, both are within the limits, and where the
+/// command should settle at the plan ([`settles_on`]), FK of the pose it
+/// settles to gives the feet too.
 fn check_joints(robot: &Robot, table: &GaitTable, f: &TableFrame, issues: &mut Vec<Issue>) {
+    let settled = match (settles_on(table, f), angles_rad(f)) {
+        (Some(stance), Some(q)) => match super::sag::settled_rad(robot, &stance, &q) {
+            Ok(settled) => Some(settled),
+            Err(e) => {
+                issues.push(Issue {
+                    kind: IssueKind::FkMismatch,
+                    frame: Some(f.index),
+                    leg: None,
+                    message: format!("the sag-compensated angles do not settle: {e}"),
+                });
+                None
+            }
+        },
+        _ => None,
+    };
+    let planned = f.planned_rad();
     for leg in LegId::ALL {
         let l = robot.leg(leg);
         let target = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
@@ -311,27 +399,46 @@ fn check_joints(robot: &Robot, table: &GaitTable, f: &TableFrame, issues: &mut V
             });
             continue;
         };
-        let err = (foot_leg(l, &q) - target).norm();
-        if err > POSITION_TOLERANCE_MM {
-            issues.push(Issue {
-                kind: IssueKind::FkMismatch,
-                frame: Some(f.index),
-                leg: Some(leg),
-                message: format!("FK of the joint angles is {err:.3e} mm off the foot"),
-            });
+        let plan = planned[leg.index()].unwrap_or(q);
+        let mut held = vec![(plan, POSITION_TOLERANCE_MM, "the joint angles")];
+        if let Some(s) = settled {
+            held[0].2 = "the planned angles (less the sag offset)";
+            held.push((
+                s[leg.index()],
+                SETTLED_TOLERANCE_MM,
+                "the pose the sag-compensated command settles to",
+            ));
         }
-        for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
-            if !limits.contains(qj) {
+        for (angles, tolerance, what) in held {
+            let err = (foot_leg(l, &angles) - target).norm();
+            if err > tolerance {
                 issues.push(Issue {
-                    kind: IssueKind::JointLimit,
+                    kind: IssueKind::FkMismatch,
                     frame: Some(f.index),
                     leg: Some(leg),
-                    message: format!(
-                        "{} = {:.3} deg outside its limits",
-                        leg.joint_name(j + 1),
-                        rad_to_deg(qj)
-                    ),
+                    message: format!("FK of {what} is {err:.3e} mm off the foot"),
                 });
+            }
+        }
+        let mut limited = vec![(q, "")];
+        if f.sag_offset_rad.is_some() {
+            limited[0].1 = " (commanded)";
+            limited.push((plan, " (planned)"));
+        }
+        for (angles, what) in limited {
+            for (j, (limits, qj)) in l.limits.iter().zip(angles).enumerate() {
+                if !limits.contains(qj) {
+                    issues.push(Issue {
+                        kind: IssueKind::JointLimit,
+                        frame: Some(f.index),
+                        leg: Some(leg),
+                        message: format!(
+                            "{} = {:.3} deg{what} outside its limits",
+                            leg.joint_name(j + 1),
+                            rad_to_deg(qj)
+                        ),
+                    });
+                }
             }
         }
     }
@@ -470,6 +577,78 @@ fn check_accelerations(
         }
     }
     max_accel
+}
+
+/// Servo sag ([`super::sag`]) in every frame that stands with every angle
+/// known: the body's drop and tilt, and each swing's lowest clearance over
+/// its carry frames against the gait's `min_swing_clearance_mm` (one issue
+/// per swing that falls short, at its lowest frame).
+fn check_sag(robot: &Robot, table: &GaitTable, issues: &mut Vec<Issue>) -> Option<SagSummary> {
+    let mut summary: Option<SagSummary> = None;
+    // The current swing's lowest settled clearance: (mm, planned, frame, leg).
+    let mut swing: Option<(f64, f64, usize, LegId)> = None;
+    let close = |swing: &mut Option<(f64, f64, usize, LegId)>, issues: &mut Vec<Issue>| {
+        if let Some((mm, planned, frame, leg)) = swing.take()
+            && mm < table.min_swing_clearance_mm
+        {
+            issues.push(Issue {
+                kind: IssueKind::Sag,
+                frame: Some(frame),
+                leg: Some(leg),
+                message: format!(
+                    "with every servo sagging under its load the swing foot clears the floor by {mm:.1} mm (planned {planned:.1} mm), below the gait's min_swing_clearance_mm {:.1}",
+                    table.min_swing_clearance_mm
+                ),
+            });
+        }
+    };
+    for f in &table.frames {
+        let carrying = match (f.phase, f.swing_leg) {
+            (Phase::Carry, Some(leg)) => Some(leg),
+            _ => None,
+        };
+        if swing.is_some_and(|s| Some(s.3) != carrying) {
+            close(&mut swing, issues);
+        }
+        let Some(q) = angles_rad(f) else { continue };
+        let Ok(sag) = super::sag::frame_sag(robot, &f.stance, &q) else {
+            continue;
+        };
+        let s = summary.get_or_insert(SagSummary {
+            min_clearance: None,
+            required_clearance_mm: table.min_swing_clearance_mm,
+            max_drop: (f64::NEG_INFINITY, f.index),
+            max_tilt: (f64::NEG_INFINITY, f.index),
+            max_deflection: (f64::NEG_INFINITY, f.index, LegId::FrontRight, 1),
+        });
+        let drop = -table.stance_height_mm - sag.floor.body_height_mm();
+        if drop > s.max_drop.0 {
+            s.max_drop = (drop, f.index);
+        }
+        if sag.floor.tilt_deg() > s.max_tilt.0 {
+            s.max_tilt = (sag.floor.tilt_deg(), f.index);
+        }
+        for leg in LegId::ALL {
+            for j in 0..3 {
+                let d = rad_to_deg(sag.deflection_rad[leg.index()][j].abs());
+                if d > s.max_deflection.0 {
+                    s.max_deflection = (d, f.index, leg, j + 1);
+                }
+            }
+        }
+        if let Some(leg) = carrying {
+            let mm = sag.clearance_mm(leg);
+            let planned = f.feet_body_mm[leg.index()].z - table.stance_height_mm;
+            if swing.is_none_or(|w| mm < w.0) {
+                swing = Some((mm, planned, f.index, leg));
+            }
+            if s.min_clearance.is_none_or(|w| mm < w.0) {
+                s.min_clearance = Some((mm, planned, f.index, leg));
+            }
+        }
+    }
+    close(&mut swing, issues);
+    summary
 }
 
 /// The zero-moment point of every frame ([`super::zmp`]) and its margin in

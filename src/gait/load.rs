@@ -44,6 +44,7 @@ pub mod bounds {
     pub const MAX_PHASE_FRAMES: u32 = 1000;
 }
 
+use super::DEFAULT_MIN_SWING_CLEARANCE_MM;
 use bounds::*;
 
 /// Loads and validates a gait file.
@@ -88,6 +89,10 @@ struct RawGait {
     min_stability_margin_mm: Num,
     #[serde(default)]
     max_joint_step_deg: Option<Num>,
+    #[serde(default)]
+    min_swing_clearance_mm: Option<Num>,
+    #[serde(default)]
+    sag_compensation: Option<bool>,
     #[serde(default)]
     knee: Option<RawKnee>,
 }
@@ -290,6 +295,12 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
         JOINT_STEP_DEG,
         15.0,
     )?;
+    let min_swing_clearance_mm = f.within_or(
+        raw.min_swing_clearance_mm.as_ref(),
+        "min_swing_clearance_mm",
+        DISTANCE_MM,
+        DEFAULT_MIN_SWING_CLEARANCE_MM,
+    )?;
     Ok(GaitSpec {
         name: raw.name.value,
         description: raw.description,
@@ -309,6 +320,8 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
         timing,
         min_stability_margin_mm,
         max_joint_step_deg,
+        min_swing_clearance_mm,
+        sag_compensation: raw.sag_compensation.unwrap_or(false),
         knee: raw.knee.map(|k| match k {
             RawKnee::Up => Knee::Up,
             RawKnee::Down => Knee::Down,

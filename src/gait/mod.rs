@@ -15,6 +15,8 @@
 //! - [`transition`]: tables from one gait's cycle end to another's start;
 //! - [`stability`]: support polygon and margin;
 //! - [`zmp`]: the zero-moment point of the cart-table model;
+//! - [`statics`]: foot forces and servo torques of a standing frame;
+//! - [`sag`]: where loaded servos settle, and the swing clearance left;
 //! - [`check`]: every check of a planned table;
 //! - [`tune`]: the fastest variant of a gait file that passes them;
 //! - [`write`]: a spec back as a gait file.
@@ -22,6 +24,7 @@
 pub mod check;
 pub mod load;
 pub mod plan;
+pub mod sag;
 pub mod stability;
 pub mod statics;
 pub mod sway;
@@ -40,6 +43,11 @@ pub use check::{CheckReport, Issue, IssueKind, check, check_transition};
 pub use load::{GaitFileError, load, load_str};
 pub use plan::{PlanError, plan};
 pub use transition::plan_transition;
+
+/// The gait file's `min_swing_clearance_mm` when it gives none: the swing
+/// foot, every servo sagging under its load ([`sag`]), must stay this far
+/// above the floor over its carry (mm).
+pub const DEFAULT_MIN_SWING_CLEARANCE_MM: f64 = 10.0;
 
 /// The travel direction of a gait in the body x–y plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -166,6 +174,13 @@ pub struct GaitSpec {
     pub min_stability_margin_mm: Millimetres,
     /// Largest acceptable joint change between consecutive frames (°).
     pub max_joint_step_deg: f64,
+    /// Smallest acceptable swing-foot clearance over a carry with every
+    /// servo sagging under its load (mm; [`sag`]).
+    pub min_swing_clearance_mm: Millimetres,
+    /// Command each frame's angles compensated for servo sag under the
+    /// predicted load ([`sag::compensated_rad`]), so that the servos settle
+    /// where planned.
+    pub sag_compensation: bool,
     /// Knee branch (the robot's default when `None`).
     pub knee: Option<Knee>,
 }

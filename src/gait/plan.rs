@@ -163,7 +163,11 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
             )
         }
     };
-    let frames = interpolate(robot, knee, &segments, period);
+    let mut frames = interpolate(robot, knee, &segments, period);
+    let mut notes = notes;
+    if spec.sag_compensation {
+        notes.extend(compensate_frames(robot, spec, &mut frames));
+    }
     Ok(GaitTable {
         robot_name: robot.name.clone(),
         gait_name: spec.name.clone(),
@@ -182,6 +186,7 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
         frame_period_ms: period,
         required_margin_mm: spec.min_stability_margin_mm,
         max_joint_step_deg: spec.max_joint_step_deg,
+        min_swing_clearance_mm: spec.min_swing_clearance_mm,
         reach,
         frames,
         notes,
@@ -486,14 +491,25 @@ fn worst_ratio(
         .map(|k| {
             let s = seg.ease.at(f64::from(k) / f64::from(n));
             let body = lerp(&seg.from.body, &seg.to.body, s);
-            LegId::ALL.map(|leg| {
+            let feet = [0, 1, 2, 3].map(|i| lerp(&seg.from.feet[i], &seg.to.feet[i], s));
+            let q = LegId::ALL.map(|leg| {
                 let l = robot.leg(leg);
-                let foot = lerp(&seg.from.feet[leg.index()], &seg.to.feet[leg.index()], s);
-                let p = l.leg_from_body_point(&Point3::from(foot - body));
-                solve_leg(l, &p, knee)
-                    .ok()
-                    .map(|sol| sol.q_rad.map(f64::to_degrees))
-            })
+                let p = l.leg_from_body_point(&Point3::from(feet[leg.index()] - body));
+                solve_leg(l, &p, knee).ok().map(|sol| sol.q_rad)
+            });
+            let q = match (spec.sag_compensation, q) {
+                (true, [Some(a), Some(b), Some(c), Some(d)]) => {
+                    let swing = seg.leg.map(|leg| {
+                        let h = feet[leg.index()].z;
+                        (leg, super::sag::swing_share(h, spec.lift_height_mm))
+                    });
+                    super::sag::compensated_rad(robot, swing, &[a, b, c, d])
+                        .map(|c| c.map(Some))
+                        .unwrap_or(q)
+                }
+                _ => q,
+            };
+            q.map(|q| q.map(|q| q.map(f64::to_degrees)))
         })
         .collect();
     let mut ratio: f64 = 0.0;
@@ -572,6 +588,46 @@ pub(super) fn interpolate(
     frames
 }
 
+/// Sag compensation ([`super::sag::compensated_rad`]) of every frame: its
+/// angles become the commands that settle at the planned pose, the swing
+/// foot's share of the load by its height over `spec.lift_height_mm`.
+/// Returns a note for each frame that cannot be compensated (left as
+/// planned, so that the check fails it).
+pub(super) fn compensate_frames(
+    robot: &Robot,
+    spec: &GaitSpec,
+    frames: &mut [TableFrame],
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    for f in frames.iter_mut() {
+        let [Some(a), Some(b), Some(c), Some(d)] = f.joints_rad else {
+            continue;
+        };
+        let planned = [a, b, c, d];
+        let swing = f.swing_leg.map(|leg| {
+            let h = f.feet_world_mm[leg.index()].z;
+            (leg, super::sag::swing_share(h, spec.lift_height_mm))
+        });
+        match super::sag::compensated_rad(robot, swing, &planned) {
+            Ok(command) => {
+                let mut offset = [[0.0; 3]; 4];
+                for i in 0..4 {
+                    for j in 0..3 {
+                        offset[i][j] = command[i][j] - planned[i][j];
+                    }
+                }
+                f.joints_rad = command.map(Some);
+                f.sag_offset_rad = Some(offset);
+            }
+            Err(e) => notes.push(format!(
+                "frame {}: no sag compensation ({e}); its angles are the planned ones",
+                f.index
+            )),
+        }
+    }
+    notes
+}
+
 #[allow(clippy::too_many_arguments)]
 fn make_frame(
     robot: &Robot,
@@ -621,6 +677,7 @@ fn make_frame(
         feet_body_mm: feet_body,
         feet_world_mm: feet_world,
         joints_rad: joints,
+        sag_offset_rad: None,
         stability_margin_mm: stability_margin(&support, &com),
         skeleton_body_mm: skeleton,
     }

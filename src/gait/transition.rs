@@ -3,7 +3,9 @@
 
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 
-use super::plan::{Ease, PlanError, Pose, Segment, interpolate, servo_frames, swing_segments};
+use super::plan::{
+    Ease, PlanError, Pose, Segment, compensate_frames, interpolate, servo_frames, swing_segments,
+};
 use super::stability::incentre;
 use super::sway::sway_offset;
 use super::{GaitSpec, Timing};
@@ -212,7 +214,7 @@ impl TransitionSearch<'_> {
     fn table(&self, name: String, segments: &[Segment], notes: Vec<String>) -> GaitTable {
         let (robot, to, knee) = (self.robot, self.to, self.to.knee);
         let period = to.frame_period_ms;
-        let frames = match self.spec.timing {
+        let mut frames = match self.spec.timing {
             Timing::Uniform { .. } => interpolate(robot, knee, segments, period),
             Timing::Servo(timing) => {
                 let mut timed = segments.to_vec();
@@ -220,6 +222,10 @@ impl TransitionSearch<'_> {
                 interpolate(robot, knee, &timed, period)
             }
         };
+        let mut notes = notes;
+        if self.spec.sag_compensation {
+            notes.extend(compensate_frames(robot, self.spec, &mut frames));
+        }
         GaitTable {
             robot_name: robot.name.clone(),
             gait_name: name,
@@ -238,6 +244,7 @@ impl TransitionSearch<'_> {
             frame_period_ms: period,
             required_margin_mm: to.required_margin_mm,
             max_joint_step_deg: to.max_joint_step_deg,
+            min_swing_clearance_mm: to.min_swing_clearance_mm,
             reach: to.reach,
             frames,
             notes,

@@ -87,6 +87,12 @@ pub fn to_yaml(spec: &GaitSpec, comment: &str) -> String {
         num(spec.min_stability_margin_mm)
     );
     let _ = writeln!(s, "max_joint_step_deg: {}", num(spec.max_joint_step_deg));
+    let _ = writeln!(
+        s,
+        "min_swing_clearance_mm: {}",
+        num(spec.min_swing_clearance_mm)
+    );
+    let _ = writeln!(s, "sag_compensation: {}", spec.sag_compensation);
     if let Some(k) = spec.knee {
         let _ = writeln!(s, "knee: {}", k.name());
     }

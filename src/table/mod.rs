@@ -41,13 +41,42 @@ pub struct TableFrame {
     pub feet_world_mm: [Point3<f64>; 4],
     /// Joint angles q1, q2, q3 (rad) per leg from IK of `feet_body_mm`;
     /// `None` where the foot is out of reach (the gait then fails its check).
+    /// With sag compensation, the commanded angles: IK plus
+    /// `sag_offset_rad`.
     pub joints_rad: [Option<JointAngles>; 4],
+    /// What sag compensation ([`crate::gait::sag`]) added to each planned
+    /// angle (rad); `None` for a frame planned without it.
+    pub sag_offset_rad: Option<[JointAngles; 4]>,
     /// Static stability margin of the CoM over the stance feet (mm).
     pub stability_margin_mm: f64,
     /// Per leg, the hip (coxa axis), femur joint, knee and foot in the body
     /// frame (mm), from FK of `joints_rad`, for drawings; `None` where the
     /// leg has no angles. Not part of the JSON document.
     pub skeleton_body_mm: [Option<[Point3<f64>; 4]>; 4],
+}
+
+impl TableFrame {
+    /// The planned pose: the angles less any sag offset, per leg.
+    pub fn planned_rad(&self) -> [Option<JointAngles>; 4] {
+        TableFrame::planned(&self.joints_rad, self.sag_offset_rad.as_ref())
+    }
+
+    fn planned(
+        joints_rad: &[Option<JointAngles>; 4],
+        offset_rad: Option<&[JointAngles; 4]>,
+    ) -> [Option<JointAngles>; 4] {
+        let mut q = *joints_rad;
+        if let Some(o) = offset_rad {
+            for (leg, o) in q.iter_mut().zip(o) {
+                if let Some(leg) = leg {
+                    for (a, d) in leg.iter_mut().zip(o) {
+                        *a -= d;
+                    }
+                }
+            }
+        }
+        q
+    }
 }
 
 /// A leg's reachable segment along the travel axis, the part the stride may
@@ -113,6 +142,10 @@ pub struct GaitTable {
     pub required_margin_mm: f64,
     /// Largest allowed joint step between frames (°).
     pub max_joint_step_deg: f64,
+    /// Smallest acceptable swing clearance under servo sag (mm; the gait's
+    /// `min_swing_clearance_mm`). Not in the table document: a table read
+    /// back from JSON is checked against the default.
+    pub min_swing_clearance_mm: f64,
     /// Per leg, Leg1 first.
     pub reach: [LegReach; 4],
     /// The frames of one cycle.
@@ -228,6 +261,7 @@ impl GaitTable {
                     feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
                     feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
                     joints_deg: f.joints_rad.map(|q| q.map(|q| q.map(rad_to_deg))),
+                    sag_offset_deg: f.sag_offset_rad.map(|o| o.map(|q| q.map(rad_to_deg))),
                     stability_margin_mm: f.stability_margin_mm,
                     pwm_us: None,
                 })
@@ -307,6 +341,7 @@ impl GaitTable {
             frame_period_ms: doc.frame_period_ms,
             required_margin_mm: doc.required_margin_mm,
             max_joint_step_deg: doc.max_joint_step_deg,
+            min_swing_clearance_mm: crate::gait::DEFAULT_MIN_SWING_CLEARANCE_MM,
             reach,
             frames,
             notes: doc.notes.clone(),
@@ -332,9 +367,13 @@ fn frame_from_document(f: &FrameDocument, robot: &Robot) -> Result<TableFrame, D
     let joints_rad = f
         .joints_deg
         .map(|q| q.map(|q| q.map(crate::units::deg_to_rad)));
+    let sag_offset_rad = f
+        .sag_offset_deg
+        .map(|o| o.map(|q| q.map(crate::units::deg_to_rad)));
+    let planned = TableFrame::planned(&joints_rad, sag_offset_rad.as_ref());
     let skeleton_body_mm = LegId::ALL.map(|leg| {
         let l = robot.leg(leg);
-        joints_rad[leg.index()].map(|q| {
+        planned[leg.index()].map(|q| {
             let [t1, t2, t3] = crate::kinematics::joint_frames_leg(l, &q);
             let at = |t: &nalgebra::Matrix4<f64>| {
                 l.body_from_leg_point(&Point3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)]))
@@ -357,6 +396,7 @@ fn frame_from_document(f: &FrameDocument, robot: &Robot) -> Result<TableFrame, D
         feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
         feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
         joints_rad,
+        sag_offset_rad,
         stability_margin_mm: f.stability_margin_mm,
         skeleton_body_mm,
     })
@@ -468,8 +508,14 @@ pub struct FrameDocument {
     pub feet_body_mm: [[f64; 3]; 4],
     /// Feet (world frame, mm).
     pub feet_world_mm: [[f64; 3]; 4],
-    /// Joint angles (deg) per leg; null where out of reach.
+    /// Joint angles (deg) per leg; null where out of reach. With sag
+    /// compensation, the commanded angles: IK of the feet plus
+    /// `sag_offset_deg`.
     pub joints_deg: [Option<[f64; 3]>; 4],
+    /// What sag compensation added to each angle (deg): only in tables of
+    /// gaits planned with `sag_compensation: true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sag_offset_deg: Option<[[f64; 3]; 4]>,
     /// Static stability margin (mm).
     pub stability_margin_mm: f64,
     /// Servo pulses (µs) per leg and joint: only in exported JSON tables.

@@ -22,6 +22,56 @@ fn check_passes_every_shipped_gait() {
     assert_eq!(text.matches("  PASS").count(), 4, "{text}");
     assert!(text.contains("min stability margin "));
     assert!(text.contains("speed "));
+    assert_eq!(
+        text.matches("  servo sag (static estimate): swing clearance at least ")
+            .count(),
+        4,
+        "{text}"
+    );
+}
+
+/// A low lift: the sag check fails the forward gait with a line per swing
+/// naming frame, leg and clearance; `sag_compensation: true` passes.
+#[test]
+fn check_fails_a_sagging_swing_and_passes_it_compensated() {
+    let dir = tempfile::tempdir().unwrap();
+    let gait = std::fs::read_to_string("gaits/forward.yaml").unwrap();
+    let plain = dir.path().join("lifted.yaml");
+    // A 12 mm lift: 30 % of the shipped lift, which the shipped servos'
+    // sag (about 10 mm at the swing foot) nearly eats.
+    std::fs::write(
+        &plain,
+        gait.replace("lift_height_mm: 40", "lift_height_mm: 12"),
+    )
+    .unwrap();
+    let out = spider_gait().arg("check").arg(&plain).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("FAIL sag frame ")
+            && text.contains(
+                "with every servo sagging under its load the swing foot clears the floor by "
+            )
+            && text.contains("(planned 12.0 mm), below the gait's min_swing_clearance_mm 10.0"),
+        "{text}"
+    );
+    let compensated = dir.path().join("compensated.yaml");
+    std::fs::write(
+        &compensated,
+        gait.replace("lift_height_mm: 40", "lift_height_mm: 12") + "sag_compensation: true\n",
+    )
+    .unwrap();
+    let out = spider_gait()
+        .arg("check")
+        .arg(&compensated)
+        .output()
+        .unwrap();
+    let text = stdout(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("servo sag (static estimate): swing clearance at least 12.0 mm (planned 12.0, required 10.0)"),
+        "{text}"
+    );
 }
 
 #[test]
