@@ -148,16 +148,33 @@ fn tables(robot: &Robot, a: &PhysicsArgs) -> Result<Vec<PlayTable>, CliError> {
             }
             None => {
                 let (path, spec) = load_gait(name)?;
-                let table = crate::gait::plan(robot, &spec)
-                    .map_err(|e| CliError::failure(format!("{}: {e}", path.display())))?;
-                let enc = encode(robot, &table, ValueUnit::PwmMicroseconds)
-                    .map_err(|e| CliError::failure(format!("{}: {e}", path.display())))?;
-                LoadedTable::from_bytes(&enc.binary, &path, enc.gait_id)?
+                let context = path.display().to_string();
+                out.push(planned_play_table(robot, &path, &spec, &context)?);
+                continue;
             }
         };
         out.push(PlayTable::from_loaded(robot, &loaded)?);
     }
     Ok(out)
+}
+
+/// Gait `spec` (read from `path`) planned afresh and made ready to play
+/// exactly as the firmware plays it: planned, encoded as its binary table
+/// in pulses, read back and turned into angles through the calibration. A
+/// plan or encoding error is a failure whose message starts with
+/// `context`.
+pub(super) fn planned_play_table(
+    robot: &Robot,
+    path: &Path,
+    spec: &crate::gait::GaitSpec,
+    context: &str,
+) -> Result<PlayTable, CliError> {
+    let table =
+        crate::gait::plan(robot, spec).map_err(|e| CliError::failure(format!("{context}: {e}")))?;
+    let enc = encode(robot, &table, ValueUnit::PwmMicroseconds)
+        .map_err(|e| CliError::failure(format!("{context}: {e}")))?;
+    let loaded = LoadedTable::from_bytes(&enc.binary, path, enc.gait_id)?;
+    Ok(PlayTable::from_loaded(robot, &loaded)?)
 }
 
 /// Runs `spider-run physics`; the report goes to `out`.

@@ -228,23 +228,11 @@ pub fn run(robot: &Robot, a: &TuneArgs, out: &mut String) -> Result<Exit, CliErr
 /// Plays a candidate on the simulated robot: whether it walks, and the
 /// verdict for the table (`walks`, or the number of criteria missed).
 fn physics_verdict(robot: &Robot, path: &Path, e: &Evaluation) -> Result<(bool, String), CliError> {
-    use crate::physics::{PhysicsOptions, PlayTable, simulate};
-    use crate::runtime::LoadedTable;
-    let fail = |what: String| {
-        CliError::failure(format!(
-            "{}: candidate #{}: {what}",
-            path.display(),
-            e.index
-        ))
-    };
-    let table = crate::gait::plan(robot, &e.spec).map_err(|x| fail(x.to_string()))?;
-    let enc = crate::export::encode(robot, &table, spider_table::ValueUnit::PwmMicroseconds)
-        .map_err(|x| fail(x.to_string()))?;
-    let loaded =
-        LoadedTable::from_bytes(&enc.binary, path, enc.gait_id).map_err(|x| fail(x.to_string()))?;
-    let play = PlayTable::from_loaded(robot, &loaded).map_err(|x| fail(x.to_string()))?;
+    use crate::physics::{PhysicsOptions, simulate};
+    let context = format!("{}: candidate #{}", path.display(), e.index);
+    let play = super::physics::planned_play_table(robot, path, &e.spec, &context)?;
     let run = simulate(robot, &play, &PhysicsOptions::default(), &mut |_| {})
-        .map_err(|x| fail(x.to_string()))?;
+        .map_err(|x| CliError::failure(format!("{context}: {x}")))?;
     Ok(if run.walks() {
         (true, "walks".to_string())
     } else {

@@ -180,24 +180,6 @@ pub struct FrameLoad {
     pub torques_nm: [[f64; 3]; 4],
 }
 
-impl FrameLoad {
-    /// The most loaded joint as a share of its stall torque: (leg, joint
-    /// 1..=3, |torque| / stall).
-    pub fn worst_fraction(&self, robot: &Robot) -> (LegId, usize, f64) {
-        let mut worst = (LegId::FrontRight, 1, 0.0);
-        for id in LegId::ALL {
-            let leg = robot.leg(id);
-            for j in 0..3 {
-                let share = self.torques_nm[id.index()][j].abs() / leg.dynamics[j].stall_torque_nm;
-                if share > worst.2 {
-                    worst = (id, j + 1, share);
-                }
-            }
-        }
-        worst
-    }
-}
-
 /// The centre of mass (body frame, mm) of the URDF's mass model in a pose:
 /// the body's share at the robot file's `com_mm`, each link at the middle
 /// of its segment, each foot at the foot.
@@ -448,7 +430,15 @@ mod tests {
                 "frame {}",
                 f.index
             );
-            let (_, _, share) = load.worst_fraction(&robot);
+            let share = LegId::ALL
+                .iter()
+                .flat_map(|&id| {
+                    let leg = robot.leg(id);
+                    (0..3).map(move |j| {
+                        load.torques_nm[id.index()][j].abs() / leg.dynamics[j].stall_torque_nm
+                    })
+                })
+                .fold(0.0, f64::max);
             assert!(share > 0.05 && share < 2.0, "frame {}: {share}", f.index);
         }
     }
