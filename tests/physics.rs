@@ -268,3 +268,38 @@ fn the_servo_timed_example_walks_at_sixty_percent_of_the_limits_and_not_at_eight
         run.metrics.cycles
     );
 }
+
+/// docs/gaits.md#sag: `sag_compensation: true` wins back about 10 mm of
+/// every swing's carry clearance on the simulated robot (the model predicts
+/// 10.6 mm), and the compensated gait still walks.
+#[test]
+fn sag_compensation_wins_back_carry_clearance_in_the_simulation() {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let file = root().join("gaits/forward.yaml");
+    let dir = tempfile::tempdir().unwrap();
+    let compensated = dir.path().join("forward-comp.yaml");
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("name: forward", "name: forward-comp");
+    std::fs::write(&compensated, text + "sag_compensation: true\n").unwrap();
+    let two = PhysicsOptions {
+        cycles: 2,
+        ..PhysicsOptions::default()
+    };
+    let runs: Vec<_> = [&file, &compensated]
+        .iter()
+        .map(|f| {
+            let (t, _) = play_table(&robot, f);
+            simulate(&robot, &t, &two, &mut |_| {}).unwrap()
+        })
+        .collect();
+    assert!(runs[1].walks(), "{:#?}", runs[1].misses);
+    let (plain, comp) = (&runs[0].metrics.swings, &runs[1].metrics.swings);
+    assert_eq!(plain.len(), 8);
+    assert_eq!(comp.len(), 8);
+    for (p, c) in plain.iter().zip(comp) {
+        assert_eq!((p.cycle, p.leg), (c.cycle, c.leg));
+        let won = c.min_clearance_mm - p.min_clearance_mm;
+        assert!((7.0..=13.0).contains(&won), "{p:?} -> {c:?}: {won:.1} mm");
+    }
+}
