@@ -790,7 +790,7 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
     if let Some(load) = report.max_servo_load {
         let _ = writeln!(
             out,
-            "  servo load (static estimate): at most {:.0} % of stall torque (allowed {:.0} %, not yet a failing check), {} {:.2} N·m at frame {} ({})",
+            "  servo load (static estimate): at most {:.0} % of stall torque (allowed {:.0} %), {} {:.2} N·m at frame {} ({})",
             load.fraction * 100.0,
             load.limit_fraction * 100.0,
             load.leg.joint_name(load.joint),

@@ -254,8 +254,8 @@ pub fn decode_angle_rad(robot: &Robot, units: ValueUnit, joint: usize, value: i3
 pub struct Quantisation {
     /// Largest |decoded − intended| joint angle (°).
     pub max_joint_error_deg: f64,
-    /// Largest distance (mm) between FK of the decoded angles and the
-    /// intended foot.
+    /// Largest distance (mm) between FK of the decoded angles (less any
+    /// sag offset) and the intended foot.
     pub max_foot_error_mm: f64,
 }
 
@@ -280,8 +280,11 @@ pub fn quantisation(robot: &Robot, enc: &EncodedTable<'_>) -> Quantisation {
             for j in 0..3 {
                 q_err = q_err.max(rad_to_deg((decoded[j] - q[j]).abs()));
             }
+            // A sag-compensated command lands on the foot less its offset.
+            let offset = f.sag_offset_rad.map_or([0.0; 3], |o| o[leg.index()]);
+            let decoded_planned: [f64; 3] = std::array::from_fn(|j| decoded[j] - offset[j]);
             let intended: Point3<f64> = l.leg_from_body_point(&f.feet_body_mm[leg.index()]);
-            p_err = p_err.max((foot_leg(l, &decoded) - intended).norm());
+            p_err = p_err.max((foot_leg(l, &decoded_planned) - intended).norm());
         }
     }
     Quantisation {

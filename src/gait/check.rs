@@ -1,6 +1,6 @@
 //! Checks of a planned gait table: reach, joint limits, FK consistency,
 //! slip, stride, static and dynamic (ZMP) stability margins, joint speed,
-//! joint acceleration and joint step.
+//! joint acceleration, joint step, servo load and servo sag.
 //!
 //! Every issue names the frame and leg. A table with no issues is safe to
 //! export as far as statics and kinematics go.
@@ -57,6 +57,9 @@ pub enum IssueKind {
     JointAccel,
     /// A joint jumps more than `max_joint_step_deg` between frames.
     JointStep,
+    /// A servo holds more static torque ([`super::statics`]) than its
+    /// allowance, the robot file's `max_load_fraction` of its stall torque.
+    ServoLoad,
     /// A swing foot's clearance, with every servo sagging under its load
     /// ([`super::sag`]), is below the gait's `min_swing_clearance_mm`.
     Sag,
@@ -76,6 +79,7 @@ impl IssueKind {
             IssueKind::JointSpeed => "speed",
             IssueKind::JointAccel => "accel",
             IssueKind::JointStep => "step",
+            IssueKind::ServoLoad => "load",
             IssueKind::Sag => "sag",
             IssueKind::Plan => "plan",
         }
@@ -123,7 +127,8 @@ pub struct CheckReport {
     pub max_joint_accel: (f64, usize, LegId, usize),
     /// The most loaded servo by statics ([`super::statics`]), over the
     /// frames that stand (three or four feet down, every angle known);
-    /// `None` when none does. Reported, not yet a check (issue 15).
+    /// `None` when none does. A frame where a servo holds more than its
+    /// allowance is a [`IssueKind::ServoLoad`] failure.
     pub max_servo_load: Option<ServoLoadPeak>,
     /// What the servos' sag under load does ([`super::sag`]); `None` when no
     /// frame stands with every angle known.
@@ -168,6 +173,11 @@ impl ServoLoadPeak {
     pub fn within_limit(&self) -> bool {
         self.fraction <= self.limit_fraction
     }
+
+    /// The share of its allowance the joint uses (above 1 when over it).
+    pub fn used(&self) -> f64 {
+        self.fraction / self.limit_fraction
+    }
 }
 
 /// The servo of `table`'s frames that uses most of its allowance
@@ -175,35 +185,77 @@ impl ServoLoadPeak {
 /// every joint, the most loaded servo), the first such frame on a tie (see
 /// [`CheckReport::max_servo_load`]).
 pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak> {
-    let mut peak: Option<(f64, ServoLoadPeak)> = None;
-    for f in &table.frames {
-        let Some(q) = pose_rad(f) else {
-            continue;
-        };
-        let Ok(load) = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q) else {
-            continue;
-        };
-        for leg in LegId::ALL {
-            for j in 0..3 {
-                let servo = robot.leg(leg).dynamics[j];
-                let torque_nm = load.torques_nm[leg.index()][j].abs();
-                let fraction = torque_nm / servo.stall_torque_nm;
-                let used = fraction / servo.max_load_fraction;
-                if peak.is_none_or(|(u, _)| used > u) {
-                    let at = ServoLoadPeak {
-                        fraction,
-                        limit_fraction: servo.max_load_fraction,
-                        torque_nm,
-                        frame: f.index,
-                        leg,
-                        joint: j + 1,
-                    };
-                    peak = Some((used, at));
-                }
+    table
+        .frames
+        .iter()
+        .filter_map(|f| frame_servo_load(robot, f))
+        .fold(None, |peak, at| match peak {
+            Some(p) if p.used() >= at.used() => Some(p),
+            _ => Some(at),
+        })
+}
+
+/// The servo of frame `f` that uses most of its allowance, by statics of
+/// its planned pose; `None` when the frame does not stand (fewer than three
+/// feet down, or an angle missing).
+fn frame_servo_load(robot: &Robot, f: &TableFrame) -> Option<ServoLoadPeak> {
+    let q = pose_rad(f)?;
+    let load = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q).ok()?;
+    let mut peak: Option<ServoLoadPeak> = None;
+    for leg in LegId::ALL {
+        for j in 0..3 {
+            let servo = robot.leg(leg).dynamics[j];
+            let torque_nm = load.torques_nm[leg.index()][j].abs();
+            let at = ServoLoadPeak {
+                fraction: torque_nm / servo.stall_torque_nm,
+                limit_fraction: servo.max_load_fraction,
+                torque_nm,
+                frame: f.index,
+                leg,
+                joint: j + 1,
+            };
+            if peak.is_none_or(|p| at.used() > p.used()) {
+                peak = Some(at);
             }
         }
     }
-    peak.map(|(_, p)| p)
+    peak
+}
+
+/// One [`IssueKind::ServoLoad`] failure for each frame where a servo holds
+/// more than its allowance, naming the one that uses most of it; returns
+/// the table's peak ([`max_servo_load`]).
+fn check_servo_loads(
+    robot: &Robot,
+    table: &GaitTable,
+    issues: &mut Vec<Issue>,
+) -> Option<ServoLoadPeak> {
+    let mut peak: Option<ServoLoadPeak> = None;
+    for at in table
+        .frames
+        .iter()
+        .filter_map(|f| frame_servo_load(robot, f))
+    {
+        if !at.within_limit() {
+            let stall_nm = at.torque_nm / at.fraction;
+            issues.push(Issue {
+                kind: IssueKind::ServoLoad,
+                frame: Some(at.frame),
+                leg: Some(at.leg),
+                message: format!(
+                    "{} holds {:.2} N·m, {:.0} % of its stall torque {stall_nm:.2} N·m, above the robot file's max_load_fraction {:.2}",
+                    at.leg.joint_name(at.joint),
+                    at.torque_nm,
+                    at.fraction * 100.0,
+                    at.limit_fraction
+                ),
+            });
+        }
+        if peak.is_none_or(|p| at.used() > p.used()) {
+            peak = Some(at);
+        }
+    }
+    peak
 }
 
 /// Every leg's joint angles of frame `f` (the commanded ones), `None` when
@@ -339,13 +391,14 @@ fn check_with(
     }
     check_margins(robot, table, &mut issues);
     let min_zmp_margin = check_zmp(robot, table, pairs, cycle, &mut issues);
+    let max_servo_load = check_servo_loads(robot, table, &mut issues);
     let sag = check_sag(robot, table, &mut issues);
     issues.sort_by_key(|i| (i.kind, i.frame, i.leg));
     CheckReport {
         issues,
         min_margin: table.min_margin(),
         min_zmp_margin,
-        max_servo_load: max_servo_load(robot, table),
+        max_servo_load,
         sag,
         max_joint_speed,
         max_joint_accel,

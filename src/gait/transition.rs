@@ -27,10 +27,11 @@ pub const TRANSITION_TOLERANCE_MM: f64 = 1e-6;
 /// from). The result is checked with [`super::check::check_transition`].
 ///
 /// The legs are re-placed in `to`'s swing order when that keeps the
-/// margin; otherwise in the first order that does, searched depth first
-/// (a prefix whose sway cannot keep the margin is not extended). When no
-/// order keeps it, `to`'s swing order is planned with the best sways found
-/// and the shortfalls noted, so that the check reports them.
+/// margin and every servo within its load allowance (`max_load_fraction`);
+/// otherwise in the first order that does, searched depth first (a prefix
+/// whose sway cannot keep the margin is not extended). When no order keeps
+/// both, `to`'s swing order is planned with the best sways found and the
+/// shortfalls noted, so that the check reports them.
 pub fn plan_transition(
     robot: &Robot,
     from: &GaitTable,
@@ -106,7 +107,8 @@ struct TransitionSearch<'a> {
 impl TransitionSearch<'_> {
     /// Extends `segments` (ending at `pose`) by re-placing the legs not yet
     /// in `order`, depth first; true when a complete plan keeps the margin
-    /// (then `segments` and `order` hold it).
+    /// and every servo within its load allowance (then `segments` and
+    /// `order` hold it).
     fn depth_first(&self, pose: Pose, segments: &mut Vec<Segment>, order: &mut Vec<LegId>) -> bool {
         let remaining: Vec<LegId> = self
             .to
@@ -119,7 +121,9 @@ impl TransitionSearch<'_> {
             let at = segments.len();
             self.return_body(pose, segments);
             let t = self.table(String::new(), segments, Vec::new());
-            if t.min_margin().0 >= self.spec.min_stability_margin_mm {
+            let load_kept =
+                super::check::max_servo_load(self.robot, &t).is_none_or(|peak| peak.within_limit());
+            if t.min_margin().0 >= self.spec.min_stability_margin_mm && load_kept {
                 return true;
             }
             segments.truncate(at);

@@ -5,15 +5,15 @@
 //! Every candidate is the gait file with the grid's values put in and
 //! servo timing ([`Timing::Servo`]) in place of a uniform cycle time, so
 //! that its speed is the fastest its servos allow at the file's share of
-//! the limits. A candidate counts when it plans, passes
-//! [`check`](super::check) and holds every servo within its allowance
-//! (`max_load_fraction`, [`ServoLoadPeak::within_limit`]). The objective
+//! the limits. A candidate counts when it plans and passes
+//! [`check`](super::check), whose `load` check holds every servo within
+//! its allowance (`max_load_fraction`). The objective
 //! orders them; ties keep grid order, so the result does not depend on the
 //! number of threads.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::check::{ServoLoadPeak, max_servo_load};
+use super::check::ServoLoadPeak;
 use super::{
     FrameCounts, GaitSpec, IssueKind, NeutralRule, PushStyle, ServoTiming, Timing, check, plan,
 };
@@ -241,7 +241,7 @@ pub const SCREEN_FRAMES: FrameCounts = FrameCounts {
 };
 
 /// The checks whose result depends on the path alone, not on its timing.
-pub const PATH_CHECKS: [IssueKind; 7] = [
+pub const PATH_CHECKS: [IssueKind; 8] = [
     IssueKind::Plan,
     IssueKind::OutOfReach,
     IssueKind::JointLimit,
@@ -249,6 +249,7 @@ pub const PATH_CHECKS: [IssueKind; 7] = [
     IssueKind::Slip,
     IssueKind::Stride,
     IssueKind::Margin,
+    IssueKind::ServoLoad,
 ];
 
 /// The first, cheap look at a candidate: its path planned with uniform
@@ -256,9 +257,9 @@ pub const PATH_CHECKS: [IssueKind; 7] = [
 /// to matter, and checked (after a quicker test of its sways,
 /// [`first_sway_shortfall`](super::plan::first_sway_shortfall)). A
 /// candidate whose path fails a [`PATH_CHECKS`]
-/// check there, or asks a servo for more than its load allowance, has a
-/// path that fails somewhere, whatever its timing; servo timing (several times slower
-/// to plan) is spent only on the others. `None` when it passes.
+/// check there (a servo over its load allowance among them) has a path
+/// that fails somewhere, whatever its timing; servo timing (several times
+/// slower to plan) is spent only on the others. `None` when it passes.
 pub fn screen(robot: &Robot, spec: &GaitSpec, index: usize) -> Option<Evaluation> {
     let dropped = |outcome| Evaluation {
         index,
@@ -281,10 +282,7 @@ pub fn screen(robot: &Robot, spec: &GaitSpec, index: usize) -> Option<Evaluation
     let mut e = evaluate(robot, &quick, index);
     let fails = match &e.outcome {
         Err(_) => true,
-        Ok(s) => {
-            s.failed.iter().any(|k| PATH_CHECKS.contains(k))
-                || s.load.is_some_and(|l| !l.within_limit())
-        }
+        Ok(s) => s.failed.iter().any(|k| PATH_CHECKS.contains(k)),
     };
     fails.then(|| {
         e.spec = spec.clone();
@@ -315,10 +313,10 @@ pub struct Scores {
 }
 
 impl Scores {
-    /// True when every check passed and every servo is within its
-    /// allowance.
+    /// True when every check passed (every servo within its allowance
+    /// among them).
     pub fn passes(&self) -> bool {
-        self.failed.is_empty() && self.load.is_none_or(|l| l.within_limit())
+        self.failed.is_empty()
     }
 }
 
@@ -349,7 +347,7 @@ pub fn evaluate(robot: &Robot, spec: &GaitSpec, index: usize) -> Evaluation {
             frames: table.frames.len(),
             min_margin_mm: report.min_margin.0,
             min_zmp_margin_mm: report.min_zmp_margin.0,
-            load: max_servo_load(robot, &table),
+            load: report.max_servo_load,
             failed,
         }
     });
@@ -372,8 +370,8 @@ pub struct TuneReport {
     pub screened_out: usize,
     /// The candidates that pass, best first.
     pub ranked: Vec<Evaluation>,
-    /// Why the others fail: each check's name (`load` for a servo over its
-    /// allowance, `plan` also for a candidate that cannot be planned) with
+    /// Why the others fail: each check's name (`plan` also for a candidate
+    /// that cannot be planned) with
     /// the number of candidates it fails, most first.
     pub failures: Vec<(&'static str, usize)>,
 }
@@ -470,9 +468,6 @@ fn failure_counts(all: &[Evaluation]) -> Vec<(&'static str, usize)> {
                     .filter(|k| !e.screened_out || PATH_CHECKS.contains(k))
                 {
                     add(k.name());
-                }
-                if s.load.is_some_and(|l| !l.within_limit()) {
-                    add("load");
                 }
             }
         }

@@ -50,7 +50,7 @@ pub struct TableFrame {
     /// Static stability margin of the CoM over the stance feet (mm).
     pub stability_margin_mm: f64,
     /// Per leg, the hip (coxa axis), femur joint, knee and foot in the body
-    /// frame (mm), from FK of `joints_rad`, for drawings; `None` where the
+    /// frame (mm), from FK of the planned angles, for drawings; `None` where the
     /// leg has no angles. Not part of the JSON document.
     pub skeleton_body_mm: [Option<[Point3<f64>; 4]>; 4],
 }
