@@ -12,15 +12,16 @@ obstacle:
   clear_cm: 30
 
 # Tried in order while the path stays blocked; each step walks at most
-# `cycles` gait cycles (one cycle = one stride, 129 mm with the shipped
-# gaits). With until_clear the step ends once the path is clear (plus
-# after_clear_cycles); without it, it always walks its cycles.
-# Left first, then right (back past the start and as far again on the other
-# side), then back away.
+# `cycles` gait cycles (one cycle = one stride: 81.1 mm left and backward,
+# 103.6 mm right and forward with the shipped gaits). With until_clear the
+# step ends once the path is clear (plus after_clear_cycles); without it,
+# it always walks its cycles.
+# Left first (405 mm), then right (829 mm: back past the start and about as
+# far again on the other side), then back away (243 mm).
 avoid:
-  - {gait: left, cycles: 3, until_clear: true}
-  - {gait: right, cycles: 6, until_clear: true}
-  - {gait: backward, cycles: 2, until_clear: false}
+  - {gait: left, cycles: 5, until_clear: true}
+  - {gait: right, cycles: 8, until_clear: true}
+  - {gait: backward, cycles: 3, until_clear: false}
 
 # Cycles an avoidance gait keeps walking after the sensor sees the path
 # clear, so that the body and the legs, not just the sensor, pass the

@@ -320,7 +320,7 @@ fn the_budget_fails_the_export_before_anything_is_written() {
     let err = export(&robot(), &robot_source(), &shipped(), &opts, &mut |_| {}).unwrap_err();
     assert!(
         err.to_string().contains(
-            "gait 'backward': the c payload is 3456 bytes, over the budget of 3000 bytes"
+            "gait 'backward': the c payload is 5856 bytes, over the budget of 3000 bytes"
         ),
         "{err}"
     );
@@ -357,13 +357,25 @@ fn a_pulse_outside_the_servo_range_is_an_error_not_a_clamp() {
 }
 
 /// A small real table for the exhaustive corruption tests.
-fn small_table() -> Vec<u8> {
-    let dir = tempfile::tempdir().unwrap();
+/// The shipped forward gait (sag-compensated) with 3 frames per swing, one
+/// push and one sway frame, uniformly timed over its old 10 s cycle: 20
+/// frames.
+fn small_spec() -> spider_kit::gait::GaitSpec {
     let mut spec = shipped()[1].spec.clone();
+    assert_eq!(spec.name, "forward");
+    spec.timing = spider_kit::gait::Timing::Uniform {
+        cycle_time_ms: 10_000.0,
+    };
     spec.frames.swing = 3;
     spec.frames.push = 1;
     spec.frames.sway = 1;
     spec.max_joint_step_deg = 180.0;
+    spec
+}
+
+fn small_table() -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = small_spec();
     let gaits = [GaitSource {
         path: PathBuf::from("small.yaml"),
         spec,
@@ -381,6 +393,11 @@ fn small_table() -> Vec<u8> {
 #[test]
 fn the_spider_table_fixture_is_what_the_exporter_writes() {
     let fixture = root().join("crates/spider-table/tests/fixtures/forward-small.bin");
+    // SPIDER_KIT_WRITE_FIXTURE=1 rewrites it (docs/testing.md), after a
+    // deliberate change of the shipped forward gait.
+    if std::env::var_os("SPIDER_KIT_WRITE_FIXTURE").is_some() {
+        std::fs::write(&fixture, small_table()).unwrap();
+    }
     assert_eq!(small_table(), std::fs::read(fixture).unwrap());
     assert!(decode(&small_table()).is_ok());
 }
@@ -513,11 +530,7 @@ int main(void) {
 #[test]
 fn exporter_outputs_are_stable() {
     let dir = tempfile::tempdir().unwrap();
-    let mut spec = shipped()[1].spec.clone();
-    spec.frames.swing = 3;
-    spec.frames.push = 1;
-    spec.frames.sway = 1;
-    spec.max_joint_step_deg = 180.0;
+    let mut spec = small_spec();
     spec.name = "tiny".to_string();
     let gaits = [GaitSource {
         path: PathBuf::from("tiny.yaml"),

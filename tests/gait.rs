@@ -93,17 +93,23 @@ fn every_joint_is_inside_its_limits_and_fk_gives_the_feet() {
         for f in &table.frames {
             for leg in LegId::ALL {
                 let l = robot.leg(leg);
-                let q = f.joints_rad[leg.index()].unwrap_or_else(|| {
+                let command = f.joints_rad[leg.index()].unwrap_or_else(|| {
                     panic!("{} frame {}: {leg} has no angles", spec.name, f.index)
                 });
-                for (j, (limits, qj)) in l.limits.iter().zip(q).enumerate() {
-                    assert!(
-                        limits.contains(qj),
-                        "{} frame {} {leg} q{}",
-                        spec.name,
-                        f.index,
-                        j + 1
-                    );
+                // The shipped gaits are sag-compensated: the table holds
+                // commands, and the plan is the command less the offset.
+                assert!(f.sag_offset_rad.is_some(), "{}", spec.name);
+                let q = f.planned_rad()[leg.index()].unwrap();
+                for angles in [command, q] {
+                    for (j, (limits, qj)) in l.limits.iter().zip(angles).enumerate() {
+                        assert!(
+                            limits.contains(qj),
+                            "{} frame {} {leg} q{}",
+                            spec.name,
+                            f.index,
+                            j + 1
+                        );
+                    }
                 }
                 let fk_body = l.body_from_leg_point(&foot_leg(l, &q));
                 let err = (fk_body - f.feet_body_mm[leg.index()]).norm();
@@ -292,8 +298,16 @@ fn one_cycle_advances_the_body_by_one_stride_and_restores_the_pose() {
             .filter(|f| f.phase == Phase::Push)
             .count();
         assert!(pushes > 0);
+        // Servo-timed: each push gets at least the file's frames.
+        let stretches = table
+            .frames
+            .iter()
+            .zip(table.frames.iter().skip(1).chain(table.frames.first()))
+            .filter(|(a, b)| a.phase == Phase::Push && b.phase != Phase::Push)
+            .count();
         if spec.push == PushStyle::Shared {
-            assert_eq!(pushes as u32, 4 * spec.frames.push);
+            assert_eq!(stretches, 4, "{}", spec.name);
+            assert!(pushes as u32 >= 4 * spec.frames.push, "{}", spec.name);
         }
     }
 }
@@ -348,8 +362,11 @@ fn generation_is_deterministic() {
 
 // ---- gait-file errors -------------------------------------------------
 
-fn shipped_forward_with(from: &str, to: &str) -> String {
-    let text = std::fs::read_to_string(root().join("gaits/forward.yaml")).unwrap();
+/// The first shipped forward gait (docs/examples/forward-paper-stance.yaml,
+/// uniform timing and every field spelled out) with `from` replaced.
+fn paper_stance_forward_with(from: &str, to: &str) -> String {
+    let text =
+        std::fs::read_to_string(root().join("docs/examples/forward-paper-stance.yaml")).unwrap();
     assert_eq!(text.matches(from).count(), 1, "'{from}' must occur once");
     text.replacen(from, to, 1)
 }
@@ -471,7 +488,7 @@ fn bad_gait_files_name_file_line_and_problem() {
         ),
     ];
     for (from, to, at, want) in cases {
-        let text = shipped_forward_with(from, to);
+        let text = paper_stance_forward_with(from, to);
         let msg = gait_error(&text);
         let line = line_of(&text, at);
         assert!(
@@ -480,7 +497,7 @@ fn bad_gait_files_name_file_line_and_problem() {
         );
         assert!(msg.contains(want), "{to}: {msg}");
     }
-    let missing = shipped_forward_with("min_stability_margin_mm: 15\n", "");
+    let missing = paper_stance_forward_with("min_stability_margin_mm: 15\n", "");
     assert!(gait_error(&missing).contains("missing field `min_stability_margin_mm`"));
     for junk in ["", "[1, 2]", "name: [", "\u{0}"] {
         assert!(gait_error(junk).starts_with("gaits/bad.yaml:"), "{junk:?}");
@@ -490,20 +507,22 @@ fn bad_gait_files_name_file_line_and_problem() {
 #[test]
 fn an_unreachable_stance_height_is_a_plan_error() {
     let robot = shipped_robot();
-    let text = shipped_forward_with("stance_height_mm: -110", "stance_height_mm: -400");
+    let text = paper_stance_forward_with("stance_height_mm: -110", "stance_height_mm: -400");
     let spec = gait::load_str(&text, Path::new("x.yaml")).unwrap();
     let err = gait::plan(&robot, &spec).unwrap_err().to_string();
     assert!(
-        err.contains("gait 'forward': Leg1 (FR): the line's base point"),
+        err.contains("gait 'forward-paper-stance': Leg1 (FR): the line's base point"),
         "{err}"
     );
     assert!(err.contains("change stance_height_mm"), "{err}");
 }
 
-/// The static servo load reported by `spider-gait check` (docs/gaits.md
-/// "Servo load"): the shipped forward gait holds its FL femur at the stall
-/// torque on three feet; the paper's plain sequence, on its frames that
-/// stand, needs more than the stall torque.
+/// The static servo load (docs/gaits.md "Servo load"): the shipped forward
+/// gait asks its FL femur for 76 % of the stall torque, within the 80 %
+/// allowance; the first shipped one (-110 mm stance) held it at the stall
+/// torque on three feet and fails the `load` check there; the paper's
+/// plain sequence, on its frames that stand, needs more than the stall
+/// torque.
 #[test]
 fn servo_load_figures_of_the_shipped_forward_gait_and_the_plain_sequence() {
     use spider_kit::gait::check::max_servo_load;
@@ -512,10 +531,36 @@ fn servo_load_figures_of_the_shipped_forward_gait_and_the_plain_sequence() {
     let peak = max_servo_load(&robot, &forward).expect("frames stand");
     assert_eq!(
         (peak.frame, peak.leg, peak.joint),
+        (40, LegId::FrontLeft, 2)
+    );
+    assert!((peak.torque_nm - 0.84).abs() < 0.005, "{peak:?}");
+    assert!(peak.within_limit() && peak.fraction > 0.75, "{peak:?}");
+    let first = plan_file(&robot, "docs/examples/forward-paper-stance.yaml");
+    let peak = max_servo_load(&robot, &first).expect("frames stand");
+    assert_eq!(
+        (peak.frame, peak.leg, peak.joint),
         (25, LegId::FrontLeft, 2)
     );
     assert!((peak.torque_nm - 1.10).abs() < 0.005, "{peak:?}");
     assert!((peak.fraction - peak.torque_nm / 1.1).abs() < 1e-12);
+    let report = gait::check(&robot, &first);
+    let over: Vec<usize> = report
+        .issues
+        .iter()
+        .filter(|i| i.kind == gait::IssueKind::ServoLoad)
+        .map(|i| i.frame.unwrap())
+        .collect();
+    assert_eq!(over.len(), report.issues.len(), "{:#?}", report.issues);
+    assert!(over.contains(&25), "{over:?}");
+    // Every frame named holds a servo over its allowance, and no other.
+    for f in &first.frames {
+        let one = GaitTable {
+            frames: vec![f.clone()],
+            ..first.clone()
+        };
+        let used = max_servo_load(&robot, &one).map_or(0.0, |p| p.fraction / p.limit_fraction);
+        assert_eq!(used > 1.0, over.contains(&f.index), "frame {}", f.index);
+    }
     let plain = plan_file(&robot, "docs/examples/paper-plain-forward.yaml");
     let peak = max_servo_load(&robot, &plain).expect("some frames stand");
     assert_eq!(
@@ -525,12 +570,12 @@ fn servo_load_figures_of_the_shipped_forward_gait_and_the_plain_sequence() {
     assert!((peak.torque_nm - 1.23).abs() < 0.005, "{peak:?}");
 }
 
-/// docs/gaits.md#sag: the shipped forward gait keeps 29.4 mm of its 40 mm
-/// lift with the servos sagging; compensated, all of it.
+/// docs/gaits.md#sag: the first shipped forward gait keeps 29.4 mm of its
+/// 40 mm lift with the servos sagging; compensated, all of it.
 #[test]
-fn sag_figures_of_the_shipped_forward_gait_and_its_compensated_twin() {
+fn sag_figures_of_the_first_shipped_forward_gait_and_its_compensated_twin() {
     let robot = shipped_robot();
-    let forward = plan_file(&robot, "gaits/forward.yaml");
+    let forward = plan_file(&robot, "docs/examples/forward-paper-stance.yaml");
     let report = gait::check(&robot, &forward);
     let sag = report.sag.expect("frames stand");
     let (mm, planned, frame, leg) = sag.min_clearance.expect("carry frames");
@@ -547,10 +592,18 @@ fn sag_figures_of_the_shipped_forward_gait_and_its_compensated_twin() {
     assert_eq!(sag.required_clearance_mm, 10.0);
     assert!(forward.frames.iter().all(|f| f.sag_offset_rad.is_none()));
 
-    let compensated = compensated("forward", "");
+    let compensated = compensated("docs/examples/forward-paper-stance.yaml", "");
     let table = gait::plan(&robot, &compensated).unwrap();
     let report = gait::check(&robot, &table);
-    assert!(report.passed(), "{:#?}", report.issues);
+    // At the -110 mm stance, only the servo load check fails.
+    assert!(
+        report
+            .issues
+            .iter()
+            .all(|i| i.kind == gait::IssueKind::ServoLoad),
+        "{:#?}",
+        report.issues
+    );
     let (mm, planned, _, _) = report.sag.unwrap().min_clearance.unwrap();
     assert!((mm - planned).abs() < 1e-6, "{mm} of {planned}");
     // The same feet, other angles: the commands less their offsets are the
@@ -568,12 +621,25 @@ fn sag_figures_of_the_shipped_forward_gait_and_its_compensated_twin() {
     }
 }
 
-/// The shipped gait file `name` with `sag_compensation: true` (and
-/// `extra`).
-fn compensated(name: &str, extra: &str) -> GaitSpec {
-    let text = std::fs::read_to_string(root().join(format!("gaits/{name}.yaml"))).unwrap();
+/// The gait file `rel` with `sag_compensation: true` in place of any
+/// setting of its own (and `extra`).
+fn compensated(rel: &str, extra: &str) -> GaitSpec {
+    let text = std::fs::read_to_string(root().join(rel)).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("sag_compensation:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     let text = format!("{text}sag_compensation: true\n{extra}");
     gait::load_str(&text, Path::new("compensated.yaml")).unwrap()
+}
+
+/// The gait file `rel` with `sag_compensation: false`.
+fn uncompensated(rel: &str) -> GaitSpec {
+    let text = std::fs::read_to_string(root().join(rel)).unwrap();
+    assert_eq!(text.matches("sag_compensation: true\n").count(), 1);
+    let text = text.replace("sag_compensation: true\n", "sag_compensation: false\n");
+    gait::load_str(&text, Path::new("uncompensated.yaml")).unwrap()
 }
 
 /// Servos a third as stiff sag the forward gait's swing feet below the
@@ -588,7 +654,7 @@ fn soft_servos_fail_the_sag_check_and_compensation_restores_the_clearance() {
             d.stiffness_nm_per_deg /= 3.0;
         }
     }
-    let table = plan_file(&robot, "gaits/forward.yaml");
+    let table = gait::plan(&robot, &uncompensated("gaits/forward.yaml")).unwrap();
     let report = gait::check(&robot, &table);
     let sags: Vec<_> = report
         .issues
@@ -607,7 +673,7 @@ fn soft_servos_fail_the_sag_check_and_compensation_restores_the_clearance() {
         assert!(table.frames[i.frame.unwrap()].phase == Phase::Carry, "{i}");
     }
 
-    let spec = compensated("forward", "");
+    let spec = compensated("gaits/forward.yaml", "");
     let table = gait::plan(&robot, &spec).unwrap();
     let report = gait::check(&robot, &table);
     assert!(report.passed(), "{:#?}", report.issues);
@@ -674,13 +740,18 @@ fn plan_file(robot: &Robot, rel: &str) -> GaitTable {
     gait::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The shipped gait file `name` with servo timing in place of its frames
-/// and cycle time (`extra` added at the end).
+/// The shipped gait file `name` without sag compensation and with servo
+/// timing at 60 % of the limits in place of its own (`extra` added at the
+/// end).
 fn servo_timed(name: &str, extra: &str) -> GaitSpec {
     let text = std::fs::read_to_string(root().join(format!("gaits/{name}.yaml"))).unwrap();
     let text: String = text
         .lines()
-        .filter(|l| !l.starts_with("frames:") && !l.starts_with("cycle_time_ms:"))
+        .filter(|l| {
+            !["frames:", "cycle_time_ms:", "timing:", "sag_compensation:"]
+                .iter()
+                .any(|field| l.starts_with(field))
+        })
         .map(|l| format!("{l}\n"))
         .collect();
     let text = format!("{text}timing: {{frame_period_ms: 20, limit_fraction: 0.6}}\n{extra}");
@@ -724,12 +795,13 @@ fn assert_within_servo_limits(robot: &Robot, table: &GaitTable, fraction: f64) {
 #[test]
 fn servo_timing_keeps_every_joint_within_its_share_of_the_limits() {
     let robot = shipped_robot();
-    // docs/gaits.md#servo-timing: the cycle times at 60 % of the limits.
+    // The shipped gaits' cycle times at 60 % of the limits (45 % shipped),
+    // uncompensated.
     for (name, cycle_ms) in [
-        ("forward", 6520.0),
-        ("backward", 6440.0),
-        ("left", 6820.0),
-        ("right", 6620.0),
+        ("forward", 4980.0),
+        ("backward", 3940.0),
+        ("left", 4000.0),
+        ("right", 5000.0),
     ] {
         let spec = servo_timed(name, "");
         let table = gait::plan(&robot, &spec).unwrap();
@@ -761,7 +833,13 @@ fn servo_timing_figures_of_the_forward_gait() {
     }
     let t80 = gait::plan(&robot, &faster).unwrap();
     assert_eq!(t80.cycle_time_ms, 5180.0);
-    assert!(gait::check(&robot, &t80).passed());
+    // At the -110 mm stance it fails only the servo load check.
+    let issues = gait::check(&robot, &t80).issues;
+    assert!(!issues.is_empty());
+    assert!(
+        issues.iter().all(|i| i.kind == gait::IssueKind::ServoLoad),
+        "{issues:#?}"
+    );
     assert_within_servo_limits(&robot, &t80, 0.8);
 }
 
@@ -788,9 +866,11 @@ fn a_cycle_time_with_servo_timing_is_a_floor() {
 #[test]
 fn transitions_between_servo_timed_gaits_pass_their_checks() {
     let robot = shipped_robot();
+    // Compensated, as shipped: uncompensated at 60 %, left-to-forward's
+    // Leg2 would sag to 8.8 mm of its 24 mm lift (the `sag` check).
     let specs: Vec<GaitSpec> = ["forward", "left", "backward"]
         .iter()
-        .map(|n| servo_timed(n, ""))
+        .map(|n| servo_timed(n, "sag_compensation: true\n"))
         .collect();
     let tables: Vec<GaitTable> = specs
         .iter()
@@ -859,13 +939,13 @@ fn servo_timing_fields_are_checked() {
     );
     // Without timing, frames and cycle_time_ms are required, and the error
     // says what else would do.
-    let no_frames = shipped_forward_with("frames: {swing: 20, push: 8, sway: 8}\n", "");
+    let no_frames = paper_stance_forward_with("frames: {swing: 20, push: 8, sway: 8}\n", "");
     let msg = gait_error(&no_frames);
     assert!(
         msg.contains("missing field `frames`; give the frames per phase, or `timing`"),
         "{msg}"
     );
-    let no_cycle = shipped_forward_with("cycle_time_ms: 10000\n", "");
+    let no_cycle = paper_stance_forward_with("cycle_time_ms: 10000\n", "");
     let msg = gait_error(&no_cycle);
     assert!(msg.starts_with("gaits/bad.yaml:"), "{msg}");
     assert!(
@@ -879,7 +959,7 @@ fn issue_kinds_have_the_documented_names() {
     use gait::IssueKind::*;
     let names: Vec<&str> = [
         Plan, OutOfReach, JointLimit, FkMismatch, Slip, Stride, Margin, Zmp, JointSpeed,
-        JointAccel, JointStep, Sag,
+        JointAccel, JointStep, ServoLoad, Sag,
     ]
     .iter()
     .map(|k| k.name())
@@ -889,7 +969,7 @@ fn issue_kinds_have_the_documented_names() {
         names,
         [
             "plan", "reach", "limits", "fk", "slip", "stride", "margin", "zmp", "speed", "accel",
-            "step", "sag"
+            "step", "load", "sag"
         ]
     );
 }
@@ -939,7 +1019,7 @@ fn transitions_join_only_gaits_of_one_stance_and_names_that_fit() {
     assert!(e.to_string().contains("longer than 31 bytes"), "{e}");
 }
 
-/// A small grid around the shipped forward gait (the full one is run by
+/// A small grid around the first shipped forward gait (the full one is run by
 /// `spider-gait tune` and its bench): three stance heights, two lifts,
 /// both push styles, sway on and off.
 fn small_space(robot: &Robot, base: &GaitSpec) -> gait::tune::SearchSpace {
@@ -962,7 +1042,7 @@ fn small_space(robot: &Robot, base: &GaitSpec) -> gait::tune::SearchSpace {
 fn tune_ranks_exactly_the_candidates_that_pass_fastest_first_on_any_thread_count() {
     use gait::tune::{Objective, evaluate, tune};
     let robot = shipped_robot();
-    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let base = gait::load(&root().join("docs/examples/forward-paper-stance.yaml")).unwrap();
     let space = small_space(&robot, &base);
     assert_eq!(space.len(), 24);
     let one = tune(&robot, &base, &space, Objective::Speed, 1, &|_| {});
@@ -998,8 +1078,9 @@ fn tune_ranks_exactly_the_candidates_that_pass_fastest_first_on_any_thread_count
         .map(|e| e.passing().unwrap().speed_mm_s)
         .collect();
     assert!(speeds.windows(2).all(|w| w[0] >= w[1]), "{speeds:?}");
-    // The shipped stance (-110 mm) holds a femur at the stall torque: no
-    // candidate at it passes, and the file as given is over its allowance.
+    // The first shipped stance (-110 mm) holds a femur at the stall torque:
+    // no candidate at it passes, and the file as given is over its
+    // allowance.
     assert!(one.ranked.iter().all(|e| e.spec.stance_height_mm != -110.0));
     let base_load = one.base.outcome.as_ref().unwrap().load.unwrap();
     assert!(!base_load.within_limit(), "{base_load:?}");
@@ -1012,7 +1093,7 @@ fn tune_ranks_exactly_the_candidates_that_pass_fastest_first_on_any_thread_count
 fn tune_figures_of_the_small_grid_around_the_forward_gait() {
     use gait::tune::{Objective, tune};
     let robot = shipped_robot();
-    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let base = gait::load(&root().join("docs/examples/forward-paper-stance.yaml")).unwrap();
     let report = tune(
         &robot,
         &base,
@@ -1044,7 +1125,7 @@ fn tune_figures_of_the_small_grid_around_the_forward_gait() {
 #[test]
 fn the_first_sway_shortfall_is_the_plans_first_note() {
     let robot = shipped_robot();
-    let base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let base = gait::load(&root().join("docs/examples/forward-paper-stance.yaml")).unwrap();
     let mut short = 0;
     for (h, reach) in [
         (-110.0, 130.0),

@@ -156,7 +156,9 @@ fn gait_is_sane(robot: &Robot, spec: &gait::GaitSpec) -> Result<(), TestCaseErro
         for p in f.feet_body_mm.iter().chain(&f.feet_world_mm) {
             prop_assert!(p.iter().all(|v| v.is_finite()), "frame {}", f.index);
         }
-        for (leg, q) in LegId::ALL.iter().zip(f.joints_rad) {
+        // A sag-compensated frame's angles are commands: its plan (the
+        // command less the offset) lands on the foot.
+        for (leg, q) in LegId::ALL.iter().zip(f.planned_rad()) {
             let Some(q) = q else { continue };
             let l = robot.leg(*leg);
             let miss =

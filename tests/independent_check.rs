@@ -168,19 +168,24 @@ fn the_documented_margins_are_what_the_tables_hold() {
         let spec = gait::load(&root().join(file)).unwrap();
         serde_json::to_value(gait::plan(&robot, &spec).unwrap().document()).unwrap()
     };
-    // README and docs/gaits.md: forward keeps 15.1 mm, at frame 44 (the
-    // lift of Leg3).
-    let forward = checker::check(
-        &independent,
-        &plan("gaits/forward.yaml"),
-        checker::Kind::Cycle,
-    );
-    assert!(
-        (forward.min_margin.0 - 15.1).abs() < 0.05,
-        "{:?}",
-        forward.min_margin
-    );
-    assert_eq!(forward.min_margin.1, 44);
+    // README and docs/gaits.md: forward keeps 15.3 mm, at frame 74 (the
+    // lift of Leg3); the first shipped forward gait kept 15.1 mm at frame
+    // 44 (the lift of Leg3 too).
+    for (file, mm, frame) in [
+        ("gaits/forward.yaml", 15.3, 74),
+        ("docs/examples/forward-paper-stance.yaml", 15.1, 44),
+    ] {
+        let table = plan(file);
+        let found = checker::check(&independent, &table, checker::Kind::Cycle);
+        assert!(
+            (found.min_margin.0 - mm).abs() < 0.05,
+            "{file}: {:?}",
+            found.min_margin
+        );
+        assert_eq!(found.min_margin.1, frame, "{file}");
+        assert_eq!(table["frames"][frame]["phase"], "lift", "{file}");
+        assert_eq!(table["frames"][frame]["swing_leg"], 3, "{file}");
+    }
     // The paper's plain sequence tips by 56.9 mm when Leg1 lifts.
     let plain = plan("docs/examples/paper-plain-forward.yaml");
     let found = checker::check(&independent, &plain, checker::Kind::Cycle);
@@ -211,7 +216,7 @@ struct Broken {
 fn broken(break_it: impl FnOnce(&mut Value, &checker::Robot, usize)) -> Broken {
     let robot = shipped_robot();
     let independent = checker::Robot::from_json(&robot_json(&robot));
-    let spec = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let spec = broken_spec();
     let mut doc = serde_json::to_value(gait::plan(&robot, &spec).unwrap().document()).unwrap();
     // A carry frame of Leg1: Leg1 in the air, the other three down.
     let k = doc["frames"]
@@ -257,8 +262,15 @@ fn assert_rejected(b: &Broken, kind: IssueKind, frame: Option<usize>, checker_sa
         Some(f) => format!("FAIL {} frame {f}", kind.name()),
         None => format!("FAIL {}", kind.name()),
     };
+    // The CLI lists the first 12 failures; its last line counts them per
+    // kind.
+    let counted = b.cli_stdout.lines().any(|l| {
+        let k = kind.name();
+        l.trim_start().starts_with("FAILED:")
+            && (l.contains(&format!("({k} ")) || l.contains(&format!(", {k} ")))
+    });
     assert!(
-        b.cli_stdout.contains(&line),
+        b.cli_stdout.contains(&line) || (frame.is_none() && counted),
         "{line} not in\n{}",
         b.cli_stdout
     );
@@ -304,11 +316,21 @@ fn a_foot_out_of_reach_is_rejected() {
     assert_rejected(&b, IssueKind::OutOfReach, Some(b_frame()), "reach frame");
 }
 
-/// The frame every negative case breaks (Leg1's first carry frame of the
-/// shipped forward gait).
+/// The gait every negative case breaks: the shipped forward gait without
+/// sag compensation, so that a frame's angles are its feet's IK and a test
+/// can move a foot by setting both.
+fn broken_spec() -> gait::GaitSpec {
+    let mut spec = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    assert!(spec.sag_compensation);
+    spec.sag_compensation = false;
+    spec
+}
+
+/// The frame every negative case breaks (Leg1's first carry frame of
+/// [`broken_spec`]).
 fn b_frame() -> usize {
     let robot = shipped_robot();
-    let spec = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    let spec = broken_spec();
     let t = gait::plan(&robot, &spec).unwrap();
     t.frames
         .iter()
@@ -387,19 +409,23 @@ fn a_joint_faster_than_its_servo_is_rejected() {
 
 #[test]
 fn a_joint_accelerating_faster_than_its_servo_is_rejected() {
-    // 1.4 times the pace: the fastest joint moves at 1.4 × 190 = 267 deg/s,
-    // under its 300 deg/s, but accelerates at 1.96 × 3672 = 7197 deg/s^2,
-    // above its 6000.
+    // 1.8 times the pace: the fastest joint moves at 1.8 × 135 = 243 deg/s,
+    // under its 300 deg/s, but accelerates at 3.24 × 2622 = 8495 deg/s^2,
+    // above its 6000. (The body's accelerations grow as much, so the
+    // zero-moment point leaves the support too.)
     let b = broken(|doc, _, _| {
         let p = doc["frame_period_ms"].as_f64().unwrap();
-        doc["frame_period_ms"] = serde_json::json!(p / 1.4);
+        doc["frame_period_ms"] = serde_json::json!(p / 1.8);
     });
     assert_rejected(&b, IssueKind::JointAccel, None, "accel frame");
     assert!(
-        b.issues.iter().all(|(k, _)| *k == IssueKind::JointAccel),
+        b.issues
+            .iter()
+            .all(|(k, _)| matches!(k, IssueKind::JointAccel | IssueKind::Zmp)),
         "{:?}",
         b.issues
     );
+    assert!(!b.checker.iter().any(|p| p.starts_with("speed frame")));
 }
 
 #[test]

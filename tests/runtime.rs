@@ -782,20 +782,20 @@ fn in_the_corridor_the_robot_reaches_the_goal_without_touching_an_obstacle() {
     let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
     assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
     assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
-    // README and docs/controller.md: the goal after 297.6 s, 4287 frames,
-    // 7475 mm walked, the box seen at 25.1 cm and passed at 77.2 mm.
+    // README and docs/controller.md: the goal after 220.5 s, 11024 frames,
+    // 7959 mm walked, the box seen at 22.4 cm and passed at 72.6 mm.
     let (clearance, name) = r.min_clearance_mm.clone().unwrap();
-    assert!((clearance - 77.2).abs() < 0.05, "{clearance}");
+    assert!((clearance - 72.6).abs() < 0.05, "{clearance}");
     assert_eq!(name, "box");
     assert_eq!(
         (r.run.end_us as f64 / 1e5).round(),
-        2976.0,
+        2205.0,
         "{} us",
         r.run.end_us
     );
-    assert_eq!(r.run.frames, 4287);
-    assert!((r.distance_mm - 7475.0).abs() < 0.5, "{}", r.distance_mm);
-    assert!((r.min_sensor_distance_cm.unwrap() - 25.1).abs() < 0.05);
+    assert_eq!(r.run.frames, 11024);
+    assert!((r.distance_mm - 7959.0).abs() < 0.5, "{}", r.distance_mm);
+    assert!((r.min_sensor_distance_cm.unwrap() - 22.4).abs() < 0.05);
     // It had to go around the box, to the left only.
     let used: Vec<Gait> = r.gaits_used.iter().copied().collect();
     assert_eq!(used, [Gait::Forward, Gait::Left]);
@@ -817,18 +817,18 @@ fn in_the_dead_end_the_robot_backs_away_and_keeps_its_distance() {
         "closest {closest} cm, stride {stride_cm} cm"
     );
     assert_eq!(r.outcome, Outcome::Stopped);
-    // docs/controller.md: stopped after 211.6 s, 2992 frames, the sensor's
-    // closest 20.9 cm, the footprint's 35.2 mm from the end wall.
+    // docs/controller.md: stopped after 157.2 s, 7860 frames, the sensor's
+    // closest 23.5 cm, the footprint's 88.6 mm from the end wall.
     assert_eq!(
         (r.run.end_us as f64 / 1e5).round(),
-        2116.0,
+        1572.0,
         "{} us",
         r.run.end_us
     );
-    assert_eq!(r.run.frames, 2992);
-    assert!((closest - 20.9).abs() < 0.05, "{closest}");
+    assert_eq!(r.run.frames, 7860);
+    assert!((closest - 23.5).abs() < 0.05, "{closest}");
     let (clearance, name) = r.min_clearance_mm.clone().unwrap();
-    assert!((clearance - 35.2).abs() < 0.05, "{clearance}");
+    assert!((clearance - 88.6).abs() < 0.05, "{clearance}");
     assert_eq!(name, "end wall");
 }
 
@@ -915,11 +915,17 @@ fn the_c_loop_in_the_controller_docs_compiles_and_plays_the_transitions() {
         col("left"),
         col("left-to-forward"),
     );
-    // The obstacle appears at tick 200 (in forward's second cycle): forward
-    // finishes that cycle, then the transition plays in full, then left.
+    // The obstacle appears at tick 200 (in forward's first cycle of 315
+    // frames): forward finishes that cycle, then the transition plays in
+    // full, then left.
     let n = fwd.len();
+    let cycles = 200 / n + 1;
+    assert!(
+        cycles * n + f2l.len() + 2 * left.len() + l2f.len() < 1500,
+        "the script ends before forward walks again"
+    );
     let mut expected: Vec<i32> = Vec::new();
-    expected.extend(fwd.iter().cycle().take(2 * n));
+    expected.extend(fwd.iter().cycle().take(cycles * n));
     expected.extend(&f2l);
     // Blocked until tick 700: left walks until a cycle without an obstacle.
     let mut tick = expected.len();
@@ -958,8 +964,8 @@ fn changes(events: &[Event]) -> Vec<(u64, &'static str)> {
         .collect()
 }
 
-/// Always blocked: the policy's steps walk exactly their cycles (left 3,
-/// right 6, backward 2), each after its transition, then the controller
+/// Always blocked: the policy's steps walk exactly their cycles (left 5,
+/// right 8, backward 3), each after its transition, then the controller
 /// stops.
 #[test]
 fn each_avoidance_step_walks_exactly_its_cycles() {
@@ -970,7 +976,7 @@ fn each_avoidance_step_walks_exactly_its_cycles() {
             .iter()
             .map(|s| (s.gait, s.cycles))
             .collect::<Vec<_>>(),
-        [(Gait::Left, 3), (Gait::Right, 6), (Gait::Backward, 2)]
+        [(Gait::Left, 5), (Gait::Right, 8), (Gait::Backward, 3)]
     );
     let cycle = |g: Gait| table_us(set.gait(g).unwrap());
     let via = |a: Gait, b: Gait| table_us(set.transition(a, b).unwrap());
@@ -979,9 +985,9 @@ fn each_avoidance_step_walks_exactly_its_cycles() {
     let r = replay(&trace, p);
     let c = changes(&r.events);
     let t1 = cycle(Gait::Forward);
-    let t2 = t1 + via(Gait::Forward, Gait::Left) + 3 * cycle(Gait::Left);
-    let t3 = t2 + via(Gait::Left, Gait::Right) + 6 * cycle(Gait::Right);
-    let t4 = t3 + via(Gait::Right, Gait::Backward) + 2 * cycle(Gait::Backward);
+    let t2 = t1 + via(Gait::Forward, Gait::Left) + 5 * cycle(Gait::Left);
+    let t3 = t2 + via(Gait::Left, Gait::Right) + 8 * cycle(Gait::Right);
+    let t4 = t3 + via(Gait::Right, Gait::Backward) + 3 * cycle(Gait::Backward);
     assert_eq!(
         c,
         [(t1, "left"), (t2, "right"), (t3, "backward"), (t4, "stop")],

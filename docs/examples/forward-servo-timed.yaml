@@ -1,7 +1,9 @@
-# The shipped forward gait (gaits/forward.yaml) with its frames timed from
-# the servo limits instead of a fixed cycle time: 20 ms per frame (a 50 Hz
-# servo refresh) and, per stretch of the plan, the fewest frames at which
-# every joint stays within 60 % of its speed and acceleration limits.
+# The first shipped forward gait (docs/examples/forward-paper-stance.yaml)
+# with its frames timed from the servo limits instead of a fixed cycle
+# time: 20 ms per frame (a 50 Hz servo refresh) and, per stretch of the
+# plan, the fewest frames at which every joint stays within 60 % of its
+# speed and acceleration limits. Like that gait it fails the servo load
+# check (L22 at its stall torque); the shipped gaits are servo-timed too.
 # Format: docs/gait-format.md#timing; what it gives: docs/gaits.md#servo-timing.
 name: forward-servo-timed
 description: Forward crawl, timed from the servo limits.

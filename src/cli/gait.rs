@@ -833,7 +833,21 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
         if report.passed() {
             "PASS".to_string()
         } else {
-            format!("FAILED: {} failed checks", report.issues.len())
+            // Per kind in check order, so that no kind hides behind the
+            // lines shown.
+            let mut kinds: Vec<(&str, usize)> = Vec::new();
+            for i in &report.issues {
+                match kinds.last_mut() {
+                    Some((name, n)) if *name == i.kind.name() => *n += 1,
+                    _ => kinds.push((i.kind.name(), 1)),
+                }
+            }
+            let kinds: Vec<String> = kinds.iter().map(|(k, n)| format!("{k} {n}")).collect();
+            format!(
+                "FAILED: {} failed checks ({})",
+                report.issues.len(),
+                kinds.join(", ")
+            )
         }
     );
 }

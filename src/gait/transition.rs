@@ -29,8 +29,9 @@ pub const TRANSITION_TOLERANCE_MM: f64 = 1e-6;
 /// The legs are re-placed in `to`'s swing order when that keeps the
 /// margin and every servo within its load allowance (`max_load_fraction`);
 /// otherwise in the first order that does, searched depth first (a prefix
-/// whose sway cannot keep the margin is not extended). When no order keeps
-/// both, `to`'s swing order is planned with the best sways found and the
+/// whose sway cannot keep the margin is not extended), else in the first
+/// that keeps the margin alone. When no order keeps the margin, `to`'s
+/// swing order is planned with the best sways found and the
 /// shortfalls noted, so that the check reports them.
 pub fn plan_transition(
     robot: &Robot,
@@ -72,7 +73,14 @@ pub fn plan_transition(
     };
     let mut segments = Vec::new();
     let mut order = Vec::new();
-    let (segments, order, notes) = if search.depth_first(start, &mut segments, &mut order) {
+    // Keeping the load allowance too, else the margin alone (the check
+    // then reports the servos over their allowance).
+    let found = [true, false].into_iter().any(|keep_load| {
+        segments.clear();
+        order.clear();
+        search.depth_first(start, keep_load, &mut segments, &mut order)
+    });
+    let (segments, order, notes) = if found {
         (segments, order, Vec::new())
     } else {
         let mut notes = Vec::new();
@@ -107,9 +115,15 @@ struct TransitionSearch<'a> {
 impl TransitionSearch<'_> {
     /// Extends `segments` (ending at `pose`) by re-placing the legs not yet
     /// in `order`, depth first; true when a complete plan keeps the margin
-    /// and every servo within its load allowance (then `segments` and
-    /// `order` hold it).
-    fn depth_first(&self, pose: Pose, segments: &mut Vec<Segment>, order: &mut Vec<LegId>) -> bool {
+    /// and, with `keep_load`, every servo within its load allowance (then
+    /// `segments` and `order` hold it).
+    fn depth_first(
+        &self,
+        pose: Pose,
+        keep_load: bool,
+        segments: &mut Vec<Segment>,
+        order: &mut Vec<LegId>,
+    ) -> bool {
         let remaining: Vec<LegId> = self
             .to
             .swing_order
@@ -121,8 +135,9 @@ impl TransitionSearch<'_> {
             let at = segments.len();
             self.return_body(pose, segments);
             let t = self.table(String::new(), segments, Vec::new());
-            let load_kept =
-                super::check::max_servo_load(self.robot, &t).is_none_or(|peak| peak.within_limit());
+            let load_kept = !keep_load
+                || super::check::max_servo_load(self.robot, &t)
+                    .is_none_or(|peak| peak.within_limit());
             if t.min_margin().0 >= self.spec.min_stability_margin_mm && load_kept {
                 return true;
             }
@@ -134,7 +149,7 @@ impl TransitionSearch<'_> {
             let mut next = pose;
             if self.feasible(&pose, leg) && self.replace_leg(&mut next, leg, segments).is_none() {
                 order.push(leg);
-                if self.depth_first(next, segments, order) {
+                if self.depth_first(next, keep_load, segments, order) {
                     return true;
                 }
                 order.pop();

@@ -480,16 +480,18 @@ fn failure_counts(all: &[Evaluation]) -> Vec<(&'static str, usize)> {
 mod tests {
     use super::*;
 
-    fn shipped() -> (Robot, GaitSpec) {
+    /// The first shipped forward gait (-110 mm stance, 40 mm lift).
+    fn paper_stance() -> (Robot, GaitSpec) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let robot = crate::robot::load(&root.join("robots/spider.yaml")).unwrap();
-        let spec = super::super::load(&root.join("gaits/forward.yaml")).unwrap();
+        let spec =
+            super::super::load(&root.join("docs/examples/forward-paper-stance.yaml")).unwrap();
         (robot, spec)
     }
 
     #[test]
-    fn the_grid_around_the_shipped_forward_gait() {
-        let (robot, spec) = shipped();
+    fn the_grid_around_the_paper_stance_forward_gait() {
+        let (robot, spec) = paper_stance();
         let space = SearchSpace::around(&spec, &robot, DEFAULT_MIN_LIFT_MM);
         assert_eq!(space.reach_fraction, [0.625, 0.75]);
         assert_eq!(space.reach_clearance_mm, [15.0, 30.0, 45.0]);
@@ -516,7 +518,7 @@ mod tests {
 
     #[test]
     fn a_fixed_parameter_keeps_the_file_value() {
-        let (robot, mut spec) = shipped();
+        let (robot, mut spec) = paper_stance();
         spec.reach_fraction = 0.9;
         let mut space = SearchSpace::around(&spec, &robot, DEFAULT_MIN_LIFT_MM);
         let n = space.len();
@@ -532,7 +534,7 @@ mod tests {
 
     #[test]
     fn a_lift_below_the_floor_is_not_tried_and_a_high_fraction_is_capped() {
-        let (robot, mut spec) = shipped();
+        let (robot, mut spec) = paper_stance();
         spec.reach_fraction = 0.9;
         spec.lift_height_mm = 30.0;
         spec.stance_height_mm = -20.0;

@@ -55,17 +55,17 @@ impl Default for Policy {
             avoid: vec![
                 AvoidStep {
                     gait: Gait::Left,
-                    cycles: 3,
+                    cycles: 5,
                     until_clear: true,
                 },
                 AvoidStep {
                     gait: Gait::Right,
-                    cycles: 6,
+                    cycles: 8,
                     until_clear: true,
                 },
                 AvoidStep {
                     gait: Gait::Backward,
-                    cycles: 2,
+                    cycles: 3,
                     until_clear: false,
                 },
             ],

@@ -4,7 +4,8 @@
 //! --format json`) and a table (`spider-gait generate --format json`, or an
 //! exported `NAME.json`), and recomputes with its own small code every
 //! property the library claims of a table: FK of every frame's angles
-//! against the stated feet (its own DH product), joint limits, the body and
+//! (less a sag-compensated frame's `sag_offset_deg`) against the stated
+//! feet (its own DH product), joint limits, the body and
 //! feet frames agreeing, stance feet not slipping in the world, the support
 //! polygon and the stability margin of the centre of mass (its own hull),
 //! joint speeds, accelerations and steps from angles and times, the
@@ -424,8 +425,16 @@ fn check_frame(robot: &Robot, fr: &Value, required: f64, f: &mut Findings) {
                 .push(format!("reach frame {k} leg {}: no joint angles", i + 1));
             continue;
         }
+        // A sag-compensated table's angles are commands: the plan is the
+        // command less the frame's `sag_offset_deg`; both keep the limits.
         let q = v3(q);
-        let miss = norm(sub(robot.foot_body(i, q), foot_body));
+        let offset = &fr["sag_offset_deg"][i];
+        let planned = if offset.is_null() {
+            q
+        } else {
+            sub(q, v3(offset))
+        };
+        let miss = norm(sub(robot.foot_body(i, planned), foot_body));
         f.max_fk_miss_mm = f.max_fk_miss_mm.max(miss);
         if !(miss <= 1e-6) {
             f.problems.push(format!(
@@ -433,15 +442,17 @@ fn check_frame(robot: &Robot, fr: &Value, required: f64, f: &mut Findings) {
                 i + 1
             ));
         }
-        for j in 0..3 {
-            let [lo, hi] = robot.legs[i].limits_deg[j];
-            if !(q[j] >= lo - 1e-7 && q[j] <= hi + 1e-7) {
-                f.problems.push(format!(
-                    "limits frame {k} leg {} joint {}: {} deg outside [{lo}, {hi}]",
-                    i + 1,
-                    j + 1,
-                    q[j]
-                ));
+        for angles in [q, planned] {
+            for j in 0..3 {
+                let [lo, hi] = robot.legs[i].limits_deg[j];
+                if !(angles[j] >= lo - 1e-7 && angles[j] <= hi + 1e-7) {
+                    f.problems.push(format!(
+                        "limits frame {k} leg {} joint {}: {} deg outside [{lo}, {hi}]",
+                        i + 1,
+                        j + 1,
+                        angles[j]
+                    ));
+                }
             }
         }
     }

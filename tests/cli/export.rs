@@ -138,15 +138,16 @@ fn frames_per_swing_overrides_the_gait_files() {
             "--format",
             "bin",
             "--frames-per-swing",
-            "28",
+            "60",
         ])
         .arg("--out")
         .arg(dir.path())
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    // 4 swings of 28 frames, 4 pushes of 8, 4 sways of 8: the frames of
-    // the plan with swing = 28, and not the 144 of the file's 20.
+    // The shipped forward gait is servo-timed: its swings get the frames
+    // the servos need (315 frames in all), at least the file's 3 per swing;
+    // 60 per swing is more than they need, so the override binds.
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("manifest.json")).unwrap()).unwrap();
     let frames = manifest["gaits"][0]["frames"].as_u64().unwrap();
@@ -154,11 +155,10 @@ fn frames_per_swing_overrides_the_gait_files() {
     let mut spec =
         spider_kit::gait::load(&crate::common::root().join("gaits/forward.yaml")).unwrap();
     let default = spider_kit::gait::plan(&robot, &spec).unwrap().frames.len() as u64;
-    spec.frames.swing = 28;
+    spec.frames.swing = 60;
     let planned = spider_kit::gait::plan(&robot, &spec).unwrap().frames.len() as u64;
     assert_eq!(frames, planned);
-    assert_eq!(frames, 4 * 28 + 4 * 8 + 4 * 8);
-    assert_eq!(default, 144);
+    assert_eq!((default, frames), (315, 348));
     let bad = spider_gait()
         .args(["export", "--frames-per-swing", "2"])
         .output()

@@ -36,12 +36,16 @@ fn check_passes_every_shipped_gait() {
 fn check_fails_a_sagging_swing_and_passes_it_compensated() {
     let dir = tempfile::tempdir().unwrap();
     let gait = std::fs::read_to_string("gaits/forward.yaml").unwrap();
+    assert_eq!(gait.matches("lift_height_mm: 24\n").count(), 1);
+    assert_eq!(gait.matches("sag_compensation: true\n").count(), 1);
+    let low = gait.replace("lift_height_mm: 24\n", "lift_height_mm: 12\n");
     let plain = dir.path().join("lifted.yaml");
-    // A 12 mm lift: 30 % of the shipped lift, which the shipped servos'
-    // sag (about 10 mm at the swing foot) nearly eats.
+    // A 12 mm lift, half the shipped one, without compensation: the
+    // shipped servos' sag (about 7 mm at the swing foot) leaves less than
+    // the required 10 mm.
     std::fs::write(
         &plain,
-        gait.replace("lift_height_mm: 40", "lift_height_mm: 12"),
+        low.replace("sag_compensation: true\n", "sag_compensation: false\n"),
     )
     .unwrap();
     let out = spider_gait().arg("check").arg(&plain).output().unwrap();
@@ -56,11 +60,7 @@ fn check_fails_a_sagging_swing_and_passes_it_compensated() {
         "{text}"
     );
     let compensated = dir.path().join("compensated.yaml");
-    std::fs::write(
-        &compensated,
-        gait.replace("lift_height_mm: 40", "lift_height_mm: 12") + "sag_compensation: true\n",
-    )
-    .unwrap();
+    std::fs::write(&compensated, &low).unwrap();
     let out = spider_gait()
         .arg("check")
         .arg(&compensated)
@@ -186,8 +186,8 @@ fn reach_prints_each_legs_segment_and_part() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
     assert_eq!(text.lines().count(), 5, "{text}");
-    assert!(text.contains("Leg1 (FR): segment (85.4, -171.9) -> (317.7, -171.9) (232.3 mm); uses the leading 75% of what lies 30.0 mm inside its ends"), "{text}");
-    assert!(text.contains("Leg3 (BL): segment (-317.7, 171.9) -> (-85.4, 171.9) (232.3 mm); uses the trailing 75% of what lies 30.0 mm inside its ends"), "{text}");
+    assert!(text.contains("Leg1 (FR): segment (89.1, -158.1) -> (287.2, -158.1) (198.1 mm); uses the leading 75% of what lies 30.0 mm inside its ends"), "{text}");
+    assert!(text.contains("Leg3 (BL): segment (-287.2, 158.1) -> (-89.1, 158.1) (198.1 mm); uses the trailing 75% of what lies 30.0 mm inside its ends"), "{text}");
 }
 
 #[test]
@@ -204,7 +204,7 @@ fn unknown_gaits_and_bad_gait_files_are_usage_errors() {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml"))
         .unwrap()
-        .replace("lift_height_mm: 40", "lift_height_mm: 40\nlift_speed: 3");
+        .replace("lift_height_mm: 24", "lift_height_mm: 24\nlift_speed: 3");
     let path = write(dir.path(), "g.yaml", &text);
     let out = spider_gait().arg("check").arg(&path).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -217,7 +217,7 @@ fn unknown_gaits_and_bad_gait_files_are_usage_errors() {
 
     let text = std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml"))
         .unwrap()
-        .replace("stance_height_mm: -110", "stance_height_mm: -400");
+        .replace("stance_height_mm: -150", "stance_height_mm: -400");
     let path = write(dir.path(), "deep.yaml", &text);
     let out = spider_gait().arg("check").arg(&path).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
@@ -270,11 +270,11 @@ fn generate_csv_of_a_gait_with_a_foot_out_of_reach_names_frame_and_leg() {
     let dir = tempfile::tempdir().unwrap();
     let forward =
         std::fs::read_to_string(crate::common::root().join("gaits/forward.yaml")).unwrap();
-    assert_eq!(forward.matches("lift_height_mm: 40").count(), 1);
+    assert_eq!(forward.matches("lift_height_mm: 24").count(), 1);
     let high = write(
         dir.path(),
         "high.yaml",
-        &forward.replace("lift_height_mm: 40", "lift_height_mm: 300"),
+        &forward.replace("lift_height_mm: 24", "lift_height_mm: 300"),
     );
     let csv = spider_gait()
         .args(["generate", "--format", "csv"])
@@ -293,6 +293,11 @@ fn generate_csv_of_a_gait_with_a_foot_out_of_reach_names_frame_and_leg() {
     assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
     assert!(stdout(&table).contains("n/a"));
 }
+
+/// The first shipped forward gait (-110 mm stance, uniform timing): the
+/// base of the tune tests, around which the grid holds failing and
+/// passing candidates.
+const PAPER_STANCE: &str = "docs/examples/forward-paper-stance.yaml";
 
 /// `spider-gait tune GAIT --fix FIXED EXTRA... --out TARGET`.
 fn tune(
@@ -322,7 +327,7 @@ fn tune_writes_the_fastest_passing_gait_file_deterministically() {
     let fixed = "reach_fraction,reach_clearance_mm,neutral,sway";
     let run = |file: &str, threads: &str| {
         let target = dir.path().join(file);
-        let out = tune("forward", fixed, &["--threads", threads], &target);
+        let out = tune(PAPER_STANCE, fixed, &["--threads", threads], &target);
         assert_eq!(
             out.status.code(),
             Some(0),
@@ -334,7 +339,7 @@ fn tune_writes_the_fastest_passing_gait_file_deterministically() {
     };
     let (text, file) = run("a/b/forward-tuned.yaml", "2");
     assert!(
-        text.starts_with("gaits/forward.yaml: 30 candidates evaluated ("),
+        text.starts_with("docs/examples/forward-paper-stance.yaml: 30 candidates evaluated ("),
         "{text}"
     );
     for row in [
@@ -354,7 +359,7 @@ fn tune_writes_the_fastest_passing_gait_file_deterministically() {
     assert!(text.contains("(candidate #7, the fastest)"), "{text}");
     assert!(
         file.starts_with(
-            "# Found by `spider-gait tune gaits/forward.yaml` for robot 'spider-sbrio'"
+            "# Found by `spider-gait tune docs/examples/forward-paper-stance.yaml` for robot 'spider-sbrio'"
         ),
         "{file}"
     );
@@ -435,7 +440,7 @@ fn tune_with_physics_refuses_a_candidate_that_does_not_walk() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("t.yaml");
     let out = tune(
-        "forward",
+        PAPER_STANCE,
         "reach_fraction,reach_clearance_mm,lift_height_mm,neutral,push,sway",
         &["--physics", "1"],
         &target,

@@ -253,7 +253,8 @@ fn physics_plays_the_exported_table_and_reports_json_and_the_time_series() {
     assert_eq!(g["metrics"]["joints"].as_array().map(Vec::len), Some(12));
     let csv = std::fs::read_to_string(dir.path().join("forward-physics.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 1 + 1000);
+    // A sample every 10 ms over the 6.3 s cycle.
+    assert_eq!(lines.len(), 1 + 630);
     assert!(lines[0].starts_with("t_s,body_x_mm,body_y_mm,body_z_mm,roll_deg"));
     assert_eq!(lines[0].split(',').count(), 7 + 4 + 12);
     for what in ["path", "body", "clearance", "torque"] {

@@ -121,33 +121,33 @@
 
 # --- Gait file: bounds on sizes and times (docs/gait-format.md#bounds)
 - name: ten million frames per swing used to abort allocating 31 GB
-  gait: [["frames: {swing: 20, push: 8, sway: 8}", "frames: {swing: 10000000, push: 8, sway: 8}"]]
+  gait: [["frames: {swing: 3, push: 1, sway: 1}", "frames: {swing: 10000000, push: 8, sway: 8}"]]
   run: [spider-gait, check, "{gait}"]
   exit: 2
   stderr: ["frames.swing must be at most 1000 (a cycle of at most 12000 frames), got 10000000"]
 - name: a million frames per push
-  gait: [["frames: {swing: 20, push: 8, sway: 8}", "frames: {swing: 20, push: 1000000, sway: 8}"]]
+  gait: [["frames: {swing: 3, push: 1, sway: 1}", "frames: {swing: 20, push: 1000000, sway: 8}"]]
   run: [spider-gait, generate, "{gait}"]
   exit: 2
   stderr: ["frames.push must be at most 1000"]
 - name: a cycle of 1e12 ms used to export a frame period clamped to 4294967295 us
-  gait: [["cycle_time_ms: 10000", "cycle_time_ms: 1e12"]]
+  gait: [["timing: {frame_period_ms: 20, limit_fraction: 0.45}", "cycle_time_ms: 1e12"]]
   run: [spider-gait, export, --gaits, "{gait}", --no-plots, --no-transitions, --out, "{dir}/out"]
   exit: 2
   stderr: ["cycle_time_ms must lie within [1, 3600000] ms, got 1e12"]
   absent: [out]
 - name: a cycle of 1e-320 ms (a denormal) used to give joint speeds of inf deg/s
-  gait: [["cycle_time_ms: 10000", "cycle_time_ms: 1e-320"]]
+  gait: [["timing: {frame_period_ms: 20, limit_fraction: 0.45}", "cycle_time_ms: 1e-320"]]
   run: [spider-gait, check, "{gait}"]
   exit: 2
   stderr: ["cycle_time_ms must lie within [1, 3600000] ms, got 1e-320"]
 - name: a lift of 1e308 mm
-  gait: [["lift_height_mm: 40", "lift_height_mm: 1e308"]]
+  gait: [["lift_height_mm: 24", "lift_height_mm: 1e308"]]
   run: [spider-gait, check, "{gait}"]
   exit: 2
   stderr: ["lift_height_mm must lie within (0, 10000] mm, got 1e308"]
 - name: a stance height of -1e308 mm
-  gait: [["stance_height_mm: -110", "stance_height_mm: -1e308"]]
+  gait: [["stance_height_mm: -150", "stance_height_mm: -1e308"]]
   run: [spider-gait, check, "{gait}"]
   exit: 2
   stderr: ["stance_height_mm must lie within [-10000, 10000] mm"]
