@@ -1,4 +1,4 @@
-//! `spider-run physics`: one 10 s cycle of the shipped forward gait on the
+//! `spider-run physics`: one cycle (6.3 s) of the shipped forward gait on the
 //! simulated robot (1 ms step; 2 solver substeps of 4 Gauss-Seidel
 //! iterations, docs/physics.md#engine), after the 1 s of standing that
 //! every run starts with. Target (issue 14): under 2 s on one core.
@@ -30,7 +30,7 @@ fn physics(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("physics");
     group.sample_size(10);
-    group.bench_function("forward, one 10 s cycle after 1 s standing", |b| {
+    group.bench_function("forward, one cycle after 1 s standing", |b| {
         b.iter(|| simulate(&robot, &play, &opts, &mut |_| {}).expect("simulate"))
     });
     group.finish();

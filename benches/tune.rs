@@ -1,5 +1,5 @@
 //! `spider-gait tune forward`: the whole default search around the shipped
-//! forward gait (1080 candidates) on every core. Target (issue 15): under
+//! forward gait (360 candidates) on every core. Target (issue 15): under
 //! 30 s on this 2-core machine.
 //!
 //! Run: `cargo bench --bench tune` (10 samples: about three minutes).
