@@ -185,14 +185,20 @@ impl ServoLoadPeak {
 /// every joint, the most loaded servo), the first such frame on a tie (see
 /// [`CheckReport::max_servo_load`]).
 pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak> {
-    table
-        .frames
-        .iter()
-        .filter_map(|f| frame_servo_load(robot, f))
-        .fold(None, |peak, at| match peak {
-            Some(p) if p.used() >= at.used() => Some(p),
-            _ => Some(at),
-        })
+    most_used(
+        table
+            .frames
+            .iter()
+            .filter_map(|f| frame_servo_load(robot, f)),
+    )
+}
+
+/// The load that uses most of its allowance, the first one on a tie.
+fn most_used(loads: impl IntoIterator<Item = ServoLoadPeak>) -> Option<ServoLoadPeak> {
+    loads.into_iter().fold(None, |peak, at| match peak {
+        Some(p) if p.used() >= at.used() => Some(p),
+        _ => Some(at),
+    })
 }
 
 /// The servo of frame `f` that uses most of its allowance, by statics of
@@ -201,25 +207,20 @@ pub fn max_servo_load(robot: &Robot, table: &GaitTable) -> Option<ServoLoadPeak>
 fn frame_servo_load(robot: &Robot, f: &TableFrame) -> Option<ServoLoadPeak> {
     let q = pose_rad(f)?;
     let load = super::statics::frame_load(robot, &f.feet_body_mm, &f.stance, &q).ok()?;
-    let mut peak: Option<ServoLoadPeak> = None;
-    for leg in LegId::ALL {
-        for j in 0..3 {
+    most_used(LegId::ALL.into_iter().flat_map(|leg| {
+        (0..3).map(move |j| {
             let servo = robot.leg(leg).dynamics[j];
             let torque_nm = load.torques_nm[leg.index()][j].abs();
-            let at = ServoLoadPeak {
+            ServoLoadPeak {
                 fraction: torque_nm / servo.stall_torque_nm,
                 limit_fraction: servo.max_load_fraction,
                 torque_nm,
                 frame: f.index,
                 leg,
                 joint: j + 1,
-            };
-            if peak.is_none_or(|p| at.used() > p.used()) {
-                peak = Some(at);
             }
-        }
-    }
-    peak
+        })
+    }))
 }
 
 /// One [`IssueKind::ServoLoad`] failure for each frame where a servo holds
@@ -230,32 +231,27 @@ fn check_servo_loads(
     table: &GaitTable,
     issues: &mut Vec<Issue>,
 ) -> Option<ServoLoadPeak> {
-    let mut peak: Option<ServoLoadPeak> = None;
-    for at in table
+    let loads: Vec<ServoLoadPeak> = table
         .frames
         .iter()
         .filter_map(|f| frame_servo_load(robot, f))
-    {
-        if !at.within_limit() {
-            let stall_nm = at.torque_nm / at.fraction;
-            issues.push(Issue {
-                kind: IssueKind::ServoLoad,
-                frame: Some(at.frame),
-                leg: Some(at.leg),
-                message: format!(
-                    "{} holds {:.2} N·m, {:.0} % of its stall torque {stall_nm:.2} N·m, above the robot file's max_load_fraction {:.2}",
-                    at.leg.joint_name(at.joint),
-                    at.torque_nm,
-                    at.fraction * 100.0,
-                    at.limit_fraction
-                ),
-            });
-        }
-        if peak.is_none_or(|p| at.used() > p.used()) {
-            peak = Some(at);
-        }
+        .collect();
+    for at in loads.iter().filter(|at| !at.within_limit()) {
+        let stall_nm = robot.leg(at.leg).dynamics[at.joint - 1].stall_torque_nm;
+        issues.push(Issue {
+            kind: IssueKind::ServoLoad,
+            frame: Some(at.frame),
+            leg: Some(at.leg),
+            message: format!(
+                "{} holds {:.2} N·m, {:.0} % of its stall torque {stall_nm:.2} N·m, above the robot file's max_load_fraction {:.2}",
+                at.leg.joint_name(at.joint),
+                at.torque_nm,
+                at.fraction * 100.0,
+                at.limit_fraction
+            ),
+        });
     }
-    peak
+    most_used(loads)
 }
 
 /// Every leg's joint angles of frame `f` (the commanded ones), `None` when
