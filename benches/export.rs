@@ -1,6 +1,7 @@
 //! The full default export: robots/spider.yaml and every gait in gaits/,
 //! planned, checked, encoded and written in every format with a manifest,
-//! with the 12 transition tables between them
+//! with the transition tables between every pair (6 gaits, 30 transitions
+//! since the turns of issue 16; 4 and 12 before)
 //! (issue target: under 200 ms on one core).
 //!
 //! Run: `cargo bench --bench export`.
@@ -29,10 +30,10 @@ fn default_export(c: &mut Criterion) {
     let mut group = c.benchmark_group("export");
     group.sample_size(20);
     group.bench_function(
-        "default export (4 gaits + 12 transitions x 4 formats + manifest)",
+        "default export (6 gaits + 30 transitions x 4 formats + manifest)",
         |b| b.iter(|| export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export")),
     );
-    group.bench_function("plan + check only (4 gaits)", |b| {
+    group.bench_function("plan + check only (6 gaits)", |b| {
         b.iter(|| {
             for g in &gaits {
                 let t = gait::plan(&robot, &g.spec).expect("plan");

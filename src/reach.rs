@@ -158,41 +158,47 @@ pub fn reach_segment(
     // No reachable point lies farther from the base point than twice the
     // leg's full length plus the mount height difference.
     let limit = 2.0 * (l.reach_radius_mm() + l.dh[0].d_mm.abs()) + 2.0 * SCAN_STEP_MM;
-    let boundary = |sign: f64| -> f64 {
-        let mut inside = 0.0;
-        let mut k = 1.0;
-        loop {
-            let t = k * SCAN_STEP_MM;
-            if t > limit {
-                return sign * inside;
-            }
-            if !ok(sign * t) {
-                break;
-            }
-            inside = t;
-            k += 1.0;
-        }
-        let mut outside = inside + SCAN_STEP_MM;
-        while outside - inside > BOUNDARY_TOLERANCE_MM {
-            let mid = 0.5 * (inside + outside);
-            if mid <= inside || mid >= outside {
-                break;
-            }
-            if ok(sign * mid) {
-                inside = mid;
-            } else {
-                outside = mid;
-            }
-        }
-        sign * inside
-    };
     Ok(ReachSegment {
         leg,
         through_body,
         direction_body: dir,
-        t_start_mm: boundary(-1.0),
-        t_end_mm: boundary(1.0),
+        t_start_mm: -reachable_extent_mm(|t| ok(-t), limit),
+        t_end_mm: reachable_extent_mm(ok, limit),
     })
+}
+
+/// How far (mm, ≥ 0) a path `t ↦ point` stays reachable from `t = 0` on,
+/// given `ok(t)` for its points: walked in steps of [`SCAN_STEP_MM`] up to
+/// `limit_mm` (returned, less the last step, when the walk gets there),
+/// then the first boundary bisected to [`BOUNDARY_TOLERANCE_MM`]. `ok(0)`
+/// is assumed.
+pub(crate) fn reachable_extent_mm(ok: impl Fn(f64) -> bool, limit_mm: f64) -> f64 {
+    let mut inside = 0.0;
+    let mut k = 1.0;
+    loop {
+        let t = k * SCAN_STEP_MM;
+        if t > limit_mm {
+            return inside;
+        }
+        if !ok(t) {
+            break;
+        }
+        inside = t;
+        k += 1.0;
+    }
+    let mut outside = inside + SCAN_STEP_MM;
+    while outside - inside > BOUNDARY_TOLERANCE_MM {
+        let mid = 0.5 * (inside + outside);
+        if mid <= inside || mid >= outside {
+            break;
+        }
+        if ok(mid) {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    inside
 }
 
 /// The reachable segment through the leg's neutral foot position at

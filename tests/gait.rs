@@ -27,7 +27,11 @@ fn shipped_gaits() -> Vec<(PathBuf, GaitSpec)> {
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     paths.sort();
-    assert_eq!(paths.len(), 4, "forward, backward, left, right");
+    assert_eq!(
+        paths.len(),
+        6,
+        "forward, backward, left, right, turn-left, turn-right"
+    );
     paths
         .into_iter()
         .map(|p| {
@@ -120,7 +124,11 @@ fn every_joint_is_inside_its_limits_and_fk_gives_the_feet() {
                     f.index
                 );
                 // Body and world feet agree through the body pose.
-                let world = f.body_world_mm + f.feet_body_mm[leg.index()].coords;
+                let world = gait::turn::world_from_body(
+                    &f.body_world_mm,
+                    f.body_yaw_rad,
+                    &f.feet_body_mm[leg.index()],
+                );
                 assert!((world - f.feet_world_mm[leg.index()]).norm() < 1e-9);
             }
         }
@@ -131,14 +139,17 @@ fn every_joint_is_inside_its_limits_and_fk_gives_the_feet() {
 fn stance_feet_do_not_move_in_the_world() {
     for (spec, table) in tables() {
         let n = table.frames.len();
-        let shift =
-            Vector3::new(table.direction_body.x, table.direction_body.y, 0.0) * table.stride_mm;
         for k in 0..n {
             let (a, b) = (&table.frames[k], &table.frames[(k + 1) % n]);
-            let offset = if k + 1 == n { shift } else { Vector3::zeros() };
+            // The next cycle's first frame: one stride (or turn) on.
+            let b = if k + 1 == n {
+                table.frame_cycles_on(b, 1.0)
+            } else {
+                b.clone()
+            };
             for i in 0..4 {
                 if a.stance[i] && b.stance[i] {
-                    let slip = (b.feet_world_mm[i] + offset - a.feet_world_mm[i]).norm();
+                    let slip = (b.feet_world_mm[i] - a.feet_world_mm[i]).norm();
                     assert!(
                         slip < 1e-9,
                         "{} frame {} leg {}: slip {slip}",
@@ -167,7 +178,7 @@ fn stance_feet_do_not_move_in_the_world() {
 
 #[test]
 fn strides_lie_in_the_outer_reach_fraction_and_are_equal() {
-    for (spec, table) in tables() {
+    for (spec, table) in tables().into_iter().filter(|(s, _)| s.turn.is_none()) {
         let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
         for r in &table.reach {
             let t = |p: &nalgebra::Point3<f64>| (p - r.neutral_body_mm).dot(&d);
@@ -186,7 +197,8 @@ fn strides_lie_in_the_outer_reach_fraction_and_are_equal() {
             // the rear legs the rear part; the left legs for left/right
             // walking use the left part, the right legs the right part.
             let ahead = r.neutral_body_mm.coords.dot(&d) >= 0.0;
-            assert_eq!(ahead, r.outer_is_end);
+            let outer_is_end = r.used_part == spider_kit::table::UsedPart::Leading;
+            assert_eq!(ahead, outer_is_end);
             match spec.direction.name.map(|n| n.name()) {
                 Some("forward") => assert_eq!(ahead, r.leg.is_front()),
                 Some("backward") => assert_eq!(ahead, !r.leg.is_front()),
@@ -195,7 +207,7 @@ fn strides_lie_in_the_outer_reach_fraction_and_are_equal() {
                 other => panic!("unexpected direction {other:?}"),
             }
             let eps = 1e-9;
-            if r.outer_is_end {
+            if outer_is_end {
                 assert!(
                     back >= seg_end - f * len - eps && front <= seg_end + eps,
                     "{} {}",
@@ -249,7 +261,7 @@ fn strides_lie_in_the_outer_reach_fraction_and_are_equal() {
 
 #[test]
 fn one_cycle_advances_the_body_by_one_stride_and_restores_the_pose() {
-    for (spec, table) in tables() {
+    for (spec, table) in tables().into_iter().filter(|(s, _)| s.turn.is_none()) {
         let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
         let last = table.frames.last().unwrap();
         // The start pose is the last frame one stride back; the body starts
@@ -486,6 +498,48 @@ fn bad_gait_files_name_file_line_and_problem() {
             "reach_clearance_mm",
             "reach_clearance_mm must be >= 0, got -1",
         ),
+        (
+            "direction: forward",
+            "direction: forward\nturn: {towards: left}",
+            "turn:",
+            "a turn with a `direction` is a curved walk and needs turn.radius_mm",
+        ),
+        (
+            "direction: forward",
+            "turn: {towards: left, radius_mm: 500}",
+            "turn:",
+            "turn.radius_mm is the radius of a curved walk and needs a `direction`",
+        ),
+        (
+            "direction: forward",
+            "turn: {towards: left, centre_mm: [0, 0], radius_mm: 500}",
+            "turn:",
+            "turn gives both centre_mm (a turn in place) and radius_mm (a curved walk)",
+        ),
+        (
+            "direction: forward",
+            "direction: forward\nturn: {towards: left, radius_mm: 0}",
+            "turn:",
+            "turn.radius_mm must be positive, got 0",
+        ),
+        (
+            "direction: forward",
+            "turn: {towards: up}",
+            "turn:",
+            "unknown variant `up`",
+        ),
+        (
+            "direction: forward",
+            "turn: {towards: left, angle_deg: 30}",
+            "turn:",
+            "unknown field `angle_deg`",
+        ),
+        (
+            "direction: forward",
+            "turn: {towards: left, centre_mm: [.nan, 0]}",
+            "turn:",
+            "turn.centre_mm must be a finite number, got NaN",
+        ),
     ];
     for (from, to, at, want) in cases {
         let text = paper_stance_forward_with(from, to);
@@ -499,6 +553,14 @@ fn bad_gait_files_name_file_line_and_problem() {
     }
     let missing = paper_stance_forward_with("min_stability_margin_mm: 15\n", "");
     assert!(gait_error(&missing).contains("missing field `min_stability_margin_mm`"));
+    let aimless = paper_stance_forward_with("direction: forward\n", "");
+    assert!(
+        gait_error(&aimless).contains(
+            "missing field `direction`; give the travel direction, or `turn` to turn in place"
+        ),
+        "{}",
+        gait_error(&aimless)
+    );
     for junk in ["", "[1, 2]", "name: [", "\u{0}"] {
         assert!(gait_error(junk).starts_with("gaits/bad.yaml:"), "{junk:?}");
     }
@@ -1120,6 +1182,36 @@ fn tune_figures_of_the_small_grid_around_the_forward_gait() {
     assert!((load.fraction - 0.78).abs() < 0.005, "{load:?}");
 }
 
+/// Why the shipped gaits stop short of 40 mm/s (issue 15): even with every
+/// servo allowed its full rated speed and acceleration (`limit_fraction`
+/// 1.0, no safety factor, and before any physics), the fastest candidate
+/// of the whole search around the shipped forward gait that passes every
+/// check is 26.8 mm/s (the file as given, 29.1 mm/s, fails the ZMP
+/// margin in its pushes). Run of 2026-12-17; docs/gaits.md#why-not-40-mms.
+#[test]
+fn no_forward_crawl_passes_its_checks_at_40_mm_s_even_at_the_full_servo_limits() {
+    use gait::tune::{Objective, SearchSpace, tune};
+    let robot = shipped_robot();
+    let mut base = gait::load(&root().join("gaits/forward.yaml")).unwrap();
+    match &mut base.timing {
+        gait::Timing::Servo(t) => t.limit_fraction = 1.0,
+        other => panic!("the shipped forward gait is servo-timed, got {other:?}"),
+    }
+    let space = SearchSpace::around(&base, &robot, 20.0);
+    let report = tune(&robot, &base, &space, Objective::Speed, 2, &|_| {});
+    assert_eq!(report.evaluated, 360);
+    let given = report.base.outcome.as_ref().unwrap();
+    assert!((given.speed_mm_s - 29.1).abs() < 0.05, "{given:?}");
+    assert_eq!(given.failed, vec![gait::check::IssueKind::Zmp], "{given:?}");
+    let best = report
+        .best()
+        .expect("a candidate passes")
+        .passing()
+        .unwrap();
+    assert!((best.speed_mm_s - 26.8).abs() < 0.05, "{best:?}");
+    assert!(best.speed_mm_s < 40.0);
+}
+
 /// The screen's quick sway test says what the full plan says: the first
 /// sway note of the table, for sways that hold and sways that fall short.
 #[test]
@@ -1145,4 +1237,210 @@ fn the_first_sway_shortfall_is_the_plans_first_note() {
         }
     }
     assert!((1..8).contains(&short), "{short} of 8 fall short");
+}
+
+/// The angle (rad, counter-clockwise) from `a` to `b` about `c`.
+fn angle_about(
+    c: &nalgebra::Point2<f64>,
+    a: &nalgebra::Point3<f64>,
+    b: &nalgebra::Point3<f64>,
+) -> f64 {
+    let (u, v) = (a.xy() - c, b.xy() - c);
+    (u.x * v.y - u.y * v.x).atan2(u.dot(&v))
+}
+
+/// The shipped turns in place (runs of 2026-12-17, docs/gaits.md#turning):
+/// about the body centre, 37.069° per cycle (left positive), every leg in
+/// the middle ¾ of its 272.0 mm reach arc after 30 mm at both ends, its
+/// stroke sweeping the turn; one cycle leaves the body where it was,
+/// turned by the turn, with every foot back where it was in the body.
+#[test]
+fn turns_in_place_sweep_the_middle_of_their_reach_arcs() {
+    use spider_kit::table::UsedPart;
+    let all = tables();
+    let turns: Vec<_> = all.iter().filter(|(s, _)| s.turn.is_some()).collect();
+    assert_eq!(turns.len(), 2);
+    for (spec, table) in turns {
+        let t = table.turn.expect("a turn");
+        let sign = if spec.name == "turn-left" { 1.0 } else { -1.0 };
+        assert_eq!(t.centre_body_mm, nalgebra::Point2::origin());
+        assert!(
+            (t.angle_rad.to_degrees() - sign * 37.069).abs() < 5e-4,
+            "{t:?}"
+        );
+        assert_eq!(table.stride_mm, 0.0);
+        assert!((table.turn_rate_deg_s() - sign * 5.90).abs() < 0.005);
+        let c = t.centre_body_mm;
+        for r in &table.reach {
+            assert_eq!(r.used_part, UsedPart::Middle, "{} {}", spec.name, r.leg);
+            let radius = (r.neutral_body_mm.xy() - c).norm();
+            let s0 = angle_about(&c, &r.neutral_body_mm, &r.segment_start_mm);
+            let s1 = angle_about(&c, &r.neutral_body_mm, &r.segment_end_mm);
+            let u0 = angle_about(&c, &r.neutral_body_mm, &r.used_start_mm);
+            let u1 = angle_about(&c, &r.neutral_body_mm, &r.used_end_mm);
+            assert!(((s1 - s0) * radius - 272.0).abs() < 0.05, "{}", r.leg);
+            let usable = (s1 - s0) * radius - 2.0 * 30.0;
+            assert!(((u1 - u0) * radius - 0.75 * usable).abs() < 1e-6);
+            assert!((0.5 * (u0 + u1) - 0.5 * (s0 + s1)).abs() < 1e-9, "middle");
+            // Lift-off behind, touch-down ahead in the sense of the turn.
+            let k0 = angle_about(&c, &r.neutral_body_mm, &r.stroke_back_mm);
+            let k1 = angle_about(&c, &r.neutral_body_mm, &r.stroke_front_mm);
+            assert!(((k1 - k0) - t.angle_rad).abs() < 1e-9, "{}", r.leg);
+        }
+        let last = table.frames.last().unwrap();
+        assert!(last.body_world_mm.xy().coords.norm() < 1e-9);
+        assert!((last.body_yaw_rad - t.angle_rad).abs() < 1e-12);
+        // The last frame is the start pose turned: the feet in the body are
+        // at the back of their strokes, turned by a quarter of the turn per
+        // place in the swing order (the shared push).
+        for leg in LegId::ALL {
+            let k = spec.swing_order.iter().position(|&l| l == leg).unwrap() as f64;
+            let want = gait::turn::rotated_about(
+                &table.reach[leg.index()].stroke_back_mm,
+                &c,
+                k * t.angle_rad / 4.0,
+            );
+            let got = last.feet_body_mm[leg.index()];
+            assert!(
+                (got - want).norm() < 1e-9,
+                "{} {leg}: {got} vs {want}",
+                spec.name
+            );
+        }
+    }
+}
+
+/// turn-right swings in the mirror image of turn-left's order, so it is
+/// turn-left seen in the mirror across the body's x axis: frame by frame,
+/// Leg1's feet are Leg2's with y negated (and Leg3's Leg4's), the yaw is
+/// negated, the margins are equal.
+#[test]
+fn turn_right_is_turn_left_in_a_mirror() {
+    let all = tables();
+    let table = |name: &str| &all.iter().find(|(s, _)| s.name == name).unwrap().1;
+    let (left, right) = (table("turn-left"), table("turn-right"));
+    assert_eq!(left.frames.len(), right.frames.len());
+    let mirror = [1, 0, 3, 2];
+    for (a, b) in left.frames.iter().zip(&right.frames) {
+        assert!((a.body_yaw_rad + b.body_yaw_rad).abs() < 1e-12);
+        assert!((a.stability_margin_mm - b.stability_margin_mm).abs() < 1e-9);
+        for (i, &m) in mirror.iter().enumerate() {
+            let (p, q) = (a.feet_body_mm[i], b.feet_body_mm[m]);
+            assert!(
+                (p.x - q.x).abs() < 1e-9 && (p.y + q.y).abs() < 1e-9 && (p.z - q.z).abs() < 1e-9,
+                "frame {} leg {}",
+                a.index,
+                i + 1
+            );
+        }
+    }
+}
+
+/// A curved walk: the shipped forward gait with a 600 mm turning radius to
+/// the left plans and passes every check (docs/gaits.md#turning): stride
+/// 93.7 mm, 8.95° per cycle; the front legs lead and the rear legs trail on
+/// their arcs; the cycle turns the body about the centre 600 mm to its
+/// left.
+#[test]
+fn a_curved_walk_passes_its_checks_and_turns_about_its_centre() {
+    use spider_kit::table::UsedPart;
+    let robot = shipped_robot();
+    let text = std::fs::read_to_string(root().join("gaits/forward.yaml"))
+        .unwrap()
+        .replace(
+            "direction: forward",
+            "direction: forward\nturn: {towards: left, radius_mm: 600}",
+        );
+    let spec = gait::load_str(&text, Path::new("curve.yaml")).unwrap();
+    let table = gait::plan(&robot, &spec).unwrap();
+    let report = gait::check(&robot, &table);
+    assert!(report.passed(), "{:#?}", report.issues);
+    let t = table.turn.unwrap();
+    assert_eq!(t.centre_body_mm, nalgebra::Point2::new(0.0, 600.0));
+    assert!((table.stride_mm - 93.7).abs() < 0.05, "{}", table.stride_mm);
+    assert!((t.angle_rad.to_degrees() - 8.95).abs() < 0.005);
+    assert!((table.stride_mm - 600.0 * t.angle_rad).abs() < 1e-9);
+    for r in &table.reach {
+        let want = if r.leg.is_front() {
+            UsedPart::Leading
+        } else {
+            UsedPart::Trailing
+        };
+        assert_eq!(r.used_part, want, "{}", r.leg);
+    }
+    let last = table.frames.last().unwrap();
+    let start = nalgebra::Point3::new(0.0, 0.0, -spec.stance_height_mm);
+    let want = gait::turn::rotated_about(&start, &nalgebra::Point2::new(0.0, 600.0), t.angle_rad);
+    assert!((last.body_world_mm - want).norm() < 1e-9);
+    assert!((last.body_yaw_rad - t.angle_rad).abs() < 1e-12);
+}
+
+/// A turning table whose swing lands short of the turn, or whose stance
+/// foot slips, fails its check; so does one whose stored yaw disagrees
+/// with its feet.
+#[test]
+fn a_broken_turn_fails_its_check() {
+    let robot = shipped_robot();
+    let spec = gait::load(&root().join("gaits/turn-left.yaml")).unwrap();
+    let table = gait::plan(&robot, &spec).unwrap();
+    assert!(gait::check(&robot, &table).passed());
+    let kinds = |t: &GaitTable| -> Vec<gait::IssueKind> {
+        let mut k: Vec<_> = gait::check(&robot, t)
+            .issues
+            .iter()
+            .map(|i| i.kind)
+            .collect();
+        k.dedup();
+        k
+    };
+    // A turn per cycle 1° larger than the feet make: every swing misses
+    // it, and the wrap's stance feet slip.
+    let mut wrong = table.clone();
+    wrong.turn.as_mut().unwrap().angle_rad += 1f64.to_radians();
+    let k = kinds(&wrong);
+    assert!(k.contains(&gait::IssueKind::Stride), "{k:?}");
+    assert!(k.contains(&gait::IssueKind::Slip), "{k:?}");
+    // A frame's yaw turned by 2° in the middle of a stance: its world feet
+    // no longer follow from the body, so the stance feet slip there.
+    let mut turned = table.clone();
+    let f = &mut turned.frames[100];
+    let yaw = f.body_yaw_rad + 2f64.to_radians();
+    f.body_yaw_rad = yaw;
+    for (w, b) in f.feet_world_mm.iter_mut().zip(&f.feet_body_mm) {
+        *w = gait::turn::world_from_body(&f.body_world_mm, yaw, b);
+    }
+    assert!(kinds(&turned).contains(&gait::IssueKind::Slip));
+}
+
+/// `tune` of a turning gait ranks by turning rate (its speed is 0): on a
+/// small grid around turn-left the passing candidates come fastest-turning
+/// first.
+#[test]
+fn tune_ranks_a_turning_gait_by_its_turning_rate() {
+    use gait::tune::{Objective, Parameter, SearchSpace, tune};
+    let robot = shipped_robot();
+    let base = gait::load(&root().join("gaits/turn-left.yaml")).unwrap();
+    let mut space = SearchSpace::around(&base, &robot, 20.0);
+    for p in [
+        Parameter::ReachFraction,
+        Parameter::Neutral,
+        Parameter::Push,
+        Parameter::Sway,
+    ] {
+        space.fix(p, &base);
+    }
+    space.stance_height_mm = vec![-150.0, -130.0];
+    space.lift_height_mm = vec![24.0];
+    let report = tune(&robot, &base, &space, Objective::Speed, 2, &|_| {});
+    let rates: Vec<f64> = report
+        .ranked
+        .iter()
+        .map(|e| e.passing().unwrap().turn_deg_s)
+        .collect();
+    assert!(rates.len() >= 2, "{rates:?}");
+    assert!(rates.iter().all(|&r| r > 0.0), "{rates:?}");
+    assert!(rates.windows(2).all(|w| w[0] >= w[1]), "{rates:?}");
+    let given = report.base.outcome.as_ref().unwrap();
+    assert!((given.turn_deg_s - 5.90).abs() < 0.005, "{given:?}");
+    assert_eq!(given.speed_mm_s, 0.0);
 }

@@ -65,6 +65,36 @@ fn the_shipped_forward_gait_walks_its_stride() {
     assert_eq!(run.samples.len(), 630);
 }
 
+/// Both shipped turns in place, played from their encoded tables (format
+/// version 3), turn their planned 37.1° per cycle within 10 % (within 1 %
+/// here), stay level (tilt under 3°) and lift every swing foot clear
+/// (docs/gaits.md#turning: 1.000 and 0.996 of the turn over two cycles).
+#[test]
+fn the_shipped_turns_turn_their_planned_angle() {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    for (name, sign) in [("turn-left", 1.0), ("turn-right", -1.0)] {
+        let (t, table) = play_table(&robot, &root().join(format!("gaits/{name}.yaml")));
+        // The header holds whole microradians.
+        assert!((t.turn_deg - table.turn_rad().to_degrees()).abs() <= 0.5e-6f64.to_degrees());
+        assert!((t.turn_deg - sign * 37.069).abs() < 1e-3, "{}", t.turn_deg);
+        let run = simulate(&robot, &t, &one_cycle(), &mut |_| {}).unwrap();
+        assert!(run.walks(), "{name}: {:#?}", run.misses);
+        let c = &run.metrics.cycles[0];
+        let ratio = c.turn_ratio.expect("a turning gait is judged by its turn");
+        assert!((0.99..=1.01).contains(&ratio), "{name}: {c:?}");
+        assert!((c.yaw_drift_deg - ratio * t.turn_deg).abs() < 1e-9);
+        assert!(
+            c.max_roll_deg < 3.0 && c.max_pitch_deg < 3.0,
+            "{name}: {c:?}"
+        );
+        // Turning in place: the body stays within a few millimetres.
+        assert!(c.advance_mm.hypot(c.drift_mm) < 10.0, "{name}: {c:?}");
+        for s in &run.metrics.swings {
+            assert!(!s.touched && s.min_clearance_mm > 10.0, "{name}: {s:?}");
+        }
+    }
+}
+
 #[test]
 fn the_paper_plain_sequence_drags_the_swings_with_negative_static_margin() {
     let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();

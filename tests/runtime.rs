@@ -708,6 +708,7 @@ fn a_table_that_fails_validation_stops_the_controller_at_start() {
         units,
         frame_period_us: view.header.frame_period_us,
         stride_um: view.header.stride_um,
+        turn_urad: 0,
         channels: view.header.channels,
     };
     let encode = |units, values: &[[i32; JOINTS]], records: Option<&[binary::FrameRecord]>| {
@@ -1236,6 +1237,7 @@ fn reencoded(
         units: h.units,
         frame_period_us: h.frame_period_us,
         stride_um: h.stride_um,
+        turn_urad: 0,
         channels,
     };
     let mut out = vec![0; binary::encoded_len(n, true)];

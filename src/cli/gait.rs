@@ -477,10 +477,13 @@ fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut Strin
             .map(|f| f.payload_bytes);
         let _ = writeln!(
             out,
-            "{}: {} frames, stride {:.1} mm, margin {:.1} mm{}; quantisation ({}): joints {:.4} deg, feet {:.4} mm{}",
+            "{}: {} frames, stride {:.1} mm{}, margin {:.1} mm{}; quantisation ({}): joints {:.4} deg, feet {:.4} mm{}",
             g.name,
             g.frames,
             g.stride_mm,
+            g.turn_deg_per_cycle
+                .map(|t| format!(", turn {t:+.1} deg"))
+                .unwrap_or_default(),
             tidy(g.min_stability_margin_mm, 1),
             forced(g.check.passed),
             g.quantisation.units,
@@ -639,6 +642,14 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
         "  stride      {:.3} mm",
         f64::from(h.stride_um) / 1000.0
     );
+    if h.turn_urad != 0 {
+        let _ = writeln!(
+            out,
+            "  turn        {:+.3} deg per cycle ({} urad, counter-clockwise positive)",
+            (f64::from(h.turn_urad) * 1e-6).to_degrees(),
+            h.turn_urad
+        );
+    }
     let _ = writeln!(
         out,
         "  channels    {}",
@@ -755,17 +766,32 @@ fn phase_leg(table: &GaitTable, frame: usize) -> String {
     }
 }
 
+/// `, turn 37.1 deg/cycle left (5.9 deg/s)` for a turning table, else
+/// nothing.
+fn turn_note(table: &GaitTable) -> String {
+    match table.turn {
+        None => String::new(),
+        Some(t) => format!(
+            ", turn {:.1} deg/cycle {} ({:.1} deg/s)",
+            rad_to_deg(t.angle_rad.abs()),
+            if t.angle_rad >= 0.0 { "left" } else { "right" },
+            table.turn_rate_deg_s().abs()
+        ),
+    }
+}
+
 fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut String) {
     let (m, mf) = report.min_margin;
     let (speed, sf, sleg, sj) = report.max_joint_speed;
     let _ = writeln!(
         out,
-        "{}: gait '{}': stride {:.1} mm, cycle {:.0} ms, speed {:.1} mm/s, {} frames",
+        "{}: gait '{}': stride {:.1} mm, cycle {:.0} ms, speed {:.1} mm/s{}, {} frames",
         path.display(),
         table.gait_name,
         table.stride_mm,
         table.cycle_time_ms,
         table.speed_mm_s(),
+        turn_note(table),
         table.frames.len()
     );
     let _ = writeln!(
@@ -855,7 +881,7 @@ fn write_check(path: &Path, table: &GaitTable, report: &CheckReport, out: &mut S
 fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
     let _ = writeln!(
         out,
-        "gait '{}' on '{}': direction ({:.3}, {:.3}), stance height {:.1} mm, reach fraction {}, clearance {:.1} mm, stride {:.3} mm",
+        "gait '{}' on '{}': direction ({:.3}, {:.3}), stance height {:.1} mm, reach fraction {}, clearance {:.1} mm, stride {:.3} mm{}",
         table.gait_name,
         robot.name,
         table.direction_body.x,
@@ -863,7 +889,16 @@ fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
         table.stance_height_mm,
         table.reach_fraction,
         table.reach_clearance_mm,
-        table.stride_mm
+        table.stride_mm,
+        match table.turn {
+            None => String::new(),
+            Some(t) => format!(
+                ", turn {:.3} deg per cycle about ({:.1}, {:.1}) (reach arcs)",
+                rad_to_deg(t.angle_rad),
+                t.centre_body_mm.x,
+                t.centre_body_mm.y
+            ),
+        }
     );
     let p = |v: &nalgebra::Point3<f64>| format!("({:.1}, {:.1})", tidy(v.x, 1), tidy(v.y, 1));
     let clearance = if table.reach_clearance_mm > 0.0 {
@@ -875,8 +910,17 @@ fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
         String::new()
     };
     for r in &table.reach {
-        let seg_len = (r.segment_end_mm - r.segment_start_mm).norm();
-        let used_len = (r.used_end_mm - r.used_start_mm).norm();
+        // Along the line, or along the arc about the turning centre.
+        let length = |a: &nalgebra::Point3<f64>, b: &nalgebra::Point3<f64>| match table.turn {
+            None => (b - a).norm(),
+            Some(t) => {
+                let (u, v) = (a.xy() - t.centre_body_mm, b.xy() - t.centre_body_mm);
+                let angle = (u.x * v.y - u.y * v.x).atan2(u.dot(&v)).abs();
+                angle * u.norm()
+            }
+        };
+        let seg_len = length(&r.segment_start_mm, &r.segment_end_mm);
+        let used_len = length(&r.used_start_mm, &r.used_end_mm);
         let _ = writeln!(
             out,
             "{}: segment {} -> {} ({:.1} mm); uses the {} {:.0}%{}: {} -> {} ({:.1} mm); stroke {} -> {}",
@@ -884,11 +928,7 @@ fn write_reach(robot: &Robot, table: &GaitTable, out: &mut String) {
             p(&r.segment_start_mm),
             p(&r.segment_end_mm),
             seg_len,
-            if r.outer_is_end {
-                "leading"
-            } else {
-                "trailing"
-            },
+            r.used_part.name(),
             table.reach_fraction * 100.0,
             clearance,
             p(&r.used_start_mm),
@@ -910,12 +950,13 @@ fn joint_cells(q: Option<[f64; 3]>) -> [String; 3] {
 fn write_table_text(table: &GaitTable, out: &mut String) {
     let _ = writeln!(
         out,
-        "gait '{}' on '{}': {} frames, period {:.3} ms, stride {:.3} mm, angles in degrees",
+        "gait '{}' on '{}': {} frames, period {:.3} ms, stride {:.3} mm{}, angles in degrees",
         table.gait_name,
         table.robot_name,
         table.frames.len(),
         table.frame_period_ms,
-        table.stride_mm
+        table.stride_mm,
+        turn_note(table)
     );
     let mut header = format!(
         "{:>5} {:>9} {:<6} {:>3} {:>8} {:>8} {:>8}",

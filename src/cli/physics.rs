@@ -13,7 +13,14 @@ use crate::runtime::LoadedTable;
 use crate::spider_table::{ValueUnit, gait_id};
 
 /// The gaits played when none is named.
-const DEFAULT_GAITS: [&str; 4] = ["forward", "backward", "left", "right"];
+const DEFAULT_GAITS: [&str; 6] = [
+    "forward",
+    "backward",
+    "left",
+    "right",
+    "turn-left",
+    "turn-right",
+];
 
 /// Arguments of `spider-run physics`.
 #[derive(Debug, clap::Args)]
@@ -24,8 +31,9 @@ pub struct PhysicsArgs {
     /// would; without it the gaits are planned afresh.
     #[arg(long, value_name = "DIR")]
     tables: Option<PathBuf>,
-    /// Gaits to play: names (forward, backward, left, right) or gait files;
-    /// with --tables, names of tables in DIR (default: the four shipped gaits).
+    /// Gaits to play: names (forward, backward, left, right, turn-left,
+    /// turn-right) or gait files;
+    /// with --tables, names of tables in DIR (default: the six shipped gaits).
     #[arg(long = "gait", value_name = "NAME|FILE", value_delimiter = ',')]
     gaits: Vec<String>,
     /// Cycles to play after one second of standing in the first frame.
@@ -40,6 +48,10 @@ pub struct PhysicsArgs {
     /// Accepted advance per cycle, as a share of the planned stride: MIN,MAX.
     #[arg(long = "stride-ratio", value_name = "MIN,MAX", default_value = "0.9,1.1", value_parser = parse_ratio_range)]
     stride_ratio: (f64, f64),
+    /// Accepted heading change per cycle of a turning gait, as a share of
+    /// its planned turn: MIN,MAX.
+    #[arg(long = "turn-ratio", value_name = "MIN,MAX", default_value = "0.9,1.1", value_parser = parse_ratio_range)]
+    turn_ratio: (f64, f64),
     /// Accepted sideways drift, as a share of the distance travelled.
     #[arg(long = "max-drift", value_name = "SHARE", default_value_t = 0.05, value_parser = parse_share)]
     max_drift: f64,
@@ -101,10 +113,10 @@ fn parse_ratio_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
         .ok_or_else(|| format!("'{s}' is not MIN,MAX"))?;
-    let lo = parse_number(a, "stride ratio", 0.0, 10.0)?;
-    let hi = parse_number(b, "stride ratio", 0.0, 10.0)?;
+    let lo = parse_number(a, "ratio", 0.0, 10.0)?;
+    let hi = parse_number(b, "ratio", 0.0, 10.0)?;
     if lo > hi {
-        return Err(format!("stride ratio MIN {lo} is above MAX {hi}"));
+        return Err(format!("ratio MIN {lo} is above MAX {hi}"));
     }
     Ok((lo, hi))
 }
@@ -119,6 +131,8 @@ impl PhysicsArgs {
             criteria: Criteria {
                 min_stride_ratio: self.stride_ratio.0,
                 max_stride_ratio: self.stride_ratio.1,
+                min_turn_ratio: self.turn_ratio.0,
+                max_turn_ratio: self.turn_ratio.1,
                 max_drift_ratio: self.max_drift,
                 max_tilt_deg: self.max_tilt_deg,
                 max_saturated_fraction: self.max_saturation,
@@ -263,11 +277,16 @@ fn text_report(r: &PhysicsRun, out: &mut String) {
     };
     let _ = writeln!(
         out,
-        "{}: {verdict}; {} cycles of {:.2} s, planned stride {:.1} mm",
+        "{}: {verdict}; {} cycles of {:.2} s, planned stride {:.1} mm{}",
         r.gait,
         m.cycles.len(),
         r.cycle_s,
-        r.stride_mm
+        r.stride_mm,
+        if r.turn_deg != 0.0 {
+            format!(", planned turn {:+.1} deg", r.turn_deg)
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         out,
@@ -277,17 +296,21 @@ fn text_report(r: &PhysicsRun, out: &mut String) {
         m.rigid_height_mm
     );
     for c in &m.cycles {
+        let motion = match c.turn_ratio {
+            // A turning gait: its turn first, then where the body went.
+            Some(turn) => format!(
+                "turn {:+.2} deg ({:.3} of the planned turn), moved {:.1} mm forward and {:+.1} mm left",
+                c.yaw_drift_deg, turn, c.advance_mm, c.drift_mm
+            ),
+            None => format!(
+                "advance {:.1} mm ({:.3} stride), drift {:+.1} mm, yaw {:+.2} deg",
+                c.advance_mm, c.stride_ratio, c.drift_mm, c.yaw_drift_deg
+            ),
+        };
         let _ = writeln!(
             out,
-            "  cycle {}: advance {:.1} mm ({:.3} stride), drift {:+.1} mm, yaw {:+.2} deg, roll {:.2} deg, pitch {:.2} deg, lowest body {:.1} mm",
-            c.cycle,
-            c.advance_mm,
-            c.stride_ratio,
-            c.drift_mm,
-            c.yaw_drift_deg,
-            c.max_roll_deg,
-            c.max_pitch_deg,
-            c.min_body_height_mm
+            "  cycle {}: {motion}, roll {:.2} deg, pitch {:.2} deg, lowest body {:.1} mm",
+            c.cycle, c.max_roll_deg, c.max_pitch_deg, c.min_body_height_mm
         );
     }
     contact_lines(m, out);

@@ -259,7 +259,10 @@ fn write_columns(shown: &[&Evaluation], verdicts: &[(usize, String)], out: &mut 
         .collect();
     rows.push(("candidate", header));
     type Figure<'a> = (&'a str, Box<dyn Fn(&tune::Scores) -> String>);
-    let figures: Vec<Figure> = vec![
+    let turning = shown
+        .iter()
+        .any(|e| e.outcome.as_ref().is_ok_and(|s| s.turn_deg_s > 0.0));
+    let mut figures: Vec<Figure> = vec![
         ("speed mm/s", Box::new(|s| format!("{:.1}", s.speed_mm_s))),
         ("cycle ms", Box::new(|s| format!("{:.0}", s.cycle_time_ms))),
         ("stride mm", Box::new(|s| format!("{:.1}", s.stride_mm))),
@@ -291,6 +294,13 @@ fn write_columns(shown: &[&Evaluation], verdicts: &[(usize, String)], out: &mut 
             }),
         ),
     ];
+    if turning {
+        // A turning gait is ranked by its turning rate.
+        figures.insert(
+            1,
+            ("turn deg/s", Box::new(|s| format!("{:.2}", s.turn_deg_s))),
+        );
+    }
     for (name, f) in &figures {
         rows.push((name, shown.iter().map(|e| cell(e, f.as_ref())).collect()));
     }
@@ -445,8 +455,13 @@ fn figures(s: &tune::Scores) -> String {
         },
     );
     format!(
-        "{:.1} mm/s, cycle {:.0} ms, stride {:.1} mm, margins {:.1} mm static / {:.1} mm ZMP, servo load {load}",
+        "{:.1} mm/s{}, cycle {:.0} ms, stride {:.1} mm, margins {:.1} mm static / {:.1} mm ZMP, servo load {load}",
         s.speed_mm_s,
+        if s.turn_deg_s > 0.0 {
+            format!(" (turning {:.2} deg/s)", s.turn_deg_s)
+        } else {
+            String::new()
+        },
         s.cycle_time_ms,
         s.stride_mm,
         tidy(s.min_margin_mm, 1),

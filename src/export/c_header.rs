@@ -62,11 +62,18 @@ impl Exporter for CHeaderExporter {
         let _ = writeln!(s, " * robot: {}", table.robot_name);
         let _ = writeln!(
             s,
-            " * gait: {} ({} frames, frame period {} us, stride {:.3} mm)",
+            " * gait: {} ({} frames, frame period {} us, stride {:.3} mm{})",
             table.gait_name,
             table.frames.len(),
             t.frame_period_us,
-            table.stride_mm
+            table.stride_mm,
+            match table.turn {
+                Some(turn) => format!(
+                    ", turn {:.3} deg per cycle, counter-clockwise positive",
+                    turn.angle_rad.to_degrees()
+                ),
+                None => String::new(),
+            }
         );
         let _ = writeln!(s, " * units: {units_text} ({c_type})");
         let _ = writeln!(
@@ -96,6 +103,13 @@ impl Exporter for CHeaderExporter {
             "#define SPIDER_{upper}_FRAME_PERIOD_US {}u",
             t.frame_period_us
         );
+        if t.turn_urad != 0 {
+            let _ = writeln!(
+                s,
+                "/* Body turn per cycle, microradians, counter-clockwise (left) positive. */"
+            );
+            let _ = writeln!(s, "#define SPIDER_{upper}_TURN_URAD ({})", t.turn_urad);
+        }
         let _ = writeln!(s, "#define SPIDER_{upper}_CRC32 {:#010x}u", t.binary_crc32);
         let _ = writeln!(s, "#define SPIDER_{upper}_UNITS \"{}\"", t.units.name());
         s.push('\n');

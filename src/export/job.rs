@@ -158,6 +158,9 @@ pub struct GaitRecord {
     pub frames: usize,
     /// Stride (mm).
     pub stride_mm: f64,
+    /// Turn per cycle of a turning gait (°, counter-clockwise positive).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn_deg_per_cycle: Option<f64>,
     /// Cycle time (ms).
     pub cycle_time_ms: f64,
     /// Frame period (µs) in the integer tables.
@@ -420,6 +423,7 @@ fn serialise(
             source: p.source.clone(),
             frames: table.frames.len(),
             stride_mm: table.stride_mm,
+            turn_deg_per_cycle: table.turn.map(|t| t.angle_rad.to_degrees()),
             cycle_time_ms: table.cycle_time_ms,
             frame_period_us: enc.frame_period_us,
             min_stability_margin_mm: p.report.min_margin.0,

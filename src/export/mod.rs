@@ -139,6 +139,9 @@ pub struct EncodedTable<'a> {
     pub frame_period_us: u32,
     /// Stride (µm) of the integer tables.
     pub stride_um: u32,
+    /// Turn per cycle (µrad, counter-clockwise positive) of the integer
+    /// tables: 0 for a straight gait.
+    pub turn_urad: i32,
     /// The binary table in these units.
     pub binary: Vec<u8>,
     /// CRC-32 of the binary table (its last four bytes; named in the C
@@ -188,12 +191,15 @@ pub fn encode<'a>(
     let records = table.frame_records();
     let frame_period_us = header_field(table, "frame period (us)", table.frame_period_ms * 1000.0)?;
     let stride_um = header_field(table, "stride (um)", table.stride_mm * 1000.0)?;
+    // Less than a full circle per cycle, so it fits an i32.
+    let turn_urad = (table.turn_rad() * 1e6).round() as i32;
     let header = spider_table::EncodeHeader {
         gait_id,
         name: &table.gait_name,
         units,
         frame_period_us,
         stride_um,
+        turn_urad,
         channels,
     };
     let mut binary = vec![0; spider_table::encoded_len(values.len(), true)];
@@ -214,6 +220,7 @@ pub fn encode<'a>(
         gait_id,
         frame_period_us,
         stride_um,
+        turn_urad,
         binary,
         binary_crc32,
     })

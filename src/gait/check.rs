@@ -10,6 +10,7 @@ use std::fmt;
 use nalgebra::{Point2, Point3, Vector3};
 
 use super::stability::stability_margin;
+use super::turn::{body_from_world, world_from_body};
 
 use crate::kinematics::JointAngles;
 use crate::kinematics::{IkError, Reason, foot_leg, solve_leg};
@@ -301,16 +302,17 @@ impl CheckReport {
 /// Runs every check on `table` for `robot`.
 pub fn check(robot: &Robot, table: &GaitTable) -> CheckReport {
     let n = table.frames.len();
-    let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
-    let shift = d * table.stride_mm;
     // Consecutive frames, including the wrap from the last frame to the
-    // first frame of the next cycle (one stride on).
+    // first frame of the next cycle (one stride or one turn on).
     let pairs: Vec<(TableFrame, &TableFrame)> = (0..n)
         .map(|k| {
             if k + 1 < n {
                 (table.frames[k].clone(), &table.frames[k + 1])
             } else {
-                (shifted(&table.frames[k], -shift), &table.frames[0])
+                (
+                    table.frame_cycles_on(&table.frames[k], -1.0),
+                    &table.frames[0],
+                )
             }
         })
         .collect();
@@ -335,7 +337,7 @@ pub fn check_transition(
         // The transition starts where `from`'s cycle ends, its body at the
         // transition's start body position.
         let start = t.start_body_world_mm();
-        pairs.push((shifted(from_end, start - from_end.body_world_mm), first));
+        pairs.push((moved_onto(from_end, start, 0.0), first));
     }
     for k in 1..n {
         pairs.push((t.frames[k - 1].clone(), &t.frames[k]));
@@ -349,6 +351,21 @@ pub fn check_transition(
         pairs.push((end.clone(), &joined[0]));
     }
     check_with(robot, t, &pairs, false)
+}
+
+/// `f` moved rigidly in the world so that its body stands at `body` with
+/// yaw `yaw_rad` (a shift alone when its yaw is that already).
+fn moved_onto(f: &TableFrame, body: Point3<f64>, yaw_rad: f64) -> TableFrame {
+    if f.body_yaw_rad == yaw_rad {
+        return shifted(f, body - f.body_world_mm);
+    }
+    let mut g = f.clone();
+    g.body_world_mm = body;
+    g.body_yaw_rad = yaw_rad;
+    for (w, b) in g.feet_world_mm.iter_mut().zip(&f.feet_body_mm) {
+        *w = super::turn::world_from_body(&body, yaw_rad, b);
+    }
+    g
 }
 
 /// `f` with its body and feet moved by `offset` in the world.
@@ -712,13 +729,21 @@ fn check_zmp(
 ) -> (f64, usize) {
     let period_s = table.frame_period_ms / 1000.0;
     let mut accel_of = vec![Vector3::zeros(); table.frames.len()];
+    let com_body = &robot.body.com_body_mm;
+    let com_of = |f: &TableFrame| world_from_body(&f.body_world_mm, f.body_yaw_rad, com_body);
     for ((fa, fb), (gb, gc)) in step_pairs(pairs, cycle) {
         if let Some(slot) = accel_of.get_mut(fb.index) {
             // The second frame of the later pair, moved into the earlier
             // pair's world.
-            let fc = fb.body_world_mm + (gc.body_world_mm - gb.body_world_mm);
-            *slot =
-                super::zmp::body_accel_mm_s2(&fa.body_world_mm, &fb.body_world_mm, &fc, period_s);
+            *slot = if table.turn.is_none() {
+                // The body's acceleration is the CoM's: it does not turn.
+                let fc = fb.body_world_mm + (gc.body_world_mm - gb.body_world_mm);
+                super::zmp::body_accel_mm_s2(&fa.body_world_mm, &fb.body_world_mm, &fc, period_s)
+            } else {
+                let gc_in_gb = body_from_world(&gb.body_world_mm, gb.body_yaw_rad, &com_of(gc));
+                let fc = world_from_body(&fb.body_world_mm, fb.body_yaw_rad, &gc_in_gb);
+                super::zmp::body_accel_mm_s2(&com_of(fa), &com_of(fb), &fc, period_s)
+            };
         }
     }
     let mut min = (f64::INFINITY, 0);
@@ -730,7 +755,7 @@ fn check_zmp(
             .filter(|&i| f.stance[i] || f.feet_world_mm[i].z.abs() <= POSITION_TOLERANCE_MM)
             .map(|i| f.feet_world_mm[i].xy())
             .collect();
-        let com = f.body_world_mm + robot.body.com_body_mm.coords;
+        let com = com_of(f);
         let zmp = super::zmp::zmp_world_mm(&com, &accel_of[f.index]);
         let margin = stability_margin(&support, &zmp);
         if margin < min.0 {
@@ -756,12 +781,11 @@ fn check_zmp(
 }
 
 /// Each leg swings once per cycle, by exactly one stride along the travel
-/// direction: its foot leaves from where it stood and lands where it then
-/// stands.
+/// direction (or one turn about the turning centre): its foot leaves from
+/// where it stood and lands where it then stands.
 fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
     let n = table.frames.len();
     let d = Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
-    let shift = d * table.stride_mm;
     for leg in LegId::ALL {
         let i = leg.index();
         let swing: Vec<usize> = (0..n).filter(|&k| !table.frames[k].stance[i]).collect();
@@ -784,23 +808,37 @@ fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
             continue;
         }
         let before = if first == 0 {
-            table.frames[n - 1].feet_world_mm[i] - shift
+            table.point_cycles_on(&table.frames[n - 1].feet_world_mm[i], -1.0)
         } else {
             table.frames[first - 1].feet_world_mm[i]
         };
         let after: Point3<f64> = table.frames[last].feet_world_mm[i];
         let travel = after - before;
-        let miss = (travel - shift).norm();
+        let miss = (after - table.point_cycles_on(&before, 1.0)).norm();
         if miss > POSITION_TOLERANCE_MM {
-            issues.push(Issue {
-                kind: IssueKind::Stride,
-                frame: Some(last),
-                leg: Some(leg),
-                message: format!(
+            let message = match (table.turn, table.turn_centre_world_mm()) {
+                (Some(t), Some(c)) => {
+                    let (a, b) = (before.xy() - c, after.xy() - c);
+                    let turned = b.y.atan2(b.x) - a.y.atan2(a.x);
+                    let turned = (turned + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                    format!(
+                        "the swing turns the foot {:.3} deg about the turning centre, the turn is {:.3} deg (off by {miss:.3e} mm)",
+                        rad_to_deg(turned),
+                        rad_to_deg(t.angle_rad)
+                    )
+                }
+                _ => format!(
                     "the swing moves the foot {:.3} mm along the travel direction, the stride is {:.3} mm (off by {miss:.3e} mm)",
                     travel.dot(&d),
                     table.stride_mm
                 ),
+            };
+            issues.push(Issue {
+                kind: IssueKind::Stride,
+                frame: Some(last),
+                leg: Some(leg),
+                message,
             });
         }
     }
@@ -815,7 +853,7 @@ fn check_margins(robot: &Robot, table: &GaitTable, issues: &mut Vec<Issue>) {
             .filter(|&i| f.stance[i])
             .map(|i| f.feet_world_mm[i].xy())
             .collect();
-        let com = f.body_world_mm.xy() + robot.body.com_body_mm.coords.xy();
+        let com = world_from_body(&f.body_world_mm, f.body_yaw_rad, &robot.body.com_body_mm).xy();
         let margin = stability_margin(&support, &com);
         if (margin - f.stability_margin_mm).abs() > MARGIN_TOLERANCE_MM
             || !f.stability_margin_mm.is_finite()

@@ -10,6 +10,7 @@ use nalgebra::{Point2, Vector2};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
+use super::turn::{TurnSense, TurnSpec};
 use super::{FrameCounts, GaitSpec, NeutralRule, PushStyle, ServoTiming, Timing, TravelDirection};
 use crate::io::validate::{Fields, Num};
 use crate::io::yaml::{self, FileError, Spanned, position};
@@ -37,6 +38,8 @@ pub mod bounds {
     pub const CYCLE_TIME_MS: Bound = Bound::closed(1.0, 3_600_000.0, "ms");
     /// The frame period of servo timing: from a millisecond to a minute.
     pub const FRAME_PERIOD_MS: Bound = Bound::closed(1.0, 60_000.0, "ms");
+    /// The radius of a curved walk.
+    pub const RADIUS_MM: Bound = Bound::above(0.0, 10_000.0, "mm");
     /// The largest joint step between frames.
     pub const JOINT_STEP_DEG: Bound = Bound::above(0.0, 360.0, "deg");
     /// Frames of one swing, push or sway: at most this many, so that a
@@ -65,7 +68,10 @@ struct RawGait {
     name: Spanned<String>,
     #[serde(default)]
     description: String,
-    direction: Spanned<RawDirection>,
+    #[serde(default)]
+    direction: Option<Spanned<RawDirection>>,
+    #[serde(default)]
+    turn: Option<Spanned<RawTurn>>,
     #[serde(default)]
     swing_order: Option<Spanned<Vec<u8>>>,
     #[serde(default)]
@@ -102,6 +108,23 @@ struct RawGait {
 enum RawKnee {
     Up,
     Down,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum RawSense {
+    Left,
+    Right,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTurn {
+    towards: RawSense,
+    #[serde(default)]
+    centre_mm: Option<[Num; 2]>,
+    #[serde(default)]
+    radius_mm: Option<Num>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -195,7 +218,7 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
             ),
         );
     }
-    let direction = direction(&f, &raw.direction)?;
+    let (direction, turn) = motion(&f, raw.direction.as_ref(), raw.turn.as_ref(), at)?;
     let swing_order = match &raw.swing_order {
         None => DEFAULT_SWING_ORDER,
         Some(order) => swing_order(&f, order)?,
@@ -305,6 +328,7 @@ fn validate(raw: RawGait, at: (u64, u64), path: &Path) -> Result<GaitSpec, GaitF
         name: raw.name.value,
         description: raw.description,
         direction,
+        turn,
         swing_order,
         reach_fraction,
         reach_clearance_mm,
@@ -353,6 +377,84 @@ const DEFAULT_SWING_ORDER: [LegId; 4] = [
     LegId::BackRight,
     LegId::FrontLeft,
 ];
+
+/// `direction` and `turn` together: a straight gait (a direction), a turn
+/// in place (a turn without a direction or radius), or a curved walk (a
+/// direction and a turn with `radius_mm`).
+fn motion(
+    f: &Fields<'_>,
+    direction_raw: Option<&Spanned<RawDirection>>,
+    turn_raw: Option<&Spanned<RawTurn>>,
+    at: (u64, u64),
+) -> Result<(TravelDirection, Option<TurnSpec>), GaitFileError> {
+    let direction = direction_raw.map(|d| direction(f, d)).transpose()?;
+    let Some(turn_raw) = turn_raw else {
+        return match direction {
+            Some(d) => Ok((d, None)),
+            None => f.fail(
+                at,
+                "missing field `direction`; give the travel direction, or `turn` to turn in place"
+                    .to_string(),
+            ),
+        };
+    };
+    let t = &turn_raw.value;
+    let sense = match t.towards {
+        RawSense::Left => TurnSense::Left,
+        RawSense::Right => TurnSense::Right,
+    };
+    let centre = match &t.centre_mm {
+        None => None,
+        Some([x, y]) => Some(Point2::new(
+            f.within(x, "turn.centre_mm", POSITION_MM)?,
+            f.within(y, "turn.centre_mm", POSITION_MM)?,
+        )),
+    };
+    let radius = t
+        .radius_mm
+        .as_ref()
+        .map(|r| f.within(r, "turn.radius_mm", RADIUS_MM))
+        .transpose()?;
+    match (direction, centre, radius) {
+        (_, Some(_), Some(_)) => f.fail(
+            position(turn_raw),
+            "turn gives both centre_mm (a turn in place) and radius_mm (a curved walk); give one"
+                .to_string(),
+        ),
+        (None, _, Some(_)) => f.fail(
+            position(turn_raw),
+            "turn.radius_mm is the radius of a curved walk and needs a `direction`; omit it to turn in place".to_string(),
+        ),
+        (Some(_), _, None) => f.fail(
+            position(turn_raw),
+            "a turn with a `direction` is a curved walk and needs turn.radius_mm; omit `direction` to turn in place".to_string(),
+        ),
+        (None, centre, None) => Ok((
+            TravelDirection {
+                name: None,
+                unit_body: Vector2::zeros(),
+            },
+            Some(TurnSpec {
+                sense,
+                centre_body_mm: centre.unwrap_or_else(Point2::origin),
+                radius_mm: None,
+            }),
+        )),
+        (Some(d), None, Some(r)) => {
+            // The centre lies `r` to the turning side of the path.
+            let left = Vector2::new(-d.unit_body.y, d.unit_body.x);
+            Ok((
+                d,
+                Some(TurnSpec {
+                    sense,
+                    // (+ 0 turns a −0 into 0, for the printed centre.)
+                    centre_body_mm: Point2::from(left * (r * sense.sign())).map(|v| v + 0.0),
+                    radius_mm: Some(r),
+                }),
+            ))
+        }
+    }
+}
 
 /// `direction`: a name, or a unit vector in the body x–y plane.
 fn direction(

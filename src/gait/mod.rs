@@ -30,6 +30,7 @@ pub mod statics;
 pub mod sway;
 pub mod transition;
 pub mod tune;
+pub mod turn;
 pub mod write;
 pub mod zmp;
 
@@ -145,8 +146,11 @@ pub struct GaitSpec {
     pub name: String,
     /// Free text.
     pub description: String,
-    /// Travel direction.
+    /// Travel direction; zero (no name) for a turn in place.
     pub direction: TravelDirection,
+    /// The turn, for a turning gait (in place, or curved with a
+    /// direction); `None` for a straight one.
+    pub turn: Option<turn::TurnSpec>,
     /// The legs in the order they swing.
     pub swing_order: [LegId; 4],
     /// Fraction (0, 1] of each leg's reachable segment used for its stride.

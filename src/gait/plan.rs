@@ -16,11 +16,14 @@ use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 use super::stability::stability_margin;
 use super::sway::sway_offset;
+use super::turn::{
+    CycleTurn, PlanarPose, arc_plan, body_from_world, rotated_about, world_from_body,
+};
 use super::{GaitSpec, NeutralRule, PushStyle, ServoTiming, Timing};
 use crate::kinematics::{joint_frames_leg, solve_leg};
 use crate::reach::{ReachError, reach_segment};
 use crate::robot::{Knee, LegId, Robot};
-use crate::table::{GaitTable, LegReach, Phase, TableFrame};
+use crate::table::{GaitTable, LegReach, Phase, TableFrame, UsedPart};
 
 /// Why no table could be planned at all.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -43,6 +46,18 @@ pub enum PlanError {
         /// Why not.
         why: String,
     },
+    /// A leg's reach arc about the turning centre is too short for a turn.
+    #[error(
+        "gait '{gait}': {leg} cannot move about the turning centre at this stance height (reach arc {length_mm:.3} mm, less than twice reach_clearance_mm)"
+    )]
+    NoTurn {
+        /// Gait name.
+        gait: String,
+        /// The leg.
+        leg: LegId,
+        /// Its arc length (mm).
+        length_mm: f64,
+    },
     /// A leg's reachable segment along the travel direction has no length.
     #[error(
         "gait '{gait}': {leg} cannot move along the travel direction at this stance height (reachable segment {length_mm:.3} mm, less than twice reach_clearance_mm)"
@@ -57,11 +72,95 @@ pub enum PlanError {
     },
 }
 
-/// A moment of the plan: body and feet in the world frame.
+/// A moment of the plan: body and feet in the world frame, and the body's
+/// yaw (rad; 0 except in turning gaits).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Pose {
     pub(super) body: Point3<f64>,
+    pub(super) yaw: f64,
     pub(super) feet: [Point3<f64>; 4],
+}
+
+impl Pose {
+    /// The world point `p` in this pose's body frame.
+    pub(super) fn in_body(&self, body: &Point3<f64>, p: &Point3<f64>) -> Point3<f64> {
+        body_from_world(body, self.yaw, p)
+    }
+
+    /// The body's pose in the ground plane.
+    fn planar(&self) -> PlanarPose {
+        PlanarPose {
+            origin_world_mm: self.body,
+            yaw_rad: self.yaw,
+        }
+    }
+}
+
+/// The body's motion over one cycle: along the travel direction by the
+/// stride, or turned about the turning centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum CycleMotion {
+    /// One stride (mm) along the unit direction (world = body frame at the
+    /// start).
+    Straight {
+        /// The travel direction.
+        d3: Vector3<f64>,
+        /// The stride (mm).
+        stride: f64,
+    },
+    /// A turn.
+    Turn(CycleTurn),
+}
+
+impl CycleMotion {
+    /// Where a foot standing at `foot` (world) lands when it swings: where
+    /// the cycle's motion, from the start pose `start`, takes it.
+    fn landing(&self, start: &Pose, foot: &Point3<f64>) -> Point3<f64> {
+        match self {
+            CycleMotion::Straight { d3, stride } => foot + d3 * *stride,
+            CycleMotion::Turn(t) => rotated_about(
+                foot,
+                &t.centre_world_mm(&start.body, start.yaw),
+                t.angle_rad,
+            ),
+        }
+    }
+
+    /// `pose` with its body moved by a quarter of the cycle's motion.
+    fn pushed_quarter(&self, pose: &Pose) -> Pose {
+        match self {
+            CycleMotion::Straight { d3, stride } => Pose {
+                body: pose.body + d3 * (stride / 4.0),
+                ..*pose
+            },
+            CycleMotion::Turn(t) => {
+                let p = t.advance(pose.planar(), 0.25);
+                Pose {
+                    body: p.origin_world_mm,
+                    yaw: p.yaw_rad,
+                    ..*pose
+                }
+            }
+        }
+    }
+
+    /// `pose`'s feet with its body where the whole cycle takes `start`'s.
+    fn cycle_end(&self, start: &Pose, pose: &Pose) -> Pose {
+        match self {
+            CycleMotion::Straight { d3, stride } => Pose {
+                body: start.body + d3 * *stride,
+                ..*pose
+            },
+            CycleMotion::Turn(t) => {
+                let p = t.advance(start.planar(), 1.0);
+                Pose {
+                    body: p.origin_world_mm,
+                    yaw: p.yaw_rad,
+                    ..*pose
+                }
+            }
+        }
+    }
 }
 
 /// A stretch of the plan between two poses.
@@ -73,6 +172,18 @@ pub(super) struct Segment {
     pub(super) ease: Ease,
     pub(super) from: Pose,
     pub(super) to: Pose,
+}
+
+impl Segment {
+    /// The pose at the fraction `s` of the way: body, yaw and feet each
+    /// interpolated linearly.
+    pub(super) fn pose_at(&self, s: f64) -> Pose {
+        Pose {
+            body: lerp(&self.from.body, &self.to.body, s),
+            yaw: self.from.yaw + (self.to.yaw - self.from.yaw) * s,
+            feet: [0, 1, 2, 3].map(|n| lerp(&self.from.feet[n], &self.to.feet[n], s)),
+        }
+    }
 }
 
 /// Smooth 0 → 1 with zero slope at both ends (3s² − 2s³).
@@ -133,9 +244,9 @@ pub(super) fn lerp(a: &Point3<f64>, b: &Point3<f64>, s: f64) -> Point3<f64> {
 /// or the gait does not sway.
 pub fn first_sway_shortfall(robot: &Robot, spec: &GaitSpec) -> Result<Option<String>, PlanError> {
     let knee = spec.knee.unwrap_or(robot.default_knee);
-    let (reach, stride) = stride_plan(robot, spec, knee)?;
-    let start = start_pose(spec, &reach, stride);
-    let (_, notes) = cycle_segments(robot, knee, spec, start, stride, true);
+    let (reach, _, motion) = motion_plan(robot, spec, knee)?;
+    let start = start_pose(spec, &reach, &motion);
+    let (_, notes) = cycle_segments(robot, knee, spec, start, &motion, true);
     Ok(notes.into_iter().next())
 }
 
@@ -143,9 +254,9 @@ pub fn first_sway_shortfall(robot: &Robot, spec: &GaitSpec) -> Result<Option<Str
 pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
     let knee = spec.knee.unwrap_or(robot.default_knee);
     let d = spec.direction.unit_body;
-    let (reach, stride) = stride_plan(robot, spec, knee)?;
-    let start = start_pose(spec, &reach, stride);
-    let (mut segments, notes) = cycle_segments(robot, knee, spec, start, stride, false);
+    let (reach, stride, motion) = motion_plan(robot, spec, knee)?;
+    let start = start_pose(spec, &reach, &motion);
+    let (mut segments, notes) = cycle_segments(robot, knee, spec, start, &motion, false);
     let (period, cycle_time_ms) = match spec.timing {
         Timing::Uniform { cycle_time_ms } => {
             let total: u32 = segments.iter().map(|s| s.frames).sum();
@@ -187,10 +298,38 @@ pub fn plan(robot: &Robot, spec: &GaitSpec) -> Result<GaitTable, PlanError> {
         required_margin_mm: spec.min_stability_margin_mm,
         max_joint_step_deg: spec.max_joint_step_deg,
         min_swing_clearance_mm: spec.min_swing_clearance_mm,
+        turn: match motion {
+            CycleMotion::Straight { .. } => None,
+            CycleMotion::Turn(t) => Some(t),
+        },
         reach,
         frames,
         notes,
     })
+}
+
+/// The reach of every leg, the stride (mm: the body origin's travel per
+/// cycle) and the cycle's motion: [`stride_plan`] for a straight gait,
+/// [`arc_plan`] for a turning one.
+fn motion_plan(
+    robot: &Robot,
+    spec: &GaitSpec,
+    knee: Knee,
+) -> Result<([LegReach; 4], f64, CycleMotion), PlanError> {
+    match &spec.turn {
+        None => {
+            let (reach, stride) = stride_plan(robot, spec, knee)?;
+            let d = spec.direction.unit_body;
+            let d3 = Vector3::new(d.x, d.y, 0.0);
+            Ok((reach, stride, CycleMotion::Straight { d3, stride }))
+        }
+        Some(turn) => {
+            let neutral = neutral_feet(robot, spec);
+            let (reach, t) = arc_plan(robot, spec, turn, &neutral, knee)?;
+            let stride = t.arc_mm(t.centre_body_mm.coords.norm());
+            Ok((reach, stride, CycleMotion::Turn(t)))
+        }
+    }
 }
 
 /// The neutral foot of every leg at the stance height (body frame).
@@ -268,7 +407,11 @@ pub fn stride_plan(
             used_end_mm: seg.point_at(b),
             stroke_back_mm: seg.point_at(mid - 0.5 * stride),
             stroke_front_mm: seg.point_at(mid + 0.5 * stride),
-            outer_is_end,
+            used_part: if outer_is_end {
+                UsedPart::Leading
+            } else {
+                UsedPart::Trailing
+            },
         }
     });
     Ok((reach, stride))
@@ -277,20 +420,30 @@ pub fn stride_plan(
 /// The start pose: the body over the origin at the stance height, the feet
 /// at the back of their strokes (single push), or staggered by a quarter
 /// stride per place in the swing order (shared push).
-fn start_pose(spec: &GaitSpec, reach: &[LegReach; 4], stride: f64) -> Pose {
-    let d = spec.direction.unit_body;
-    let d3 = Vector3::new(d.x, d.y, 0.0);
+fn start_pose(spec: &GaitSpec, reach: &[LegReach; 4], motion: &CycleMotion) -> Pose {
     let order_pos = |leg: LegId| spec.swing_order.iter().position(|&l| l == leg).unwrap_or(0);
     let body0 = Point3::new(0.0, 0.0, -spec.stance_height_mm);
     let feet = LegId::ALL.map(|leg| {
         let back = reach[leg.index()].stroke_back_mm;
-        let stagger = match spec.push {
+        let staggered = match spec.push {
             PushStyle::Single => 0.0,
-            PushStyle::Shared => order_pos(leg) as f64 * stride / 4.0,
+            PushStyle::Shared => order_pos(leg) as f64,
         };
-        body0 + (back.coords + d3 * stagger)
+        match motion {
+            CycleMotion::Straight { d3, stride } => {
+                body0 + (back.coords + d3 * (staggered * stride / 4.0))
+            }
+            CycleMotion::Turn(t) => {
+                let c = t.centre_body_mm;
+                body0 + rotated_about(&back, &c, staggered * t.angle_rad / 4.0).coords
+            }
+        }
     });
-    Pose { body: body0, feet }
+    Pose {
+        body: body0,
+        yaw: 0.0,
+        feet,
+    }
 }
 
 /// The frames of one swing of `leg` from `pose` to `landing`: lift, carry
@@ -341,16 +494,14 @@ fn cycle_segments(
     knee: Knee,
     spec: &GaitSpec,
     start: Pose,
-    stride: f64,
+    motion: &CycleMotion,
     stop_at_shortfall: bool,
 ) -> (Vec<Segment>, Vec<String>) {
-    let d = spec.direction.unit_body;
-    let d3 = Vector3::new(d.x, d.y, 0.0);
     let mut notes = Vec::new();
     let mut plan: Vec<Segment> = Vec::new();
     let mut pose = start;
     for (k, &leg) in spec.swing_order.iter().enumerate() {
-        let landing = pose.feet[leg.index()] + d3 * stride;
+        let landing = motion.landing(&start, &pose.feet[leg.index()]);
         if spec.sway {
             let sway = sway_offset(robot, knee, spec, &pose, leg, &landing);
             if let Some(note) = sway.shortfall {
@@ -378,12 +529,11 @@ fn cycle_segments(
         plan.extend(swing);
         pose = down;
         let push_to = match (spec.push, k) {
-            (_, 3) => Some(start.body + d3 * stride),
-            (PushStyle::Shared, _) => Some(pose.body + d3 * (stride / 4.0)),
+            (_, 3) => Some(motion.cycle_end(&start, &pose)),
+            (PushStyle::Shared, _) => Some(motion.pushed_quarter(&pose)),
             (PushStyle::Single, _) => None,
         };
-        if let Some(body) = push_to {
-            let to = Pose { body, ..pose };
+        if let Some(to) = push_to {
             plan.push(Segment {
                 phase: Phase::Push,
                 leg: None,
@@ -490,11 +640,11 @@ fn worst_ratio(
     let q: Vec<[Option<[f64; 3]>; 4]> = (0..=n)
         .map(|k| {
             let s = seg.ease.at(f64::from(k) / f64::from(n));
-            let body = lerp(&seg.from.body, &seg.to.body, s);
-            let feet = [0, 1, 2, 3].map(|i| lerp(&seg.from.feet[i], &seg.to.feet[i], s));
+            let at = seg.pose_at(s);
+            let feet = at.feet;
             let q = LegId::ALL.map(|leg| {
                 let l = robot.leg(leg);
-                let p = l.leg_from_body_point(&Point3::from(feet[leg.index()] - body));
+                let p = l.leg_from_body_point(&at.in_body(&at.body, &feet[leg.index()]));
                 solve_leg(l, &p, knee).ok().map(|sol| sol.q_rad)
             });
             let q = match (spec.sag_compensation, q) {
@@ -569,8 +719,11 @@ pub(super) fn interpolate(
     for seg in segments {
         for j in 1..=seg.frames {
             let s = seg.ease.at(f64::from(j) / f64::from(seg.frames));
-            let body = lerp(&seg.from.body, &seg.to.body, s);
-            let feet_world = [0, 1, 2, 3].map(|n| lerp(&seg.from.feet[n], &seg.to.feet[n], s));
+            let Pose {
+                body,
+                yaw,
+                feet: feet_world,
+            } = seg.pose_at(s);
             let stance = LegId::ALL.map(|l| Some(l) != seg.leg);
             frames.push(make_frame(
                 robot,
@@ -581,6 +734,7 @@ pub(super) fn interpolate(
                 seg.leg,
                 stance,
                 body,
+                yaw,
                 feet_world,
             ));
         }
@@ -638,9 +792,10 @@ fn make_frame(
     swing_leg: Option<LegId>,
     stance: [bool; 4],
     body: Point3<f64>,
+    yaw: f64,
     feet_world: [Point3<f64>; 4],
 ) -> TableFrame {
-    let feet_body = feet_world.map(|p| Point3::from(p - body));
+    let feet_body = feet_world.map(|p| body_from_world(&body, yaw, &p));
     let joints = LegId::ALL.map(|leg| {
         let l = robot.leg(leg);
         solve_leg(l, &l.leg_from_body_point(&feet_body[leg.index()]), knee)
@@ -666,7 +821,7 @@ fn make_frame(
         .filter(|&n| stance[n])
         .map(|n| feet_world[n].xy())
         .collect();
-    let com = body.xy() + robot.body.com_body_mm.coords.xy();
+    let com = world_from_body(&body, yaw, &robot.body.com_body_mm).xy();
     TableFrame {
         index,
         time_ms,
@@ -674,6 +829,7 @@ fn make_frame(
         swing_leg,
         stance,
         body_world_mm: body,
+        body_yaw_rad: yaw,
         feet_body_mm: feet_body,
         feet_world_mm: feet_world,
         joints_rad: joints,
@@ -728,9 +884,9 @@ mod tests {
     fn servo_timing_gives_each_segment_its_fewest_frames() {
         let (robot, spec, timing) = example();
         let knee = robot.default_knee;
-        let (reach, stride) = stride_plan(&robot, &spec, knee).unwrap();
-        let start = start_pose(&spec, &reach, stride);
-        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, stride, false);
+        let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
+        let start = start_pose(&spec, &reach, &motion);
+        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, &motion, false);
         servo_frames(&robot, knee, &spec, &timing, &mut segments);
         assert_eq!(segments.len(), 20);
         for (k, seg) in segments.iter().enumerate() {

@@ -52,7 +52,7 @@ pub(super) fn sway_offset(
             .map(|n| pose.feet[n].xy())
             .collect(),
         polygon: Vec::new(),
-        com0: pose.body.xy() + robot.body.com_body_mm.coords.xy(),
+        com0: super::turn::world_from_body(&pose.body, pose.yaw, &robot.body.com_body_mm).xy(),
         required: spec.min_stability_margin_mm,
         lift: Vector3::new(0.0, 0.0, spec.lift_height_mm),
     };
@@ -110,7 +110,7 @@ impl Search<'_> {
         let body = pose.body + Vector3::new(v.x, v.y, 0.0);
         let ok = |leg: LegId, world: &Point3<f64>| {
             let l = robot.leg(leg);
-            let p_body = Point3::from(world - body);
+            let p_body = pose.in_body(&body, world);
             solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
         };
         // The way there (the sway frames; the last sample is the swayed
@@ -121,7 +121,7 @@ impl Search<'_> {
             let on_the_way = pose.body + Vector3::new(v.x, v.y, 0.0) * s;
             LegId::ALL.iter().all(|&leg| {
                 let l = robot.leg(leg);
-                let p_body = Point3::from(pose.feet[leg.index()] - on_the_way);
+                let p_body = pose.in_body(&on_the_way, &pose.feet[leg.index()]);
                 solve_leg(l, &l.leg_from_body_point(&p_body), knee).is_ok()
             })
         }) && ok(self.swing, self.landing)

@@ -69,6 +69,7 @@ pub fn plan_transition(
     };
     let start = Pose {
         body: body0,
+        yaw: 0.0,
         feet: from_end.feet_body_mm.map(|p| body0 + p.coords),
     };
     let mut segments = Vec::new();
@@ -250,6 +251,7 @@ impl TransitionSearch<'_> {
             gait_name: name,
             direction_name: None,
             direction_body: Vector2::zeros(),
+            turn: None,
             swing_order: to.swing_order,
             reach_fraction: to.reach_fraction,
             reach_clearance_mm: to.reach_clearance_mm,

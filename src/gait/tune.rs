@@ -22,8 +22,9 @@ use crate::robot::Robot;
 /// What `tune` maximises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Objective {
-    /// Body speed (stride / cycle time); ties go to the larger of the
-    /// smaller of the static and zero-moment-point margins.
+    /// Body speed (stride / cycle time), or for a turning gait its turning
+    /// rate (°/s); ties go to the larger of the smaller of the static and
+    /// zero-moment-point margins.
     #[default]
     Speed,
 }
@@ -300,6 +301,8 @@ pub struct Scores {
     pub cycle_time_ms: f64,
     /// Speed (mm/s).
     pub speed_mm_s: f64,
+    /// Turning rate (°/s, its size; 0 for a straight gait).
+    pub turn_deg_s: f64,
     /// Frames per cycle.
     pub frames: usize,
     /// Smallest static margin (mm).
@@ -344,6 +347,7 @@ pub fn evaluate(robot: &Robot, spec: &GaitSpec, index: usize) -> Evaluation {
             stride_mm: table.stride_mm,
             cycle_time_ms: table.cycle_time_ms,
             speed_mm_s: table.speed_mm_s(),
+            turn_deg_s: table.turn_rate_deg_s().abs(),
             frames: table.frames.len(),
             min_margin_mm: report.min_margin.0,
             min_zmp_margin_mm: report.min_zmp_margin.0,
@@ -430,6 +434,11 @@ pub fn tune(
     let key = |e: &Evaluation| {
         let s = e.passing().expect("ranked candidates pass");
         match objective {
+            // A turning gait (all candidates of one turn) by its turning
+            // rate.
+            Objective::Speed if s.turn_deg_s > 0.0 => {
+                (s.turn_deg_s, s.min_margin_mm.min(s.min_zmp_margin_mm))
+            }
             Objective::Speed => (s.speed_mm_s, s.min_margin_mm.min(s.min_zmp_margin_mm)),
         }
     };

@@ -25,13 +25,37 @@ pub fn to_yaml(spec: &GaitSpec, comment: &str) -> String {
     if !spec.description.is_empty() {
         let _ = writeln!(s, "description: {}", quoted(&spec.description));
     }
+    let in_place = spec.turn.is_some_and(|t| t.radius_mm.is_none());
     match spec.direction.name {
+        _ if in_place => {}
         Some(d) => {
             let _ = writeln!(s, "direction: {}", d.name());
         }
         None => {
             let u = spec.direction.unit_body;
             let _ = writeln!(s, "direction: [{}, {}]", num(u.x), num(u.y));
+        }
+    }
+    if let Some(t) = spec.turn {
+        match t.radius_mm {
+            Some(r) => {
+                let _ = writeln!(
+                    s,
+                    "turn: {{towards: {}, radius_mm: {}}}",
+                    t.sense.name(),
+                    num(r)
+                );
+            }
+            None => {
+                let c = t.centre_body_mm;
+                let _ = writeln!(
+                    s,
+                    "turn: {{towards: {}, centre_mm: [{}, {}]}}",
+                    t.sense.name(),
+                    num(c.x),
+                    num(c.y)
+                );
+            }
         }
     }
     let order: Vec<String> = spec
@@ -158,6 +182,12 @@ mod tests {
         );
         round_trip(
             "name: plain\ndirection: left\nstance_height_mm: -100\nlift_height_mm: 30\nneutral: {reach_mm: 120}\nframes: {swing: 12, push: 4, sway: 2}\npush: shared\nsway: false\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
+        );
+        round_trip(
+            "name: arc\ndirection: [0.6, 0.8]\nturn: {towards: right, radius_mm: 733.25}\nstance_height_mm: -100\nlift_height_mm: 30\nframes: {swing: 12, push: 4, sway: 2}\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
+        );
+        round_trip(
+            "name: spin\nturn: {towards: left, centre_mm: [12.5, -3]}\nstance_height_mm: -100\nlift_height_mm: 30\nframes: {swing: 12, push: 4, sway: 2}\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
         );
     }
 }

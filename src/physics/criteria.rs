@@ -13,6 +13,11 @@ pub struct Criteria {
     pub min_stride_ratio: f64,
     /// Highest accepted.
     pub max_stride_ratio: f64,
+    /// Heading change per cycle of a turning gait, as a share of the
+    /// planned turn: lowest accepted.
+    pub min_turn_ratio: f64,
+    /// Highest accepted.
+    pub max_turn_ratio: f64,
     /// Sideways drift as a share of the distance travelled, highest
     /// accepted.
     pub max_drift_ratio: f64,
@@ -27,6 +32,8 @@ impl Default for Criteria {
         Criteria {
             min_stride_ratio: 0.9,
             max_stride_ratio: 1.1,
+            min_turn_ratio: 0.9,
+            max_turn_ratio: 1.1,
             max_drift_ratio: 0.05,
             max_tilt_deg: 5.0,
             max_saturated_fraction: 0.01,
@@ -42,14 +49,23 @@ pub type Miss = String;
 pub fn misses(c: &Criteria, m: &Metrics) -> Vec<Miss> {
     let mut out = Vec::new();
     for cy in &m.cycles {
-        if !(c.min_stride_ratio..=c.max_stride_ratio).contains(&cy.stride_ratio) {
+        if let Some(turn) = cy.turn_ratio {
+            // A turning gait is judged by its turn: its advance along the
+            // first heading says nothing (none at all turning in place).
+            if !(c.min_turn_ratio..=c.max_turn_ratio).contains(&turn) {
+                out.push(format!(
+                    "cycle {}: turned {:.1} deg, {:.3} of the planned turn (accepted {:.2} to {:.2})",
+                    cy.cycle, cy.yaw_drift_deg, turn, c.min_turn_ratio, c.max_turn_ratio
+                ));
+            }
+        } else if !(c.min_stride_ratio..=c.max_stride_ratio).contains(&cy.stride_ratio) {
             out.push(format!(
                 "cycle {}: advanced {:.1} mm, {:.3} of the planned stride (accepted {:.2} to {:.2})",
                 cy.cycle, cy.advance_mm, cy.stride_ratio, c.min_stride_ratio, c.max_stride_ratio
             ));
         }
         let travelled = cy.advance_mm.hypot(cy.drift_mm);
-        if cy.drift_mm.abs() > c.max_drift_ratio * travelled {
+        if cy.turn_ratio.is_none() && cy.drift_mm.abs() > c.max_drift_ratio * travelled {
             out.push(format!(
                 "cycle {}: drifted {:.1} mm sideways, {:.1} % of the {:.1} mm travelled (accepted {:.1} %)",
                 cy.cycle,

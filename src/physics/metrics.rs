@@ -21,6 +21,9 @@ pub struct CycleMetrics {
     pub drift_mm: f64,
     /// Change of heading over the cycle (°; counter-clockwise positive).
     pub yaw_drift_deg: f64,
+    /// For a turning gait: the heading change over the planned turn.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn_ratio: Option<f64>,
     /// Largest |roll| (°).
     pub max_roll_deg: f64,
     /// Largest |pitch| (°).
@@ -129,6 +132,8 @@ pub struct Recorder {
     stride_mm: f64,
     /// Commanded direction in the world (unit, xy).
     dir_world: [f64; 2],
+    /// The planned turn per cycle (°; 0 for a straight gait).
+    pub(crate) turn_deg: f64,
     foot_radius_mm: f64,
     stall_nm: [f64; JOINTS],
     cycle_start: Option<([f64; 2], f64)>,
@@ -163,6 +168,7 @@ impl Recorder {
             dt_s,
             stride_mm,
             dir_world,
+            turn_deg: 0.0,
             foot_radius_mm,
             stall_nm,
             cycle_start: None,
@@ -195,6 +201,7 @@ impl Recorder {
             stride_ratio: 0.0,
             drift_mm: 0.0,
             yaw_drift_deg: 0.0,
+            turn_ratio: None,
             max_roll_deg: 0.0,
             max_pitch_deg: 0.0,
             min_body_height_mm: f64::INFINITY,
@@ -216,6 +223,9 @@ impl Recorder {
         c.stride_ratio = c.advance_mm / self.stride_mm;
         let dy = s.roll_pitch_yaw_rad[2] - yaw0;
         c.yaw_drift_deg = dy.sin().atan2(dy.cos()).to_degrees();
+        if self.turn_deg != 0.0 {
+            c.turn_ratio = Some(c.yaw_drift_deg / self.turn_deg);
+        }
     }
 
     /// One played step: `s` after the step, `at` where the table is, the

@@ -50,8 +50,12 @@ pub struct PlayTable {
     pub records: Vec<FrameRecord>,
     /// Planned body advance per cycle (mm).
     pub stride_mm: f64,
-    /// Planned direction of travel in the body frame (unit, xy).
+    /// Planned direction of travel in the body frame (unit, xy; +x for a
+    /// turn in place).
     pub direction_body: [f64; 2],
+    /// Planned turn per cycle (°, counter-clockwise positive; 0 for a
+    /// straight gait).
+    pub turn_deg: f64,
 }
 
 /// Why a table cannot be played.
@@ -170,18 +174,25 @@ impl PlayTable {
             f64::from(last[1]) - f64::from(first[1]),
         );
         let norm = dx.hypot(dy);
-        if norm <= 0.0 || t.stride_um == 0 {
+        let turns = t.turn_urad != 0;
+        if !turns && (norm <= 0.0 || t.stride_um == 0) {
             return Err(fail(
-                "the table does not move the body (stride 0): nothing to walk".into(),
+                "the table does not move the body (stride 0, no turn): nothing to walk".into(),
             ));
         }
+        let direction_body = if norm > 0.0 && t.stride_um != 0 {
+            [dx / norm, dy / norm]
+        } else {
+            [1.0, 0.0]
+        };
         Ok(PlayTable {
             name: t.name.clone(),
             frame_period_s: f64::from(t.frame_period_us) * 1e-6,
             joints_rad,
             records: t.records.clone(),
             stride_mm: f64::from(t.stride_um) / 1000.0,
-            direction_body: [dx / norm, dy / norm],
+            direction_body,
+            turn_deg: (f64::from(t.turn_urad) * 1e-6).to_degrees(),
         })
     }
 
@@ -233,6 +244,9 @@ pub struct PhysicsRun {
     pub gait: String,
     /// Planned stride (mm).
     pub stride_mm: f64,
+    /// Planned turn per cycle (°; 0 for a straight gait).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub turn_deg: f64,
     /// Time of one cycle (s).
     pub cycle_s: f64,
     /// The options used.
@@ -298,6 +312,7 @@ pub fn simulate(
     let dir_world = rotate_z(table.direction_body, yaw0);
     let stall = servos.map(|s| s.stall_torque_nm);
     let mut rec = Recorder::new(dt, table.stride_mm, dir_world, FOOT_RADIUS_MM, stall);
+    rec.turn_deg = table.turn_deg;
 
     let settle_steps = (opts.settle_s / dt).round() as u64;
     let play_steps = (f64::from(opts.cycles) * table.cycle_s() / dt).round() as u64;
@@ -380,6 +395,7 @@ pub fn simulate(
     Ok(PhysicsRun {
         gait: table.name.clone(),
         stride_mm: table.stride_mm,
+        turn_deg: table.turn_deg,
         cycle_s: table.cycle_s(),
         options: *opts,
         metrics,
@@ -414,6 +430,10 @@ fn start_engine(
         opts.time_step_s,
     )?;
     Ok((engine, rigid_height_mm))
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// `v` turned by `yaw_rad` about z.
@@ -457,6 +477,32 @@ fn planned_path(table: &PlayTable, cycles: u32, start_mm: [f64; 2], yaw_rad: f64
     let (c, s) = (yaw_rad.cos(), yaw_rad.sin());
     let [dx, dy] = table.direction_body;
     let mut out = Vec::new();
+    if table.turn_deg != 0.0 {
+        // The cycle turns the start pose about a centre fixed in the body;
+        // the last record is where it takes the start (the records are
+        // relative to it, in its axes): last = (I − R(θ)) · centre.
+        let theta = table.turn_deg.to_radians();
+        let last = table.records[table.records.len() - 1].body_um;
+        let (lx, ly) = (f64::from(last[0]) / 1000.0, f64::from(last[1]) / 1000.0);
+        let (ct, st) = (1.0 - theta.cos(), -theta.sin());
+        // Solve [[ct, -st], [st, ct]] · centre = last.
+        let det = ct * ct + st * st;
+        let centre = [(ct * lx + st * ly) / det, (-st * lx + ct * ly) / det];
+        for cycle in 0..cycles {
+            let (ck, sk) = (
+                (theta * f64::from(cycle)).cos(),
+                (theta * f64::from(cycle)).sin(),
+            );
+            for r in &table.records {
+                let px = f64::from(r.body_um[0]) / 1000.0 - centre[0];
+                let py = f64::from(r.body_um[1]) / 1000.0 - centre[1];
+                let bx = centre[0] + ck * px - sk * py - f64::from(b0[0]) / 1000.0;
+                let by = centre[1] + sk * px + ck * py - f64::from(b0[1]) / 1000.0;
+                out.push([start_mm[0] + c * bx - s * by, start_mm[1] + s * bx + c * by]);
+            }
+        }
+        return out;
+    }
     for cycle in 0..cycles {
         let shift = f64::from(cycle) * table.stride_mm;
         for r in &table.records {

@@ -63,7 +63,12 @@ pub fn gait_animation(
         let xs: Vec<f64> = all.clone().map(|p| p.x).collect();
         let ys: Vec<f64> = all.clone().map(|p| p.y).collect();
         let zs: Vec<f64> = all.map(|p| p.z).collect();
-        let d = nalgebra::Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+        // The side view looks across the travel direction (across the
+        // body's x axis when turning in place).
+        let mut d = nalgebra::Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+        if d.norm() == 0.0 {
+            d = nalgebra::Vector3::x();
+        }
         let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
         for f in &table.frames {
             {

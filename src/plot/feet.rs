@@ -41,8 +41,13 @@ impl Chart for FeetTopChart<'_> {
         let mut chart = cartesian(
             area,
             &format!(
-                "Gait '{}': feet from above (body frame)",
-                self.table.gait_name
+                "Gait '{}': feet from above (body frame){}",
+                self.table.gait_name,
+                if self.table.turn.is_some() {
+                    ", reach arcs"
+                } else {
+                    ""
+                }
             ),
             (x.0, x.1),
             (y.0, y.1),
@@ -62,19 +67,13 @@ impl Chart for FeetTopChart<'_> {
             let color = LEG_COLORS[k];
             chart
                 .draw_series(std::iter::once(PathElement::new(
-                    vec![
-                        (r.segment_start_mm.x, r.segment_start_mm.y),
-                        (r.segment_end_mm.x, r.segment_end_mm.y),
-                    ],
+                    reach_curve(self.table, &r.segment_start_mm, &r.segment_end_mm),
                     BLACK.mix(0.35).stroke_width(1),
                 )))
                 .map_err(err)?;
             chart
                 .draw_series(std::iter::once(PathElement::new(
-                    vec![
-                        (r.used_start_mm.x, r.used_start_mm.y),
-                        (r.used_end_mm.x, r.used_end_mm.y),
-                    ],
+                    reach_curve(self.table, &r.used_start_mm, &r.used_end_mm),
                     color.mix(0.35).stroke_width(9),
                 )))
                 .map_err(err)?;
@@ -97,6 +96,21 @@ impl Chart for FeetTopChart<'_> {
                 )))
                 .map_err(err)?;
         }
+        if let Some(t) = self.table.turn {
+            let c = t.centre_body_mm;
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (c.x, c.y),
+                    6,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(err)?
+                .label(format!(
+                    "turning centre ({:+.1} deg per cycle)",
+                    t.angle_rad.to_degrees()
+                ))
+                .legend(|(x, y)| Circle::new((x + 12, y), 5, BLACK.stroke_width(2)));
+        }
         let com = self.robot.body.com_body_mm;
         chart
             .draw_series(std::iter::once(Cross::new(
@@ -110,4 +124,28 @@ impl Chart for FeetTopChart<'_> {
         legend(&mut chart, SeriesLabelPosition::LowerMiddle, 13)?;
         Ok(())
     }
+}
+
+/// The reach segment (or part) from `a` to `b` as drawn: the straight line,
+/// or for a turning gait the arc about its turning centre, counter-clockwise
+/// from `a` (the clockwise end) to `b`.
+fn reach_curve(
+    table: &GaitTable,
+    a: &nalgebra::Point3<f64>,
+    b: &nalgebra::Point3<f64>,
+) -> Vec<(f64, f64)> {
+    let Some(t) = table.turn else {
+        return vec![(a.x, a.y), (b.x, b.y)];
+    };
+    let c = t.centre_body_mm;
+    let (u, v) = (a.xy() - c, b.xy() - c);
+    let (r, start) = (u.norm(), u.y.atan2(u.x));
+    let sweep = (v.y.atan2(v.x) - start).rem_euclid(std::f64::consts::TAU);
+    const STEPS: usize = 64;
+    (0..=STEPS)
+        .map(|k| {
+            let phi = start + sweep * k as f64 / STEPS as f64;
+            (c.x + r * phi.cos(), c.y + r * phi.sin())
+        })
+        .collect()
 }

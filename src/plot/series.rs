@@ -101,9 +101,21 @@ pub fn swing_side(table: &GaitTable) -> (LegId, Vec<(f64, f64)>) {
     };
     let n = table.frames.len();
     let before = if first == 0 {
-        table.frames[n - 1].feet_world_mm[i] - d * table.stride_mm
+        table.point_cycles_on(&table.frames[n - 1].feet_world_mm[i], -1.0)
     } else {
         table.frames[first - 1].feet_world_mm[i]
+    };
+    // A turning gait's swing goes along the chord from lift-off to
+    // touch-down.
+    let d = match table.turn {
+        None => d,
+        Some(_) => {
+            let last = frames.last().map_or(first, |&k| k);
+            let chord = table.frames[last].feet_world_mm[i] - before;
+            Vector3::new(chord.x, chord.y, 0.0)
+                .try_normalize(1e-12)
+                .unwrap_or(d)
+        }
     };
     let mut out = vec![(0.0, before.z)];
     for k in frames {

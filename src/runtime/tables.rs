@@ -68,6 +68,9 @@ pub struct LoadedTable {
     pub frame_period_us: u32,
     /// Body advance per cycle (µm).
     pub stride_um: u32,
+    /// Body turn per cycle (µrad, counter-clockwise positive; 0 for a
+    /// straight gait).
+    pub turn_urad: i32,
     /// PWM channel of each joint (L11 … L43).
     pub channels: [u8; JOINTS],
     /// Per frame, the 12 pulse widths (µs), joints L11 … L43.
@@ -111,6 +114,7 @@ impl LoadedTable {
             path: path.to_path_buf(),
             frame_period_us: h.frame_period_us,
             stride_um: h.stride_um,
+            turn_urad: h.turn_urad,
             channels: h.channels,
             pulses_us,
             records,

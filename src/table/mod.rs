@@ -3,15 +3,18 @@
 //!
 //! A table is one cycle of frames, played in a loop. Frame `k` is commanded
 //! at `k · frame_period_ms`; the pose before frame 0 (the cycle's start
-//! pose) is the last frame's pose, one stride back. The world frame is the
-//! body frame at the start of the cycle, shifted down to the ground: body
-//! orientation never changes, feet in stance stand at world z = 0.
+//! pose) is the last frame's pose, one stride back (or, for a turning gait,
+//! turned back by the turn about the turning centre). The world frame is
+//! the body frame at the start of the cycle, shifted down to the ground;
+//! feet in stance stand at world z = 0. A straight gait's body never turns;
+//! a turning gait's yaw is in every frame.
 
 use nalgebra::{Point3, Vector2};
 use serde::{Deserialize, Serialize};
 use spider_table::FrameRecord;
 
 use crate::gait::PushStyle;
+use crate::gait::turn::{CycleTurn, rotated_about};
 use crate::kinematics::JointAngles;
 use crate::robot::{Knee, LegId, Robot};
 use crate::units::rad_to_deg;
@@ -35,6 +38,9 @@ pub struct TableFrame {
     pub stance: [bool; 4],
     /// Body origin in the world frame (mm).
     pub body_world_mm: Point3<f64>,
+    /// Body yaw in the world frame (rad, counter-clockwise from above): 0
+    /// except in turning gaits.
+    pub body_yaw_rad: f64,
     /// Feet in the body frame (mm), Leg1 first.
     pub feet_body_mm: [Point3<f64>; 4],
     /// Feet in the world frame (mm), Leg1 first.
@@ -100,9 +106,34 @@ pub struct LegReach {
     pub stroke_front_mm: Point3<f64>,
     /// Where the foot lifts off (back of the stroke).
     pub stroke_back_mm: Point3<f64>,
-    /// True when the used part is on the segment's end side (the leg lies
-    /// ahead of the body centre along the travel direction).
-    pub outer_is_end: bool,
+    /// Which part of the segment (or arc) the stroke uses.
+    pub used_part: UsedPart,
+}
+
+/// Which part of a leg's reach segment (or reach arc) the stride may use
+/// (docs/gaits.md: the paper's ¾ rule, and its form for turns).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UsedPart {
+    /// The part at the segment's end (along the travel direction): the leg
+    /// lies ahead of the body centre.
+    Leading,
+    /// The part at its start: the leg lies behind the body centre.
+    Trailing,
+    /// The middle of a reach arc whose leg is level with the body centre in
+    /// the direction of the turn (every leg of a turn about the body
+    /// centre).
+    Middle,
+}
+
+impl UsedPart {
+    /// `leading`, `trailing` or `middle`.
+    pub fn name(self) -> &'static str {
+        match self {
+            UsedPart::Leading => "leading",
+            UsedPart::Trailing => "trailing",
+            UsedPart::Middle => "middle",
+        }
+    }
 }
 
 /// A planned gait cycle.
@@ -152,9 +183,69 @@ pub struct GaitTable {
     pub frames: Vec<TableFrame>,
     /// What the planner could not do (e.g. sway short of the margin).
     pub notes: Vec<String>,
+    /// The turn per cycle of a turning gait; `None` for a straight one.
+    pub turn: Option<CycleTurn>,
 }
 
 impl GaitTable {
+    /// The body's turn per cycle (rad, positive to the left): 0 for a
+    /// straight gait.
+    pub fn turn_rad(&self) -> f64 {
+        self.turn.map_or(0.0, |t| t.angle_rad)
+    }
+
+    /// Turning rate (°/s): 0 for a straight gait.
+    pub fn turn_rate_deg_s(&self) -> f64 {
+        rad_to_deg(self.turn_rad()) / (self.cycle_time_ms / 1000.0)
+    }
+
+    /// Where the turning centre stands in the world during the cycle's
+    /// pushes (mm): in the body frame of the cycle's last frame, which
+    /// ends the last push (sways move the body off it, not the pushes).
+    /// `None` for a straight gait.
+    pub fn turn_centre_world_mm(&self) -> Option<nalgebra::Point2<f64>> {
+        let (t, last) = (self.turn?, self.frames.last()?);
+        Some(t.centre_world_mm(&last.body_world_mm, last.body_yaw_rad))
+    }
+
+    /// `p` (world) moved by the cycle's motion `cycles` times (negative for
+    /// back): a stride along the direction per cycle, or the turn about the
+    /// turning centre ([`GaitTable::turn_centre_world_mm`]).
+    pub fn point_cycles_on(&self, p: &Point3<f64>, cycles: f64) -> Point3<f64> {
+        match (self.turn, self.turn_centre_world_mm()) {
+            (Some(t), Some(c)) => rotated_about(p, &c, t.angle_rad * cycles),
+            _ => {
+                let d = self.direction_body * (self.stride_mm * cycles);
+                p + nalgebra::Vector3::new(d.x, d.y, 0.0)
+            }
+        }
+    }
+
+    /// `f` moved by the cycle's motion `cycles` times (negative for back),
+    /// as [`GaitTable::point_cycles_on`] moves a point.
+    pub fn frame_cycles_on(&self, f: &TableFrame, cycles: f64) -> TableFrame {
+        let mut g = f.clone();
+        match (self.turn, self.turn_centre_world_mm()) {
+            (None, _) | (_, None) => {
+                let d = self.direction_body * (self.stride_mm * cycles);
+                let offset = nalgebra::Vector3::new(d.x, d.y, 0.0);
+                g.body_world_mm += offset;
+                for p in &mut g.feet_world_mm {
+                    *p += offset;
+                }
+            }
+            (Some(t), Some(c)) => {
+                let a = t.angle_rad * cycles;
+                g.body_world_mm = rotated_about(&f.body_world_mm, &c, a);
+                g.body_yaw_rad += a;
+                for p in &mut g.feet_world_mm {
+                    *p = rotated_about(p, &c, a);
+                }
+            }
+        }
+        g
+    }
+
     /// The smallest stability margin and the frame where it occurs.
     pub fn min_margin(&self) -> (f64, usize) {
         self.frames
@@ -166,6 +257,9 @@ impl GaitTable {
     /// Body origin at the start pose (the pose before frame 0): the last
     /// frame's body, one stride back along the travel direction.
     pub fn start_body_world_mm(&self) -> Point3<f64> {
+        if let (Some(_), Some(last)) = (self.turn, self.frames.last()) {
+            return self.frame_cycles_on(last, -1.0).body_world_mm;
+        }
         let last = self
             .frames
             .last()
@@ -228,6 +322,11 @@ impl GaitTable {
             frame_period_ms: self.frame_period_ms,
             frame_count: self.frames.len(),
             speed_mm_s: self.speed_mm_s(),
+            turn: self.turn.map(|t| TurnDocument {
+                centre_body_mm: [t.centre_body_mm.x, t.centre_body_mm.y],
+                deg_per_cycle: rad_to_deg(t.angle_rad),
+                deg_per_s: self.turn_rate_deg_s(),
+            }),
             required_margin_mm: self.required_margin_mm,
             max_joint_step_deg: self.max_joint_step_deg,
             min_stability_margin_mm: min_margin,
@@ -258,6 +357,7 @@ impl GaitTable {
                     swing_leg: f.swing_leg.map(|l| l.number()),
                     stance: f.stance,
                     body_world_mm: p3(&f.body_world_mm),
+                    body_yaw_deg: self.turn.map(|_| rad_to_deg(f.body_yaw_rad)),
                     feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
                     feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
                     joints_deg: f.joints_rad.map(|q| q.map(|q| q.map(rad_to_deg))),
@@ -306,7 +406,15 @@ impl GaitTable {
                 used_end_mm: p3(&r.used[1]),
                 stroke_back_mm: p3(&r.stroke[0]),
                 stroke_front_mm: p3(&r.stroke[1]),
-                outer_is_end: neutral.coords.xy().dot(&direction_body) >= 0.0,
+                used_part: match &doc.turn {
+                    None if neutral.coords.xy().dot(&direction_body) >= 0.0 => UsedPart::Leading,
+                    None => UsedPart::Trailing,
+                    Some(t) => crate::gait::turn::arc_used_part(
+                        &neutral,
+                        &nalgebra::Point2::new(t.centre_body_mm[0], t.centre_body_mm[1]),
+                        t.deg_per_cycle.signum(),
+                    ),
+                },
             });
         }
         let reach: [LegReach; 4] = [reach[0], reach[1], reach[2], reach[3]];
@@ -345,6 +453,10 @@ impl GaitTable {
             reach,
             frames,
             notes: doc.notes.clone(),
+            turn: doc.turn.as_ref().map(|t| CycleTurn {
+                centre_body_mm: nalgebra::Point2::new(t.centre_body_mm[0], t.centre_body_mm[1]),
+                angle_rad: crate::units::deg_to_rad(t.deg_per_cycle),
+            }),
         })
     }
 }
@@ -393,6 +505,7 @@ fn frame_from_document(f: &FrameDocument, robot: &Robot) -> Result<TableFrame, D
         swing_leg,
         stance: f.stance,
         body_world_mm: p3(&f.body_world_mm),
+        body_yaw_rad: f.body_yaw_deg.map_or(0.0, crate::units::deg_to_rad),
         feet_body_mm: f.feet_body_mm.map(|p| p3(&p)),
         feet_world_mm: f.feet_world_mm.map(|p| p3(&p)),
         joints_rad,
@@ -456,6 +569,9 @@ pub struct TableDocument {
     pub frame_count: usize,
     /// Body speed (mm/s).
     pub speed_mm_s: f64,
+    /// The turn of a turning gait: only in its tables.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn: Option<TurnDocument>,
     /// Required margin (mm).
     pub required_margin_mm: f64,
     /// Largest allowed joint change between consecutive frames (°).
@@ -472,6 +588,18 @@ pub struct TableDocument {
     pub notes: Vec<String>,
     /// The frames.
     pub frames: Vec<FrameDocument>,
+}
+
+/// A turning gait's turn in a table document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurnDocument {
+    /// The turning centre in the body frame (mm).
+    pub centre_body_mm: [f64; 2],
+    /// The body's rotation per cycle (°, positive to the left).
+    pub deg_per_cycle: f64,
+    /// The turning rate (°/s).
+    pub deg_per_s: f64,
 }
 
 /// A leg's reach in a table document (body frame, mm; [start, end]).
@@ -504,6 +632,9 @@ pub struct FrameDocument {
     pub stance: [bool; 4],
     /// Body origin (world, mm).
     pub body_world_mm: [f64; 3],
+    /// Body yaw (world, °): only in tables of turning gaits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_yaw_deg: Option<f64>,
     /// Feet (body frame, mm).
     pub feet_body_mm: [[f64; 3]; 4],
     /// Feet (world frame, mm).

@@ -43,6 +43,80 @@ pub struct Findings {
 
 type V3 = [f64; 3];
 
+/// `p` turned by `yaw` (rad) about the vertical axis through `centre`.
+fn turned(p: V3, centre: [f64; 2], yaw: f64) -> V3 {
+    let (s, c) = yaw.sin_cos();
+    let (x, y) = (p[0] - centre[0], p[1] - centre[1]);
+    [centre[0] + c * x - s * y, centre[1] + s * x + c * y, p[2]]
+}
+
+/// A frame's yaw (rad): 0 unless the table turns.
+fn yaw_of(fr: &Value) -> f64 {
+    fr.get("body_yaw_deg").map_or(0.0, |v| num(v).to_radians())
+}
+
+/// A body-frame point of a frame in the world.
+fn world_of(fr: &Value, p_body: V3) -> V3 {
+    let b = v3(&fr["body_world_mm"]);
+    let q = turned(p_body, [0.0, 0.0], yaw_of(fr));
+    [b[0] + q[0], b[1] + q[1], b[2] + q[2]]
+}
+
+/// How the world moves from one cycle to the next: a stride along the
+/// direction, or a turn about the turning centre (fixed in the body; in
+/// the world where the last frame's body puts it, that frame ending the
+/// cycle's last push).
+#[derive(Debug, Clone, Copy)]
+struct Wrap {
+    shift: V3,
+    centre: [f64; 2],
+    angle: f64,
+}
+
+impl Wrap {
+    fn of(t: &Value, frames: &[Value]) -> Wrap {
+        let stride = num(&t["stride_mm"]);
+        let dir = [num(&t["direction_body"][0]), num(&t["direction_body"][1])];
+        match (t.get("turn"), frames.last()) {
+            (Some(turn), Some(last)) => {
+                let c = [
+                    num(&turn["centre_body_mm"][0]),
+                    num(&turn["centre_body_mm"][1]),
+                    0.0,
+                ];
+                let w = world_of(last, c);
+                Wrap {
+                    shift: [0.0; 3],
+                    centre: [w[0], w[1]],
+                    angle: num(&turn["deg_per_cycle"]).to_radians(),
+                }
+            }
+            _ => Wrap {
+                shift: [dir[0] * stride, dir[1] * stride, 0.0],
+                centre: [0.0, 0.0],
+                angle: 0.0,
+            },
+        }
+    }
+
+    /// `p` moved `cycles` cycles on (−1: back).
+    fn apply(&self, p: V3, cycles: f64) -> V3 {
+        let q = turned(p, self.centre, self.angle * cycles);
+        [
+            q[0] + self.shift[0] * cycles,
+            q[1] + self.shift[1] * cycles,
+            q[2] + self.shift[2] * cycles,
+        ]
+    }
+
+    /// No motion: what joins frames inside a table.
+    const NONE: Wrap = Wrap {
+        shift: [0.0; 3],
+        centre: [0.0, 0.0],
+        angle: 0.0,
+    };
+}
+
 fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
 }
@@ -245,12 +319,7 @@ pub fn check(robot: &Robot, t: &Value, kind: Kind) -> Findings {
     let period_s = num(&t["frame_period_ms"]) / 1000.0;
     let required = num(&t["required_margin_mm"]);
     let max_step = num(&t["max_joint_step_deg"]);
-    let dir = [
-        num(&t["direction_body"][0]),
-        num(&t["direction_body"][1]),
-        0.0,
-    ];
-    let stride = num(&t["stride_mm"]);
+    let wrap = Wrap::of(t, frames);
     for fr in frames {
         check_frame(robot, fr, required, &mut f);
     }
@@ -263,22 +332,10 @@ pub fn check(robot: &Robot, t: &Value, kind: Kind) -> Findings {
     };
     for k in 0..pairs {
         let (a, b) = (&frames[k], &frames[(k + 1) % n]);
-        let shift = if k + 1 == n {
-            [dir[0] * stride, dir[1] * stride, 0.0]
-        } else {
-            [0.0; 3]
-        };
-        check_pair(robot, a, b, shift, period_s, max_step, &mut f);
+        let across = if k + 1 == n { wrap } else { Wrap::NONE };
+        check_pair(robot, a, b, across, period_s, max_step, &mut f);
     }
-    check_dynamics(
-        robot,
-        frames,
-        kind,
-        [dir[0] * stride, dir[1] * stride, 0.0],
-        period_s,
-        required,
-        &mut f,
-    );
+    check_dynamics(robot, frames, kind, wrap, period_s, required, &mut f);
     check_swings(t, frames, kind, &mut f);
     if kind == Kind::Cycle {
         check_reach_rule(t, &mut f);
@@ -296,7 +353,7 @@ fn check_dynamics(
     robot: &Robot,
     frames: &[Value],
     kind: Kind,
-    stride: V3,
+    wrap: Wrap,
     period_s: f64,
     required: f64,
     f: &mut Findings,
@@ -312,24 +369,25 @@ fn check_dynamics(
             Kind::Transition => None,
         };
         let fr = &frames[k];
-        let body = v3(&fr["body_world_mm"]);
+        // The centre of mass, turned with the body.
+        let com = world_of(fr, robot.com);
         let mut accel = [0.0; 3];
         if let Some((a, c)) = neighbours {
-            let before = v3(&frames[a]["body_world_mm"]);
-            let after = v3(&frames[c]["body_world_mm"]);
-            // Across the wrap the neighbour lies a stride before or after.
-            let before = if k == 0 { sub(before, stride) } else { before };
+            let before = world_of(&frames[a], robot.com);
+            let after = world_of(&frames[c], robot.com);
+            // Across the wrap the neighbour lies a cycle before or after.
+            let before = if k == 0 {
+                wrap.apply(before, -1.0)
+            } else {
+                before
+            };
             let after = if k + 1 == n {
-                [
-                    after[0] + stride[0],
-                    after[1] + stride[1],
-                    after[2] + stride[2],
-                ]
+                wrap.apply(after, 1.0)
             } else {
                 after
             };
             for d in 0..3 {
-                accel[d] = (after[d] - 2.0 * body[d] + before[d]) / p2;
+                accel[d] = (after[d] - 2.0 * com[d] + before[d]) / p2;
             }
             for i in 0..4 {
                 let (qa, qb, qc) = (
@@ -367,11 +425,6 @@ fn check_dynamics(
                 ]
             })
             .collect();
-        let com = [
-            body[0] + robot.com[0],
-            body[1] + robot.com[1],
-            body[2] + robot.com[2],
-        ];
         let scale = com[2] / (G_MM_S2 + accel[2]);
         let zmp = [com[0] - scale * accel[0], com[1] - scale * accel[1]];
         let m = margin(&on_ground, zmp);
@@ -388,19 +441,11 @@ fn check_dynamics(
 
 fn check_frame(robot: &Robot, fr: &Value, required: f64, f: &mut Findings) {
     let k = fr["index"].as_u64().unwrap_or(0) as usize;
-    let body = v3(&fr["body_world_mm"]);
     let mut stance_feet = Vec::new();
     for i in 0..4 {
         let foot_body = v3(&fr["feet_body_mm"][i]);
         let foot_world = v3(&fr["feet_world_mm"][i]);
-        let moved = sub(
-            foot_world,
-            [
-                body[0] + foot_body[0],
-                body[1] + foot_body[1],
-                body[2] + foot_body[2],
-            ],
-        );
+        let moved = sub(foot_world, world_of(fr, foot_body));
         if norm(moved) > 1e-9 {
             f.problems.push(format!(
                 "frame {k} leg {}: body and world feet disagree by {} mm",
@@ -456,8 +501,8 @@ fn check_frame(robot: &Robot, fr: &Value, required: f64, f: &mut Findings) {
             }
         }
     }
-    let com = [body[0] + robot.com[0], body[1] + robot.com[1]];
-    let m = margin(&stance_feet, com);
+    let com = world_of(fr, robot.com);
+    let m = margin(&stance_feet, [com[0], com[1]]);
     let stated = num(&fr["stability_margin_mm"]);
     f.margin_disagreement = f.margin_disagreement.max((m - stated).abs());
     if !((m - stated).abs() <= 1e-6) {
@@ -479,7 +524,7 @@ fn check_pair(
     robot: &Robot,
     a: &Value,
     b: &Value,
-    shift: V3,
+    across: Wrap,
     period_s: f64,
     max_step: f64,
     f: &mut Findings,
@@ -490,11 +535,8 @@ fn check_pair(
         if both {
             let pa = v3(&a["feet_world_mm"][i]);
             let pb = v3(&b["feet_world_mm"][i]);
-            // The first frame of the next cycle stands one stride on.
-            let slip = norm(sub(
-                [pb[0] + shift[0], pb[1] + shift[1], pb[2] + shift[2]],
-                pa,
-            ));
+            // The first frame of the next cycle stands one cycle on.
+            let slip = norm(sub(across.apply(pb, 1.0), pa));
             if slip > 1e-9 {
                 f.problems.push(format!(
                     "slip frame {k} leg {}: a stance foot moves {slip} mm",
@@ -573,8 +615,7 @@ fn check_swings(t: &Value, frames: &[Value], kind: Kind, f: &mut Findings) {
             .push(format!("swing order {order:?}, the table says {stated:?}"));
     }
     if kind == Kind::Cycle {
-        let dir = [num(&t["direction_body"][0]), num(&t["direction_body"][1])];
-        let stride = num(&t["stride_mm"]);
+        let wrap = Wrap::of(t, frames);
         let n = frames.len();
         for leg in 0..4 {
             let ks: Vec<usize> = (0..n)
@@ -584,14 +625,13 @@ fn check_swings(t: &Value, frames: &[Value], kind: Kind, f: &mut Findings) {
                 continue;
             };
             let before = if first == 0 {
-                let p = v3(&frames[n - 1]["feet_world_mm"][leg]);
-                [p[0] - dir[0] * stride, p[1] - dir[1] * stride, p[2]]
+                wrap.apply(v3(&frames[n - 1]["feet_world_mm"][leg]), -1.0)
             } else {
                 v3(&frames[first - 1]["feet_world_mm"][leg])
             };
             let after = v3(&frames[last]["feet_world_mm"][leg]);
-            let travel = sub(after, before);
-            let miss = norm(sub(travel, [dir[0] * stride, dir[1] * stride, 0.0]));
+            // A swing moves its foot by one cycle's motion.
+            let miss = norm(sub(after, wrap.apply(before, 1.0)));
             if miss > 1e-9 {
                 f.problems.push(format!(
                     "stride leg {}: the swing misses the stride by {miss} mm",
@@ -607,6 +647,9 @@ fn check_swings(t: &Value, frames: &[Value], kind: Kind, f: &mut Findings) {
 /// centre along the travel direction, and its stroke (one stride long)
 /// lies inside the used part.
 fn check_reach_rule(t: &Value, f: &mut Findings) {
+    if let Some(turn) = t.get("turn") {
+        return check_arc_rule(t, turn, f);
+    }
     let fraction = num(&t["reach_fraction"]);
     let clearance = num(&t["reach_clearance_mm"]);
     let stride = num(&t["stride_mm"]);
@@ -643,6 +686,75 @@ fn check_reach_rule(t: &Value, f: &mut Findings) {
         if ((k1 - k0) - stride).abs() > 1e-6 || k0 < u0 - 1e-6 || k1 > u1 + 1e-6 {
             f.problems.push(format!(
                 "reach leg {leg}: the stroke [{k0}, {k1}] is not a stride inside [{u0}, {u1}]"
+            ));
+        }
+    }
+}
+
+/// The ¾ rule on the reach arcs of a turning table: along each leg's arc
+/// about the turning centre (lengths along the arc), the used part is
+/// `reach_fraction` of the arc after `reach_clearance_mm` at both ends; it
+/// is at the end the body moves towards for a leg ahead of the body centre
+/// in that motion (n · v > 0, v the body point's velocity at the neutral
+/// foot n), at the other end for a leg behind, in the middle for a leg
+/// level with it; the stroke sweeps the turn per cycle inside it.
+fn check_arc_rule(t: &Value, turn: &Value, f: &mut Findings) {
+    let fraction = num(&t["reach_fraction"]);
+    let clearance = num(&t["reach_clearance_mm"]);
+    let c = [
+        num(&turn["centre_body_mm"][0]),
+        num(&turn["centre_body_mm"][1]),
+    ];
+    let angle = num(&turn["deg_per_cycle"]).to_radians();
+    let sign = angle.signum();
+    for r in t["reach"].as_array().into_iter().flatten() {
+        let leg = r["leg"].as_u64().unwrap_or(0);
+        let n = v3(&r["neutral_mm"]);
+        let rel = [n[0] - c[0], n[1] - c[1]];
+        let radius = rel[0].hypot(rel[1]);
+        // Arc length from the neutral foot to p, counter-clockwise positive.
+        let along = |p: V3| {
+            let q = [p[0] - c[0], p[1] - c[1]];
+            let cross = rel[0] * q[1] - rel[1] * q[0];
+            let dot = rel[0] * q[0] + rel[1] * q[1];
+            radius * cross.atan2(dot)
+        };
+        let (s0, s1) = (along(v3(&r["segment"][0])), along(v3(&r["segment"][1])));
+        let (u0, u1) = (along(v3(&r["used"][0])), along(v3(&r["used"][1])));
+        let (k0, k1) = (along(v3(&r["stroke"][0])), along(v3(&r["stroke"][1])));
+        let usable = (s1 - s0) - 2.0 * clearance;
+        if ((u1 - u0) - fraction * usable).abs() > 1e-6 {
+            f.problems.push(format!(
+                "reach leg {leg}: the used arc is {} mm, {fraction} of {usable} is {}",
+                u1 - u0,
+                fraction * usable
+            ));
+        }
+        let v = [-rel[1] * sign, rel[0] * sign];
+        let ahead = n[0] * v[0] + n[1] * v[1];
+        let level = ahead.abs() <= 1e-9 * (n[0].hypot(n[1]) * v[0].hypot(v[1])).max(1.0);
+        // The counter-clockwise end is the one a left turn moves towards.
+        let towards_end = (ahead > 0.0) == (sign > 0.0);
+        let (edge, want) = if level {
+            (0.5 * (u0 + u1), 0.5 * (s0 + s1))
+        } else if towards_end {
+            (u1, s1 - clearance)
+        } else {
+            (u0, s0 + clearance)
+        };
+        if (edge - want).abs() > 1e-6 {
+            f.problems.push(format!(
+                "reach leg {leg}: the used arc is not where the rule puts it ({edge} mm, not {want} mm)"
+            ));
+        }
+        // Lift-off behind, touch-down ahead in the sense of the turn.
+        let swept = (k1 - k0) * sign;
+        if (swept - angle.abs() * radius).abs() > 1e-6
+            || k0.min(k1) < u0 - 1e-6
+            || k0.max(k1) > u1 + 1e-6
+        {
+            f.problems.push(format!(
+                "reach leg {leg}: the stroke [{k0}, {k1}] does not sweep the turn inside [{u0}, {u1}]"
             ));
         }
     }

@@ -14,18 +14,26 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(
-        text.contains("wrote 64 files for 4 gaits and 12 transitions into"),
+        text.contains("wrote 144 files for 6 gaits and 30 transitions into"),
         "{text}"
     );
     // The plots come along unless --no-plots.
-    assert!(text.contains("drew 68 plots into"), "{text}");
+    assert!(text.contains("drew 102 plots into"), "{text}");
     assert!(dir.path().join("plots/forward-leg1.png").is_file());
     assert!(dir.path().join("plots/right.gif").is_file());
     assert!(
         text.contains("quantisation (pwm_us): joints 0.05"),
         "{text}"
     );
-    for gait in ["forward", "backward", "left", "right"] {
+    const GAITS: [&str; 6] = [
+        "forward",
+        "backward",
+        "left",
+        "right",
+        "turn-left",
+        "turn-right",
+    ];
+    for gait in GAITS {
         for ext in ["csv", "json", "h", "bin"] {
             assert!(
                 dir.path().join(format!("{gait}.{ext}")).is_file(),
@@ -34,8 +42,8 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
         }
     }
     // A transition between every ordered pair, each passing its check.
-    for a in ["forward", "backward", "left", "right"] {
-        for b in ["forward", "backward", "left", "right"] {
+    for a in GAITS {
+        for b in GAITS {
             if a != b {
                 let line = format!("  {a}-to-{b}: ");
                 let at = text.find(&line).unwrap_or_else(|| panic!("{line}: {text}"));
@@ -50,13 +58,30 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
     }
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["transitions"].as_array().unwrap().len(), 12);
+    assert_eq!(manifest["transitions"].as_array().unwrap().len(), 30);
     assert_eq!(manifest["transitions"][0]["joins"][0], "backward");
     assert_eq!(manifest["transitions"][0]["check"]["passed"], true);
     assert_eq!(manifest["tool"], "spider-kit");
     assert_eq!(manifest["robot"], "spider-sbrio");
     assert_eq!(manifest["units"], "pwm_us");
-    assert_eq!(manifest["gaits"].as_array().unwrap().len(), 4);
+    assert_eq!(manifest["gaits"].as_array().unwrap().len(), 6);
+    // The turns say how far they turn; the straight gaits carry no turn.
+    let turn_of = |name: &str| {
+        manifest["gaits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|g| g["name"] == name)
+            .unwrap()["turn_deg_per_cycle"]
+            .clone()
+    };
+    assert!((turn_of("turn-left").as_f64().unwrap() - 37.069).abs() < 1e-3);
+    assert!((turn_of("turn-right").as_f64().unwrap() + 37.069).abs() < 1e-3);
+    assert!(turn_of("forward").is_null());
+    assert!(
+        text.contains("turn-left: 314 frames, stride 0.0 mm, turn +37.1 deg, margin 15.3 mm"),
+        "{text}"
+    );
     let g = &manifest["gaits"][0];
     assert_eq!(g["check"]["passed"], true);
     assert!(g["quantisation"]["max_foot_error_mm"].as_f64().unwrap() > 0.0);
@@ -65,6 +90,25 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
         assert_eq!(f["bytes"].as_u64().unwrap() as usize, bytes.len());
         assert_eq!(f["sha256"], spider_kit::io::sha256_hex(&bytes));
     }
+    // A turning table is format version 3 and inspect says how far it turns.
+    let inspect = spider_gait()
+        .arg("inspect")
+        .arg(dir.path().join("turn-left.bin"))
+        .output()
+        .unwrap();
+    let said = stdout(&inspect);
+    assert_eq!(inspect.status.code(), Some(0), "{said}");
+    assert!(
+        said.contains("valid spider-kit gait table, format version 3"),
+        "{said}"
+    );
+    assert!(said.contains("  gait        turn-left (id 5)"), "{said}");
+    assert!(
+        said.contains(
+            "  turn        +37.069 deg per cycle (646975 urad, counter-clockwise positive)"
+        ),
+        "{said}"
+    );
     // No temporary files are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -13,19 +13,30 @@ fn check_passes_every_shipped_gait() {
         stderr(&out)
     );
     let text = stdout(&out);
-    for name in ["backward", "forward", "left", "right"] {
+    for name in [
+        "backward",
+        "forward",
+        "left",
+        "right",
+        "turn-left",
+        "turn-right",
+    ] {
         assert!(
             text.contains(&format!("gaits/{name}.yaml: gait '{name}': stride ")),
             "{text}"
         );
     }
-    assert_eq!(text.matches("  PASS").count(), 4, "{text}");
+    assert_eq!(text.matches("  PASS").count(), 6, "{text}");
+    assert!(
+        text.contains("gaits/turn-left.yaml: gait 'turn-left': stride 0.0 mm, cycle 6280 ms, speed 0.0 mm/s, turn 37.1 deg/cycle left (5.9 deg/s), 314 frames"),
+        "{text}"
+    );
     assert!(text.contains("min stability margin "));
     assert!(text.contains("speed "));
     assert_eq!(
         text.matches("  servo sag (static estimate): swing clearance at least ")
             .count(),
-        4,
+        6,
         "{text}"
     );
 }

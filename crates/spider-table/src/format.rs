@@ -7,26 +7,30 @@
 //! ```text
 //! offset size  field
 //!      0    8  magic "SPKGAIT\0"
-//!      8    2  format version (2; version 1 is still read)
+//!      8    2  format version (2, or 3 for a turning gait; version 1 is
+//!              still read)
 //!     10    2  header size (96)
 //!     12    4  file size in bytes (header + values + records + 4-byte CRC)
-//!     16    2  gait id (1 forward, 2 backward, 3 left, 4 right, 0 other;
-//!              a transition from gait a to gait b is 256·a + b)
+//!     16    2  gait id (1 forward, 2 backward, 3 left, 4 right, 5 turn-left,
+//!              6 turn-right, 0 other; a transition from gait a to gait b
+//!              is 256·a + b)
 //!     18    2  joints per frame (12)
 //!     20    4  frame count (≥ 1)
 //!     24    1  units (1 PWM µs, 2 hundredths of a degree, 3 1e-4 rad)
 //!     25    1  value type (1 uint16, 2 int16)
-//!     26    2  frame record size (16 in version 2; 0 in version 1)
+//!     26    2  frame record size (16 in versions 2 and 3; 0 in version 1)
 //!     28    4  scale: units per LSB, IEEE-754 f32 (1.0, 0.01, 0.0001)
 //!     32    4  frame period (µs, ≥ 1)
 //!     36    4  stride (µm)
 //!     40   12  PWM channel of each joint, L11 … L43
-//!     52    4  reserved, 0
+//!     52    4  version 3: the body's turn per cycle, i32 µrad, counter-
+//!              clockwise (to the left) positive; versions 1 and 2:
+//!              reserved, 0
 //!     56   32  gait name, UTF-8, NUL-padded (at least one NUL)
 //!     88    8  reserved, 0
 //!     96    …  values: frame count × 12 values of 2 bytes, frame by frame,
 //!              joints in the order L11 L12 L13 L21 … L43
-//!      …    …  (version 2) frame records: frame count × 16 bytes, see
+//!      …    …  (versions 2 and 3) frame records: frame count × 16 bytes, see
 //!              [`FrameRecord`]
 //!    end−4  4  CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it
 //! ```
@@ -45,6 +49,7 @@
 //!     units: ValueUnit::PwmMicroseconds,
 //!     frame_period_us: 50_000,
 //!     stride_um: 0,
+//!     turn_urad: 0,
 //!     channels: core::array::from_fn(|j| j as u8),
 //! };
 //! let mut buf = [0u8; 140];
@@ -59,9 +64,14 @@ use core::fmt;
 
 /// The magic bytes at offset 0.
 pub const MAGIC: [u8; 8] = *b"SPKGAIT\0";
-/// The format version this code writes (it also reads version 1).
-pub const VERSION: u16 = 2;
-/// Bytes of one frame record (version 2).
+/// The newest format version: [`encode_into`] writes it for a turning gait
+/// (a non-zero turn per cycle at offset 52); any other table with frame
+/// records is written as version 2, so that a straight gait's table is
+/// byte for byte what it was before turns. Versions 1 to 3 are read.
+pub const VERSION: u16 = 3;
+/// The version of a table with frame records and no turn.
+pub const VERSION_STRAIGHT: u16 = 2;
+/// Bytes of one frame record (versions 2 and 3).
 pub const FRAME_RECORD_SIZE: usize = 16;
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 96;
@@ -215,13 +225,16 @@ pub struct Header {
     pub units: ValueUnit,
     /// Units per LSB.
     pub scale: f32,
-    /// Bytes of each frame record: 16 in version 2, 0 in version 1 (no
+    /// Bytes of each frame record: 16 in versions 2 and 3, 0 in version 1 (no
     /// records).
     pub frame_record_size: u16,
     /// Frame period (µs).
     pub frame_period_us: u32,
     /// Stride (µm).
     pub stride_um: u32,
+    /// The body's turn per cycle (µrad, counter-clockwise positive): 0
+    /// except in a version 3 table.
+    pub turn_urad: i32,
     /// PWM channel of each joint.
     pub channels: [u8; JOINTS],
     /// Gait name bytes (NUL-padded).
@@ -238,7 +251,7 @@ impl Header {
     }
 }
 
-/// What a frame is doing (version 2 frame records), so that a controller
+/// What a frame is doing (frame records of versions 2 and 3), so that a controller
 /// can tell where it may switch gaits and a simulator how the body moves.
 ///
 /// Layout, 16 bytes: `u8` stance mask (bit *i* set: the foot of Leg *i*+1
@@ -246,7 +259,9 @@ impl Header {
 /// 5 push; see [`Phase`]), `u8` swing leg (1–4 during lift, carry and
 /// place, else 0), `u8` reserved (0), then `i32` x, y, z of the body at
 /// this frame relative to the body at the table's start pose, in
-/// micrometres, along the body axes (the body never turns).
+/// micrometres, along the body axes of the start pose (a straight gait's
+/// body never turns; a turning gait's turns by the header's turn per
+/// cycle over the cycle).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameRecord {
     /// Bit *i* set: the foot of Leg *i*+1 is on the ground.
@@ -255,7 +270,8 @@ pub struct FrameRecord {
     pub phase: u8,
     /// The swinging leg (1–4), 0 when all feet are down.
     pub swing_leg: u8,
-    /// Body position relative to the start pose (µm, body axes).
+    /// Body position relative to the start pose (µm, the start pose's body
+    /// axes).
     pub body_um: [i32; 3],
 }
 
@@ -354,7 +370,7 @@ impl TableView<'_> {
         FrameRecord::from_bytes(self.records.get(at..)?).map(|(r, _)| r)
     }
 
-    /// True when the table has frame records (version 2).
+    /// True when the table has frame records (versions 2 and 3).
     pub fn has_records(&self) -> bool {
         !self.records.is_empty()
     }
@@ -462,7 +478,7 @@ impl fmt::Display for BinaryError {
             BinaryError::BadMagic => f.write_str("not a spider-kit gait table (bad magic bytes)"),
             BinaryError::UnsupportedVersion { version } => write!(
                 f,
-                "format version {version} is not supported (this loader reads versions 1 and {VERSION})"
+                "format version {version} is not supported (this loader reads versions 1 to {VERSION})"
             ),
             BinaryError::BadHeaderSize { size } => {
                 write!(f, "header size {size} is wrong (expected {HEADER_SIZE})")
@@ -527,7 +543,7 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
         return Err(BinaryError::BadMagic);
     }
     let version = u16_at(bytes, 8);
-    if version != 1 && version != VERSION {
+    if !(1..=VERSION).contains(&version) {
         return Err(BinaryError::UnsupportedVersion { version });
     }
     let header_size = u16_at(bytes, 10);
@@ -611,7 +627,8 @@ fn decode_fields(
             return bad(40 + i, "channel map (duplicate channel)");
         }
     }
-    if bytes[52..56].iter().any(|&b| b != 0) {
+    let turn_urad = i32::from_le_bytes([bytes[52], bytes[53], bytes[54], bytes[55]]);
+    if version < 3 && turn_urad != 0 {
         return bad(52, "reserved field");
     }
     let mut name = [0u8; NAME_LEN];
@@ -637,6 +654,7 @@ fn decode_fields(
         frame_record_size,
         frame_period_us,
         stride_um: u32_at(bytes, 36),
+        turn_urad,
         channels,
         name,
         crc32,
@@ -710,6 +728,9 @@ pub struct EncodeHeader<'a> {
     pub frame_period_us: u32,
     /// Stride (µm).
     pub stride_um: u32,
+    /// The body's turn per cycle (µrad, counter-clockwise positive); 0 for
+    /// a straight gait. Non-zero needs frame records (version 3).
+    pub turn_urad: i32,
     /// Channel of each joint.
     pub channels: [u8; JOINTS],
 }
@@ -736,6 +757,8 @@ pub enum EncodeError {
     },
     /// No frames.
     Empty,
+    /// A turn per cycle without frame records (version 1 has no turn).
+    TurnWithoutRecords,
     /// More frames than a file can hold (its size is a `u32`).
     TooLarge {
         /// Frames given.
@@ -782,6 +805,9 @@ impl fmt::Display for EncodeError {
                 units.name()
             ),
             EncodeError::Empty => f.write_str("a table needs at least one frame"),
+            EncodeError::TurnWithoutRecords => {
+                f.write_str("a turning table needs frame records (format version 3)")
+            }
             EncodeError::TooLarge { frames } => {
                 write!(f, "{frames} frames do not fit a table file")
             }
@@ -801,7 +827,7 @@ impl fmt::Display for EncodeError {
 
 impl core::error::Error for EncodeError {}
 
-/// Bytes of a table of `frames` frames: version 2 with records, or
+/// Bytes of a table of `frames` frames: version 2 or 3 with records, or
 /// version 1 without.
 pub fn encoded_len(frames: usize, with_records: bool) -> usize {
     let record = if with_records { FRAME_RECORD_SIZE } else { 0 };
@@ -809,7 +835,7 @@ pub fn encoded_len(frames: usize, with_records: bool) -> usize {
 }
 
 /// Writes a binary table (see the layout above) into the start of `out`:
-/// version 2 with one record per frame, or version 1 when `records` is
+/// version 2 (3 with a turn) with one record per frame, or version 1 when `records` is
 /// `None`. Returns the bytes written ([`encoded_len`]).
 pub fn encode_into(
     h: &EncodeHeader<'_>,
@@ -839,7 +865,9 @@ pub fn encode_into(
         }
     }
     let (version, record_size) = match records {
-        Some(_) => (VERSION, FRAME_RECORD_SIZE),
+        Some(_) if h.turn_urad != 0 => (VERSION, FRAME_RECORD_SIZE),
+        Some(_) => (VERSION_STRAIGHT, FRAME_RECORD_SIZE),
+        None if h.turn_urad != 0 => return Err(EncodeError::TurnWithoutRecords),
         None => (1, 0),
     };
     let len = encoded_len(frames.len(), records.is_some());
@@ -870,7 +898,7 @@ pub fn encode_into(
     w.put(&h.frame_period_us.to_le_bytes());
     w.put(&h.stride_um.to_le_bytes());
     w.put(&h.channels);
-    w.put(&[0; 4]);
+    w.put(&h.turn_urad.to_le_bytes());
     let mut name = [0u8; NAME_LEN];
     name[..h.name.len()].copy_from_slice(h.name.as_bytes());
     w.put(&name);

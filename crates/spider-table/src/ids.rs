@@ -1,13 +1,21 @@
 //! Gait ids and table names.
 //!
 //! A table's header carries a gait id (offset 16) beside its name (offset
-//! 56). The four gaits of the paper have fixed ids; a transition table
+//! 56). The four gaits of the paper and the two turns in place have fixed ids; a transition table
 //! `A-to-B` between two of them has the id 256·id(A) + id(B), so that a
 //! controller can find the table it needs without comparing names. Any
 //! other table has id 0.
 
-/// The gaits with fixed ids, in id order: `forward` is 1, `right` is 4.
-pub const KNOWN_GAITS: [&str; 4] = ["forward", "backward", "left", "right"];
+/// The gaits with fixed ids, in id order: `forward` is 1, `right` is 4,
+/// `turn-right` is 6.
+pub const KNOWN_GAITS: [&str; 6] = [
+    "forward",
+    "backward",
+    "left",
+    "right",
+    "turn-left",
+    "turn-right",
+];
 
 /// What joins the two gait names of a transition table: `forward-to-left`.
 pub const TRANSITION_SEPARATOR: &str = "-to-";
@@ -21,8 +29,9 @@ fn base_id(name: &str) -> u16 {
 }
 
 /// The gait id stored in the header for a table named `name`: 1 forward,
-/// 2 backward, 3 left, 4 right; a transition table `A-to-B` between two of
-/// them is 256·id(A) + id(B); 0 anything else.
+/// 2 backward, 3 left, 4 right, 5 turn-left, 6 turn-right; a transition
+/// table `A-to-B` between two of them is 256·id(A) + id(B); 0 anything
+/// else.
 ///
 /// ```
 /// assert_eq!(spider_table::gait_id("forward"), 1);

@@ -5,7 +5,7 @@
 //! input. The host tool `spider-kit` uses this same code to write and to
 //! load its tables, so what a robot loads is exactly what spider-kit tests.
 //!
-//! - [`format`]: the byte layout (version 2, and version 1 for reading),
+//! - [`format`]: the byte layout (versions 2 and 3, and version 1 for reading),
 //!   the validating loader [`decode`] that returns a borrowed
 //!   [`TableView`], and the encoder [`encode_into`] that writes into a
 //!   caller's buffer;
@@ -31,7 +31,7 @@
 //! # let mut flash = [0u8; 180];
 //! # let rec = FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3] };
 //! # let header = EncodeHeader { gait_id: 1, name: "forward", units: ValueUnit::PwmMicroseconds,
-//! #     frame_period_us: 50_000, stride_um: 0, channels: core::array::from_fn(|j| j as u8) };
+//! #     frame_period_us: 50_000, stride_um: 0, turn_urad: 0, channels: core::array::from_fn(|j| j as u8) };
 //! # encode_into(&header, &[[1500; 12], [1510; 12]], Some(&[rec, rec]), &mut flash).unwrap();
 //! // `flash` holds the bytes of out/forward.bin, e.g. from include_bytes!.
 //! let forward = decode(&flash).expect("a valid table");

@@ -39,6 +39,7 @@ fn header(units: ValueUnit) -> EncodeHeader<'static> {
         units,
         frame_period_us: 50_000,
         stride_um: 129_228,
+        turn_urad: 0,
         channels: core::array::from_fn(|j| j as u8),
     }
 }
@@ -148,10 +149,10 @@ fn names_what_is_wrong() {
     b[0] = b'X';
     assert_eq!(decode(&b), Err(BinaryError::BadMagic));
     let mut b = good.clone();
-    b[8] = 3;
+    b[8] = 4;
     assert_eq!(
         decode(&b),
-        Err(BinaryError::UnsupportedVersion { version: 3 })
+        Err(BinaryError::UnsupportedVersion { version: 4 })
     );
     let mut b = good.clone();
     b[10] = 95;
@@ -171,6 +172,64 @@ fn names_what_is_wrong() {
         }
         .to_string()
         .starts_with("corrupted: CRC-32 is 0x00000002")
+    );
+}
+
+/// A turning gait's table is version 3 with its turn per cycle at offset
+/// 52; the same table without a turn is version 2 and differs from it in
+/// the version, those four bytes and the CRC alone; a version 2 table with
+/// anything at offset 52 is rejected; a turn needs frame records.
+#[test]
+fn a_turn_makes_version_3_and_only_version_3_carries_one() {
+    let frames: Vec<[i32; JOINTS]> = (0..3).map(|f| [1500 + f; JOINTS]).collect();
+    let turning = EncodeHeader {
+        turn_urad: -646_975,
+        ..header(ValueUnit::PwmMicroseconds)
+    };
+    let v3 = encode(&turning, &frames, Some(&records(3))).unwrap();
+    let view = decode(&v3).unwrap();
+    assert_eq!(view.header.version, 3);
+    assert_eq!(view.header.turn_urad, -646_975);
+    assert_eq!(&v3[52..56], &(-646_975i32).to_le_bytes());
+    let v2 = encode(
+        &header(ValueUnit::PwmMicroseconds),
+        &frames,
+        Some(&records(3)),
+    )
+    .unwrap();
+    assert_eq!(decode(&v2).unwrap().header.version, 2);
+    assert_eq!(decode(&v2).unwrap().header.turn_urad, 0);
+    let differ: Vec<usize> = (0..v2.len()).filter(|&k| v2[k] != v3[k]).collect();
+    let crc = v2.len() - CRC_SIZE;
+    assert!(
+        differ
+            .iter()
+            .all(|&k| k == 8 || (52..56).contains(&k) || k >= crc),
+        "{differ:?}"
+    );
+    // Version 2 with a turn: the loader names the reserved field.
+    let mut b = v3.clone();
+    b[8] = 2;
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::BadField {
+            offset: 52,
+            field: "reserved field"
+        })
+    ));
+    // Version 4 is not read.
+    let mut b = v3.clone();
+    b[8] = 4;
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::UnsupportedVersion { version: 4 })
+    ));
+    let mut out = vec![0; encoded_len(3, false)];
+    assert_eq!(
+        encode_into(&turning, &frames, None, &mut out),
+        Err(EncodeError::TurnWithoutRecords)
     );
 }
 

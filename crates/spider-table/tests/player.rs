@@ -37,6 +37,7 @@ fn table(name: &str, base: i32, records: &[FrameRecord], units: ValueUnit) -> Ve
         units,
         frame_period_us: 1000 * (base as u32 / 100),
         stride_um: 0,
+        turn_urad: 0,
         channels: core::array::from_fn(|j| j as u8),
     };
     let mut out = vec![0; encoded_len(frames.len(), true)];
@@ -286,6 +287,7 @@ fn playable_tables_and_the_reasons_others_are_not() {
         units: ValueUnit::PwmMicroseconds,
         frame_period_us: 1,
         stride_um: 0,
+        turn_urad: 0,
         channels: core::array::from_fn(|j| j as u8),
     };
     encode_into(&h, &[[1500; JOINTS]], None, &mut v1).unwrap();
