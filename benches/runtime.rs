@@ -30,7 +30,7 @@ fn runtime(c: &mut Criterion) {
         budget_bytes: None,
     };
     export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export");
-    let policy = Policy::default();
+    let policy = Policy::fixed_order();
     let tables = TableSet::load(dir.path(), &policy.gaits()).expect("tables");
 
     let mut group = c.benchmark_group("runtime");
@@ -41,7 +41,11 @@ fn runtime(c: &mut Criterion) {
         b.iter(|| {
             let blocked = (t / 1_000_000) % 60 < 20;
             let reading = Reading {
-                distance_cm: Some(if blocked { 25.0 } else { 200.0 }),
+                ranges: spider_kit::runtime::Ranges::ahead(Some(if blocked {
+                    25.0
+                } else {
+                    200.0
+                })),
                 smoke: false,
                 temperature_c: 22.0,
             };

@@ -7,8 +7,10 @@ name: turn-left
 description: Turn in place to the left in the paper's swing order.
 # No travel direction: the body turns about its centre (turn.centre_mm
 # gives another centre; with a direction and turn.radius_mm the gait walks
-# a curve instead).
-turn: {towards: left}
+# a curve instead). The arcs would allow 37.1 deg per cycle; the turn is
+# capped at 30 deg so that three cycles make a right angle: the controller
+# turns in whole cycles, and the world's corridors meet at right angles.
+turn: {towards: left, max_deg_per_cycle: 30}
 # Legs swing one at a time in this order (1 FR, 2 FL, 3 BL, 4 BR).
 swing_order: [1, 3, 4, 2]
 # Each foot moves on an arc about the turning centre. Every leg stands level

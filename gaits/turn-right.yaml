@@ -8,8 +8,10 @@ name: turn-right
 description: Turn in place to the right in the mirror image of the paper's swing order.
 # No travel direction: the body turns about its centre (turn.centre_mm
 # gives another centre; with a direction and turn.radius_mm the gait walks
-# a curve instead).
-turn: {towards: right}
+# a curve instead). The arcs would allow 37.1 deg per cycle; the turn is
+# capped at 30 deg so that three cycles make a right angle: the controller
+# turns in whole cycles, and the world's corridors meet at right angles.
+turn: {towards: right, max_deg_per_cycle: 30}
 # Legs swing one at a time in this order (1 FR, 2 FL, 3 BL, 4 BR): the
 # mirror image of turn-left's (the paper's) order, so that turning right is
 # turning left seen in a mirror. In the paper's order the right turn rocks

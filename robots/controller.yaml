@@ -1,36 +1,52 @@
-# spider-kit controller policy: the paper's obstacle avoidance (Figs. 3, 4).
-# Format and semantics: docs/controller.md. Used by `spider-run replay` and
-# `spider-run sim`; decisions are taken only at the end of a gait cycle,
-# when all four feet are down.
+# spider-kit controller policy (the default): at the paper's 30 cm rule it
+# steers from where the obstacle is. The two ultrasonic sensors of
+# robots/spider.yaml look 12 deg to either side; the side whose sensor reads
+# farther (no echo: farthest) is the freer side, and the robot turns in place
+# toward it until both sensors read clear, then walks forward in its new
+# heading. When both sides are closer than back_off.below_cm it backs off
+# first. Format and semantics: docs/controller.md; the fixed order left ->
+# right -> back is robots/controller-fixed.yaml. Decisions are taken only at
+# the end of a gait cycle, when all four feet are down, and every gait change
+# plays a transition table.
 
 obstacle:
-  # The GH-311 reading at which the path counts as blocked (the paper: an
-  # obstacle 30 cm away or closer).
+  # A reading at this distance or closer (any sensor) blocks the path.
   threshold_cm: 30
-  # The path counts as clear above this distance (or with no echo). Equal to
-  # the threshold: no hysteresis.
+  # The path is clear when every sensor reads farther than this (or no
+  # echo). Equal to the threshold: no hysteresis.
   clear_cm: 30
 
-# Tried in order while the path stays blocked; each step walks at most
-# `cycles` gait cycles (one cycle = one stride: 81.1 mm left and backward,
-# 103.6 mm right and forward with the shipped gaits). With until_clear the
-# step ends once the path is clear (plus after_clear_cycles); without it,
-# it always walks its cycles.
-# Left first (405 mm), then right (829 mm: back past the start and about as
-# far again on the other side), then back away (243 mm).
-avoid:
-  - {gait: left, cycles: 5, until_clear: true}
-  - {gait: right, cycles: 8, until_clear: true}
-  - {gait: backward, cycles: 3, until_clear: false}
+steer:
+  # turn: turn-left / turn-right in place (30 deg per cycle with the
+  # shipped gaits); strafe: left / right sideways.
+  response: turn
+  # On a tie (a wall square ahead, or a robot whose one sensor looks
+  # straight ahead) the robot turns toward its course when it is off it,
+  # else to this side.
+  prefer: left
+  # Most cycles of one turn while the path stays blocked (6 cycles: 180 deg);
+  # then a new response is chosen from the readings.
+  cycles: 6
+  # Cycles the turn goes on after both sensors read clear: none (every
+  # extra cycle is 30 deg more to turn back).
+  after_clear_cycles: 0
+  # Both sides at 25 cm or closer: too close to turn in place (the legs
+  # sweep about the body centre); walk backward 2 cycles (162 mm), then
+  # choose again.
+  back_off: {below_cm: 25, gait: backward, cycles: 2}
+  # Responses in one episode before the robot gives up and stops.
+  max_responses: 8
+  # Back to the course (the heading it started with) once past: after 4
+  # forward cycles with the path clear, turn toward the course one cycle at a
+  # time while the sensors on that side read farther than 100 cm.
+  heading_return: {after_cycles: 4, clear_cm: 100}
 
-# Cycles an avoidance gait keeps walking after the sensor sees the path
-# clear, so that the body and the legs, not just the sensor, pass the
-# obstacle's edge.
+# Cycles a fixed-order step walks after the path cleared (unused by steer,
+# which has its own); kept for the shape of the file.
 after_clear_cycles: 2
 
-# Forward cycles without an obstacle after which the next obstacle starts
-# again at the first avoidance step. Meeting an obstacle again sooner goes on
-# with the next step; when none is left the robot stops.
+# Forward cycles without an obstacle after which the next obstacle opens a
+# new episode (its responses counted from zero again).
 episode_cycles: 3
 
 monitor:

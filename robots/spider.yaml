@@ -25,15 +25,26 @@ body:
   # front), 35 mm above the plate (board stack). Body frame, mm.
   com_mm: [8.0, 0.0, 35.0]
 
-# The obstacle sensor of the paper (GH-311, an HC-SR04-class ultrasonic
-# ranger) at the front edge of the chassis plate, looking forward. Beam and
-# range are the usual HC-SR04 datasheet figures (15 deg half angle, 2-400 cm).
+# The obstacle sensors (GH-311, HC-SR04-class ultrasonic rangers; the paper
+# speaks of "both ultrasonic sensors"): two at the front edge of the chassis
+# plate, angled 12 deg to either side so that their beams overlap by 6 deg
+# straight ahead and together cover 54 deg. Comparing the two tells the
+# controller which side is freer (docs/controller.md). Beam and range are
+# the usual HC-SR04 datasheet figures (15 deg half angle, 2-400 cm). A robot
+# with one sensor writes `ultrasonic:` with one mapping instead of the list
+# (docs/robot-format.md).
 sensors:
-  ultrasonic:
-    position_mm: [130, 0, 20]
-    yaw_deg: 0
-    beam_width_deg: 30
-    range_cm: [2, 400]
+  ultrasonics:
+    - name: left
+      position_mm: [130, 40, 20]
+      yaw_deg: 12
+      beam_width_deg: 30
+      range_cm: [2, 400]
+    - name: right
+      position_mm: [130, -40, 20]
+      yaw_deg: -12
+      beam_width_deg: 30
+      range_cm: [2, 400]
 
 # Every leg takes these values unless it gives its own.
 template:

@@ -29,9 +29,27 @@ fn shipped_robot() -> robot::Robot {
     robot::load(&root().join("robots/spider.yaml")).unwrap()
 }
 
+/// The shipped robot with the one-sensor form of `sensors:` in place of
+/// its two rangers: one GH-311 at the front edge looking straight ahead,
+/// as the robot file had before it listed two.
+fn one_sensor_robot() -> robot::Robot {
+    let text = std::fs::read_to_string(root().join("robots/spider.yaml")).unwrap();
+    let (start, end) = (
+        text.find("sensors:\n").unwrap(),
+        text.find("# Every leg takes these values").unwrap(),
+    );
+    let one = "sensors:\n  ultrasonic:\n    position_mm: [130, 0, 20]\n    yaw_deg: 0\n    beam_width_deg: 30\n    range_cm: [2, 400]\n\n";
+    let text = format!("{}{one}{}", &text[..start], &text[end..]);
+    let r = robot::load_str(&text, Path::new("one-sensor.yaml")).unwrap();
+    assert_eq!(r.sensors.ultrasonic.len(), 1);
+    assert_eq!(r.sensors.ultrasonic[0].name, "front");
+    r
+}
+
 fn export_into(dir: &Path, units: Units) {
-    let gaits: Vec<GaitSource> = ["backward", "forward", "left", "right"]
+    let gaits: Vec<GaitSource> = Gait::ALL
         .iter()
+        .map(|g| g.name())
         .map(|n| GaitSource::load(&root().join("gaits").join(format!("{n}.yaml"))).unwrap())
         .collect();
     let opts = ExportOptions {
@@ -67,8 +85,15 @@ fn tables_dir() -> &'static Path {
     .path()
 }
 
+/// Every shipped gait and every transition between them.
 fn tables() -> TableSet {
-    TableSet::load(tables_dir(), &Policy::default().gaits()).unwrap()
+    TableSet::load(tables_dir(), &Gait::ALL).unwrap()
+}
+
+/// The tables `policy` needs, as `spider-run` loads them (the simulator's
+/// footprint is the hull of every loaded frame).
+fn tables_for(policy: &Policy) -> TableSet {
+    TableSet::load(tables_dir(), &policy.gaits()).unwrap()
 }
 
 /// A trace sampled every `step_ms` up to `end_ms`.
@@ -89,7 +114,7 @@ struct Replay {
 
 fn replay(trace: &str, policy: Policy) -> Replay {
     let tables = tables();
-    let mut trace = Trace::from_reader(trace.as_bytes(), Path::new("trace.csv")).unwrap();
+    let mut trace = Trace::from_reader(trace.as_bytes(), Path::new("trace.csv"), &[]).unwrap();
     let mut controller = Controller::new(&tables, policy).unwrap();
     let mut pwm = CsvServoStream::new(Vec::new(), "pwm").unwrap();
     let mut events: Vec<Event> = Vec::new();
@@ -270,7 +295,7 @@ fn an_obstacle_at_the_threshold_switches_gait_at_a_cycle_end_within_one_cycle() 
         let d = if t < 12_000 { "100" } else { "30" };
         (d.to_string(), 0, 24.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     let obstacle = r
         .events
         .iter()
@@ -317,7 +342,7 @@ fn an_obstacle_at_the_threshold_switches_gait_at_a_cycle_end_within_one_cycle() 
 #[test]
 fn an_obstacle_at_the_start_is_logged_after_the_start() {
     let trace = trace_csv(12_000, 100, |_| ("20".to_string(), 0, 24.0));
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     assert!(matches!(r.events[0], Event::Start { time_ms, .. } if time_ms == 0.0));
     assert!(matches!(r.events[1], Event::Obstacle { time_ms, .. } if time_ms == 0.0));
     // The first cycle is finished before the switch.
@@ -332,7 +357,7 @@ fn an_obstacle_at_31_cm_does_not_switch() {
         let d = if t < 12_000 { "100" } else { "31" };
         (d.to_string(), 0, 24.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     assert!(gait_changes(&r.events).is_empty(), "{:?}", r.events);
     assert!(!r.events.iter().any(|e| matches!(e, Event::Obstacle { .. })));
     let played = verify_stream(&r.pwm, &r.events);
@@ -350,7 +375,7 @@ fn smoke_raises_and_clears_the_alarm_at_the_instants_of_the_trace() {
         let smoke = u8::from((5_000..7_500).contains(&t));
         ("".to_string(), smoke, 24.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     let smoke: Vec<(f64, bool, bool)> = r
         .events
         .iter()
@@ -374,7 +399,7 @@ fn temperature_is_recorded_every_500_ms_of_trace_time_without_moving_a_frame() {
     let trace = trace_csv(10_000, 300, |t| {
         ("200".to_string(), 0, 20.0 + t as f64 / 1000.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     let temps: Vec<(f64, f64)> = r
         .events
         .iter()
@@ -408,7 +433,7 @@ fn the_dead_end_policy_steps_left_right_back_and_stops() {
         let d = if t < 5_000 { "200" } else { "20" };
         (d.to_string(), 0, 24.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     let changes = gait_changes(&r.events);
     let path: Vec<(&str, &str)> = changes.iter().map(|c| (c.1, c.2)).collect();
     assert_eq!(
@@ -476,7 +501,7 @@ proptest! {
         for (t, d, s) in &rows {
             csv.push_str(&format!("{t},{d},{s},21.5\n"));
         }
-        let r = replay(&csv, Policy::default());
+        let r = replay(&csv, Policy::fixed_order());
         let played = verify_stream(&r.pwm, &r.events);
         let cycle = forward_cycle_us();
         let end = rows.last().map_or(0, |r| r.0 * 1000);
@@ -522,7 +547,7 @@ fn the_stream_check_catches_a_wrong_pulse_and_a_shifted_frame() {
         let d = if t < 5_000 { "100" } else { "30" };
         (d.to_string(), 0, 24.0)
     });
-    let r = replay(&trace, Policy::default());
+    let r = replay(&trace, Policy::fixed_order());
     verify_stream(&r.pwm, &r.events);
     let lines: Vec<&str> = r.pwm.lines().collect();
     // One pulse off by one microsecond, deep in the run.
@@ -546,19 +571,96 @@ fn the_stream_check_catches_a_wrong_pulse_and_a_shifted_frame() {
 }
 
 #[test]
-fn the_shipped_policy_file_is_the_default_policy() {
+fn the_shipped_policy_files_are_the_steering_and_the_fixed_order_policy() {
     let p = policy::load(&root().join("robots/controller.yaml")).unwrap();
     assert_eq!(p, Policy::default());
+    assert_eq!(p, Policy::steering());
     assert_eq!(p.threshold_cm, 30.0);
+    assert!(p.avoid.is_empty());
     assert_eq!(
         p.gaits(),
+        vec![
+            Gait::Forward,
+            Gait::TurnLeft,
+            Gait::TurnRight,
+            Gait::Backward
+        ]
+    );
+    let f = policy::load(&root().join("robots/controller-fixed.yaml")).unwrap();
+    assert_eq!(f, Policy::fixed_order());
+    assert_eq!(f.steer, None);
+    assert_eq!(
+        f.gaits(),
         vec![Gait::Forward, Gait::Left, Gait::Right, Gait::Backward]
     );
 }
 
 #[test]
-fn bad_policy_files_name_the_line() {
+fn bad_steering_policies_name_the_line() {
     let good = std::fs::read_to_string(root().join("robots/controller.yaml")).unwrap();
+    let fixed = std::fs::read_to_string(root().join("robots/controller-fixed.yaml")).unwrap();
+    let avoid = &fixed[fixed.find("avoid:").unwrap()..fixed.find("# Cycles an avoidance").unwrap()];
+    let cases = [
+        (
+            good.replace("response: turn", "response: spin"),
+            "steer.response must be turn or strafe, got 'spin'",
+        ),
+        (
+            good.replace("prefer: left", "prefer: up"),
+            "steer.prefer must be left or right, got 'up'",
+        ),
+        (
+            good.replace("cycles: 6", "cycles: 0"),
+            "steer.cycles must be at least 1",
+        ),
+        (
+            good.replace("below_cm: 25", "below_cm: -1"),
+            "steer.back_off.below_cm must be a distance of 0 cm or more",
+        ),
+        (
+            good.replace("gait: backward, cycles: 2", "gait: forward, cycles: 2"),
+            "steer.back_off.gait must be one of backward, left, right, turn-left, turn-right, got 'forward'",
+        ),
+        (
+            good.replace("clear_cm: 100", "clear_cm: 0"),
+            "steer.heading_return.clear_cm must be a positive distance",
+        ),
+        (
+            good.replace("max_responses: 8", "max_responses: 8\n  speed: 1"),
+            "unknown field",
+        ),
+        (
+            good.replace("steer:\n", &format!("{avoid}steer:\n")),
+            "give either avoid (a fixed order of steps) or steer (respond to the readings), not both",
+        ),
+    ];
+    for (text, expected) in cases {
+        assert_ne!(text, good, "{expected}: the edit did not apply");
+        let e = policy::load_str(&text, Path::new("p.yaml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("p.yaml:"), "{e}");
+        assert!(e.contains(expected), "{e}");
+        let line: u64 = e.split(':').nth(1).unwrap().parse().unwrap();
+        assert!(line > 1, "{e}");
+    }
+    let neither = format!(
+        "{}{}",
+        &good[..good.find("steer:\n").unwrap()],
+        &good[good.find("# Cycles a fixed-order").unwrap()..]
+    );
+    let e = policy::load_str(&neither, Path::new("p.yaml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("p.yaml:1:") && e.contains("the policy needs avoid"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_policy_files_name_the_line() {
+    let good = std::fs::read_to_string(root().join("robots/controller-fixed.yaml")).unwrap();
     let cases = [
         (
             good.replace("threshold_cm: 30", "threshold_cm: -3"),
@@ -570,7 +672,7 @@ fn bad_policy_files_name_the_line() {
         ),
         (
             good.replace("{gait: left,", "{gait: forward,"),
-            "avoid gait must be left, right or backward",
+            "avoid gait must not be forward",
         ),
         (
             good.replace("{gait: left,", "{gait: sideways,"),
@@ -632,15 +734,15 @@ fn bad_traces_are_errors_with_their_line() {
         ),
     ];
     for (text, expected) in cases {
-        let e = Trace::from_reader(text.as_bytes(), Path::new("trace.csv")).unwrap_err();
+        let e = Trace::from_reader(text.as_bytes(), Path::new("trace.csv"), &[]).unwrap_err();
         assert!(matches!(e, TraceError::Line { .. }));
         assert!(e.to_string().starts_with(expected), "{e}");
     }
     // Empty distance, none and inf mean no echo; equal times are allowed.
     let ok = format!("{head}0,,0,20\n0,none,1,20\n10,inf,0,20\n");
-    let t = Trace::from_reader(ok.as_bytes(), Path::new("trace.csv")).unwrap();
+    let t = Trace::from_reader(ok.as_bytes(), Path::new("trace.csv"), &[]).unwrap();
     assert_eq!(t.readings.len(), 3);
-    assert!(t.readings.iter().all(|r| r.distance_cm.is_none()));
+    assert!(t.readings.iter().all(|r| r.distance_cm().is_none()));
 }
 
 /// A copy of the shipped tables to break.
@@ -669,7 +771,7 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn a_table_that_fails_validation_stops_the_controller_at_start() {
-    let gaits = Policy::default().gaits();
+    let gaits = Policy::fixed_order().gaits();
     // Corrupted.
     let dir = copy_of_tables();
     let file = dir.path().join("left.bin");
@@ -778,9 +880,11 @@ fn world(name: &str) -> sim::World {
 
 #[test]
 fn in_the_corridor_the_robot_reaches_the_goal_without_touching_an_obstacle() {
-    let set = tables();
+    let set = tables_for(&Policy::fixed_order());
     let w = world("corridor");
-    let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
+    // The fixed order with one sensor: what the shipped robot and policy
+    // did before the robot had two sensors and steered.
+    let r = sim::simulate(&one_sensor_robot(), &w, &set, Policy::fixed_order()).unwrap();
     assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
     assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
     // README and docs/controller.md: the goal after 220.5 s, 11024 frames,
@@ -806,15 +910,15 @@ fn in_the_corridor_the_robot_reaches_the_goal_without_touching_an_obstacle() {
 
 #[test]
 fn in_the_dead_end_the_robot_backs_away_and_keeps_its_distance() {
-    let set = tables();
+    let set = tables_for(&Policy::fixed_order());
     let w = world("dead-end");
-    let r = sim::simulate(&shipped_robot(), &w, &set, Policy::default()).unwrap();
+    let r = sim::simulate(&one_sensor_robot(), &w, &set, Policy::fixed_order()).unwrap();
     assert!(r.gaits_used.contains(&Gait::Backward), "{:?}", r.gaits_used);
     assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
     let stride_cm = f64::from(set.gait(Gait::Forward).unwrap().stride_um) / 10_000.0;
     let closest = r.min_sensor_distance_cm.unwrap();
     assert!(
-        closest >= Policy::default().threshold_cm - stride_cm,
+        closest >= Policy::fixed_order().threshold_cm - stride_cm,
         "closest {closest} cm, stride {stride_cm} cm"
     );
     assert_eq!(r.outcome, Outcome::Stopped);
@@ -971,7 +1075,7 @@ fn changes(events: &[Event]) -> Vec<(u64, &'static str)> {
 #[test]
 fn each_avoidance_step_walks_exactly_its_cycles() {
     let set = tables();
-    let p = Policy::default();
+    let p = Policy::fixed_order();
     assert_eq!(
         p.avoid
             .iter()
@@ -1004,7 +1108,7 @@ fn each_avoidance_step_walks_exactly_its_cycles() {
 #[test]
 fn an_avoidance_step_ends_after_clear_and_after_clear_cycles_more() {
     let set = tables();
-    let p = Policy::default();
+    let p = Policy::fixed_order();
     assert_eq!(p.after_clear_cycles, 2);
     let left = table_us(set.gait(Gait::Left).unwrap());
     let t1 = table_us(set.gait(Gait::Forward).unwrap());
@@ -1064,7 +1168,7 @@ fn the_controller_keeps_the_policy_it_was_given() {
         after_clear_cycles: 2,
         episode_cycles: 5,
         temperature_period_ms: 1234,
-        ..Policy::default()
+        ..Policy::fixed_order()
     };
     let controller = Controller::new(&tables, policy.clone()).unwrap();
     assert_eq!(controller.policy(), &policy);
@@ -1112,7 +1216,7 @@ fn a_reading_exactly_at_the_clear_distance_is_not_clear() {
     // turns back to forward.
     let policy = Policy {
         clear_cm: 40.0,
-        ..Policy::default()
+        ..Policy::fixed_order()
     };
     let trace = |d: &str| {
         trace_csv(150_000, 100, |t| {
@@ -1130,7 +1234,7 @@ fn a_reading_exactly_at_the_clear_distance_is_not_clear() {
 
 #[test]
 fn an_episode_ends_after_its_clear_forward_cycles() {
-    let policy = Policy::default();
+    let policy = Policy::fixed_order();
     let cycle_ms = forward_cycle_us() as f64 / 1000.0;
     // One obstacle: the robot sidesteps left, then walks forward again.
     let one = trace_csv(300_000, 100, |t| {
@@ -1207,7 +1311,7 @@ fn a_loaded_table_plays_its_own_pulses_through_the_player_interface() {
 
 #[test]
 fn a_table_set_with_two_channel_maps_is_refused() {
-    let gaits = Policy::default().gaits();
+    let gaits = Policy::fixed_order().gaits();
     let dir = copy_of_tables();
     let file = dir.path().join("left.bin");
     let bytes = std::fs::read(&file).unwrap();
@@ -1243,4 +1347,191 @@ fn reencoded(
     let mut out = vec![0; binary::encoded_len(n, true)];
     binary::encode_into(&header, &values, Some(&records), &mut out).unwrap();
     out
+}
+
+/// The steering policy's choice from two rangers angled apart: toward the
+/// side that reads farther (no echo is farthest), backing off when both
+/// are close, and on a tie toward the course or else the preferred side; a
+/// robot with one sensor straight ahead always takes the preferred side.
+#[test]
+fn the_steering_policy_turns_toward_the_freer_side() {
+    use spider_kit::robot::SensorSide::{Ahead, Left, Right};
+    use spider_kit::runtime::Ranges;
+    use spider_kit::runtime::policy::Side;
+    let st = Policy::steering().steer.unwrap();
+    let two = |l: Option<f64>, r: Option<f64>| Ranges::new(&[(Left, l), (Right, r)]);
+    let gait = |r: Ranges, course: Option<Side>| st.respond(&r, course).gait;
+    assert_eq!(gait(two(Some(29.0), Some(80.0)), None), Gait::TurnRight);
+    assert_eq!(gait(two(Some(80.0), Some(29.0)), None), Gait::TurnLeft);
+    assert_eq!(gait(two(None, Some(29.0)), None), Gait::TurnLeft);
+    assert_eq!(gait(two(Some(29.0), None), None), Gait::TurnRight);
+    // A tie: toward the course when off it, else the preferred side (left).
+    assert_eq!(gait(two(Some(28.0), Some(28.0)), None), Gait::TurnLeft);
+    assert_eq!(
+        gait(two(Some(28.0), Some(28.0)), Some(Side::Right)),
+        Gait::TurnRight
+    );
+    // A clear preference beats the course.
+    assert_eq!(
+        gait(two(Some(28.0), Some(90.0)), Some(Side::Left)),
+        Gait::TurnRight
+    );
+    // Both sides at 25 cm or closer: back off, for exactly its cycles.
+    let back = st.respond(&two(Some(25.0), Some(12.0)), None);
+    assert_eq!(
+        (back.gait, back.cycles, back.until_clear),
+        (Gait::Backward, 2, false)
+    );
+    assert_eq!(gait(two(Some(25.1), Some(12.0)), None), Gait::TurnLeft);
+    // One sensor straight ahead counts for both sides: never a preference.
+    assert_eq!(gait(Ranges::ahead(Some(29.0)), None), Gait::TurnLeft);
+    assert_eq!(gait(Ranges::ahead(Some(20.0)), None), Gait::Backward);
+    // An ahead sensor among side ones counts on both sides.
+    let three = Ranges::new(&[(Left, Some(90.0)), (Ahead, Some(29.0)), (Right, None)]);
+    assert_eq!(three.nearest_on_cm(Left), Some(29.0));
+    assert_eq!(three.nearest_on_cm(Right), Some(29.0));
+    assert_eq!(three.nearest_cm(), Some(29.0));
+    // Strafing instead of turning.
+    let strafe = spider_kit::runtime::policy::Steer {
+        response: spider_kit::runtime::policy::Response::Strafe,
+        ..st
+    };
+    assert_eq!(
+        strafe.respond(&two(Some(29.0), None), None).gait,
+        Gait::Right
+    );
+    assert_eq!(strafe.gaits(), [Gait::Left, Gait::Right, Gait::Backward]);
+}
+
+/// A trace with one distance column per sensor of the robot file; the
+/// one-sensor trace stays valid with the two-sensor robot; a column the
+/// robot has no sensor for is an error naming the columns it needs.
+#[test]
+fn traces_have_one_distance_column_per_sensor() {
+    let robot = shipped_robot();
+    let sensors = &robot.sensors.ultrasonic;
+    assert_eq!(
+        sensors.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        ["left", "right"]
+    );
+    let text = "time_ms,distance_left_cm,distance_right_cm,smoke,temperature_c\n0,,45.5,0,20\n100,29,inf,1,21\n";
+    let t = Trace::from_reader(text.as_bytes(), Path::new("t.csv"), sensors).unwrap();
+    assert_eq!(t.readings[0].ranges.distances_cm(), [None, Some(45.5)]);
+    assert_eq!(t.readings[1].ranges.distances_cm(), [Some(29.0), None]);
+    assert_eq!(t.readings[1].distance_cm(), Some(29.0));
+    assert!(t.readings[1].smoke);
+    let one = "time_ms,distance_cm,smoke,temperature_c\n0,31,0,20\n";
+    let t = Trace::from_reader(one.as_bytes(), Path::new("t.csv"), sensors).unwrap();
+    assert_eq!(t.readings[0].ranges.distances_cm(), [Some(31.0)]);
+    let cases = [
+        (
+            "time_ms,distance_left_cm,smoke,temperature_c\n0,1,0,20\n",
+            "t.csv:1: the header has no column 'distance_right_cm'; a trace of the robot's 2 sensors (or a one-sensor trace with distance_cm) needs the columns time_ms,distance_left_cm,distance_right_cm,smoke,temperature_c",
+        ),
+        (
+            "time_ms,distance_left_cm,distance_right_cm,smoke,temperature_c\n0,1,-2,0,20\n",
+            "t.csv:2: distance_right_cm must be >= 0, got -2",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = Trace::from_reader(text.as_bytes(), Path::new("t.csv"), sensors)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, expected);
+    }
+}
+
+/// The L-shaped corridor (worlds/corner.yaml) needs a turn: the steering
+/// policy turns left into the second leg (three cycles of 30 deg) and
+/// reaches the goal; the fixed order strafes along the end wall, never
+/// sees the way clear and runs into the south wall. docs/controller.md
+/// reports these figures.
+#[test]
+fn the_corner_needs_a_turn_and_the_steering_policy_takes_it() {
+    let set = tables_for(&Policy::steering());
+    let w = world("corner");
+    let r = sim::simulate(&shipped_robot(), &w, &set, Policy::steering()).unwrap();
+    assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
+    assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
+    assert_eq!(
+        (r.run.end_us as f64 / 1e5).round(),
+        2396.0,
+        "{} us",
+        r.run.end_us
+    );
+    assert_eq!(r.run.frames, 11979);
+    let (clearance, name) = r.min_clearance_mm.clone().unwrap();
+    assert!((clearance - 74.6).abs() < 0.05, "{clearance}");
+    assert_eq!(name, "east wall");
+    let last = r.path.last().unwrap();
+    assert!(
+        (last.heading_rad.to_degrees() - 90.0).abs() < 1e-3,
+        "{}",
+        last.heading_rad
+    );
+    assert!(w.goal.unwrap().contains(&last.body_mm));
+    let used: Vec<Gait> = r.gaits_used.iter().copied().collect();
+    assert_eq!(used, [Gait::Forward, Gait::Backward, Gait::TurnLeft]);
+    // The heading moves only while a turn table plays, and every turning
+    // cycle turns the body by the table's turn per cycle.
+    let turn = f64::from(set.gait(Gait::TurnLeft).unwrap().turn_urad) * 1e-6;
+    assert!((turn.to_degrees() - 30.0).abs() < 1e-4, "{turn}");
+    for p in r.path.windows(2) {
+        if p[1].heading_rad != p[0].heading_rad {
+            assert!(
+                matches!(
+                    p[1].table,
+                    spider_kit::runtime::TableId::Gait(Gait::TurnLeft)
+                ),
+                "{:?}",
+                p[1].table
+            );
+        }
+    }
+    let fixed_set = tables_for(&Policy::fixed_order());
+    let fixed = sim::simulate(&shipped_robot(), &w, &fixed_set, Policy::fixed_order()).unwrap();
+    assert_eq!(
+        fixed.outcome,
+        Outcome::Collision {
+            obstacle: "south wall".to_string()
+        }
+    );
+    assert!(fixed.path.iter().all(|p| p.heading_rad == 0.0));
+}
+
+/// The steering policy in the two older worlds (docs/controller.md): round
+/// the box and back on course to the corridor's goal; in the dead end it
+/// turns, backs off and wanders until the time limit without touching a
+/// wall.
+#[test]
+fn the_steering_policy_in_the_corridor_and_the_dead_end() {
+    let set = tables_for(&Policy::steering());
+    let r = sim::simulate(
+        &shipped_robot(),
+        &world("corridor"),
+        &set,
+        Policy::steering(),
+    )
+    .unwrap();
+    assert_eq!(r.outcome, Outcome::GoalReached, "{:?}", r.run);
+    assert_eq!(
+        (r.run.end_us as f64 / 1e5).round(),
+        3559.0,
+        "{} us",
+        r.run.end_us
+    );
+    let (clearance, _) = r.min_clearance_mm.clone().unwrap();
+    assert!((clearance - 44.0).abs() < 0.05, "{clearance}");
+    assert!(r.path.last().unwrap().heading_rad.abs() < 1e-9);
+    let r = sim::simulate(
+        &shipped_robot(),
+        &world("dead-end"),
+        &set,
+        Policy::steering(),
+    )
+    .unwrap();
+    assert_eq!(r.outcome, Outcome::TimeLimit);
+    assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
+    let (clearance, _) = r.min_clearance_mm.clone().unwrap();
+    assert!((clearance - 32.0).abs() < 0.05, "{clearance}");
 }

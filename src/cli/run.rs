@@ -62,7 +62,9 @@ struct TableArgs {
 struct ReplayArgs {
     #[command(flatten)]
     tables: TableArgs,
-    /// Sensor trace (CSV: time_ms,distance_cm,smoke,temperature_c).
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Sensor trace (CSV: time_ms,distance_cm,smoke,temperature_c, or one distance_NAME_cm column per sensor of the robot file).
     #[arg(long, value_name = "TRACE.csv")]
     sensors: PathBuf,
     /// Output folder: pwm.csv (time_ms,channel,pulse_us) and monitor.jsonl.
@@ -135,7 +137,8 @@ fn replay(a: &ReplayArgs, out: &mut String) -> Result<Exit, CliError> {
     // Inputs first (the trace is checked whole, its times against the
     // longest replay), then the tables.
     let policy = policy::load(&a.tables.controller)?;
-    let mut trace = Trace::load(&a.sensors)?;
+    let robot = a.robot.load()?;
+    let mut trace = Trace::load(&a.sensors, &robot.sensors.ultrasonic)?;
     let tables = load_tables(&a.tables.tables, &policy)?;
     let mut controller =
         crate::runtime::Controller::new(&tables, policy).map_err(CliError::failure)?;

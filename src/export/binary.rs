@@ -1,7 +1,7 @@
 //! The checksummed binary table (layout in docs/table-format.md and
 //! [`spider_table::format`]): the bytes [`super::encode`] made.
 
-use spider_table::{FRAME_RECORD_SIZE, JOINTS};
+use spider_table::{CRC_SIZE, HEADER_SIZE};
 
 use super::{EncodedTable, ExportError, Exporter, Format};
 
@@ -18,6 +18,6 @@ impl Exporter for BinaryExporter {
     }
 
     fn payload_bytes(&self, t: &EncodedTable<'_>) -> usize {
-        t.values.len() * (JOINTS * 2 + FRAME_RECORD_SIZE)
+        t.binary.len() - HEADER_SIZE - CRC_SIZE
     }
 }

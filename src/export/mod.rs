@@ -202,7 +202,7 @@ pub fn encode<'a>(
         turn_urad,
         channels,
     };
-    let mut binary = vec![0; spider_table::encoded_len(values.len(), true)];
+    let mut binary = vec![0; spider_table::encoded_len_for(&header, values.len(), true)];
     spider_table::encode_into(&header, &values, Some(&records), &mut binary).map_err(|source| {
         ExportError::Encode {
             gait: table.gait_name.clone(),

@@ -40,6 +40,8 @@ pub mod bounds {
     pub const FRAME_PERIOD_MS: Bound = Bound::closed(1.0, 60_000.0, "ms");
     /// The radius of a curved walk.
     pub const RADIUS_MM: Bound = Bound::above(0.0, 10_000.0, "mm");
+    /// The cap on a turn per cycle.
+    pub const TURN_CAP_DEG: Bound = Bound::above(0.0, 180.0, "deg");
     /// The largest joint step between frames.
     pub const JOINT_STEP_DEG: Bound = Bound::above(0.0, 360.0, "deg");
     /// Frames of one swing, push or sway: at most this many, so that a
@@ -125,6 +127,8 @@ struct RawTurn {
     centre_mm: Option<[Num; 2]>,
     #[serde(default)]
     radius_mm: Option<Num>,
+    #[serde(default)]
+    max_deg_per_cycle: Option<Num>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -415,6 +419,12 @@ fn motion(
         .as_ref()
         .map(|r| f.within(r, "turn.radius_mm", RADIUS_MM))
         .transpose()?;
+    let max_angle_rad = t
+        .max_deg_per_cycle
+        .as_ref()
+        .map(|m| f.within(m, "turn.max_deg_per_cycle", TURN_CAP_DEG))
+        .transpose()?
+        .map(crate::units::deg_to_rad);
     match (direction, centre, radius) {
         (_, Some(_), Some(_)) => f.fail(
             position(turn_raw),
@@ -438,6 +448,7 @@ fn motion(
                 sense,
                 centre_body_mm: centre.unwrap_or_else(Point2::origin),
                 radius_mm: None,
+                max_angle_rad,
             }),
         )),
         (Some(d), None, Some(r)) => {
@@ -450,6 +461,7 @@ fn motion(
                     // (+ 0 turns a −0 into 0, for the printed centre.)
                     centre_body_mm: Point2::from(left * (r * sense.sign())).map(|v| v + 0.0),
                     radius_mm: Some(r),
+                    max_angle_rad,
                 }),
             ))
         }

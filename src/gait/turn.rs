@@ -59,6 +59,9 @@ pub struct TurnSpec {
     pub centre_body_mm: Point2<f64>,
     /// For a curved walk, the radius the file gave (mm); `None` in place.
     pub radius_mm: Option<f64>,
+    /// The most the body may turn per cycle (rad, positive), when the file
+    /// caps it (`turn.max_deg_per_cycle`); else the reach arcs decide.
+    pub max_angle_rad: Option<f64>,
 }
 
 /// A table's turn: the centre and the signed angle per cycle.
@@ -288,7 +291,8 @@ pub fn arc_plan(
     let angle = used
         .iter()
         .map(|(a, b, _)| b - a)
-        .fold(f64::INFINITY, f64::min);
+        .fold(f64::INFINITY, f64::min)
+        .min(turn.max_angle_rad.unwrap_or(f64::INFINITY));
     let reach: [LegReach; 4] = LegId::ALL.map(|leg| {
         let arc = &arcs[leg.index()];
         let (a, b, outer) = used[leg.index()];

@@ -37,11 +37,14 @@ pub fn to_yaml(spec: &GaitSpec, comment: &str) -> String {
         }
     }
     if let Some(t) = spec.turn {
+        let cap = t.max_angle_rad.map_or(String::new(), |a| {
+            format!(", max_deg_per_cycle: {}", num(crate::units::rad_to_deg(a)))
+        });
         match t.radius_mm {
             Some(r) => {
                 let _ = writeln!(
                     s,
-                    "turn: {{towards: {}, radius_mm: {}}}",
+                    "turn: {{towards: {}, radius_mm: {}{cap}}}",
                     t.sense.name(),
                     num(r)
                 );
@@ -50,7 +53,7 @@ pub fn to_yaml(spec: &GaitSpec, comment: &str) -> String {
                 let c = t.centre_body_mm;
                 let _ = writeln!(
                     s,
-                    "turn: {{towards: {}, centre_mm: [{}, {}]}}",
+                    "turn: {{towards: {}, centre_mm: [{}, {}]{cap}}}",
                     t.sense.name(),
                     num(c.x),
                     num(c.y)
@@ -187,7 +190,7 @@ mod tests {
             "name: arc\ndirection: [0.6, 0.8]\nturn: {towards: right, radius_mm: 733.25}\nstance_height_mm: -100\nlift_height_mm: 30\nframes: {swing: 12, push: 4, sway: 2}\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
         );
         round_trip(
-            "name: spin\nturn: {towards: left, centre_mm: [12.5, -3]}\nstance_height_mm: -100\nlift_height_mm: 30\nframes: {swing: 12, push: 4, sway: 2}\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
+            "name: spin\nturn: {towards: left, centre_mm: [12.5, -3], max_deg_per_cycle: 20}\nstance_height_mm: -100\nlift_height_mm: 30\nframes: {swing: 12, push: 4, sway: 2}\ncycle_time_ms: 4000\nmin_stability_margin_mm: 10\n",
         );
     }
 }

@@ -91,14 +91,14 @@ pub type LineError = (u64, String);
 pub struct NamedCsv<R: std::io::Read> {
     reader: csv::Reader<R>,
     index: Vec<usize>,
-    names: &'static [&'static str],
+    names: Vec<String>,
     record: csv::StringRecord,
 }
 
 impl<R: std::io::Read> NamedCsv<R> {
     /// Reads and checks the header; `what` names the file's kind in the
     /// message (`a trace`).
-    pub fn new(input: R, names: &'static [&'static str], what: &str) -> Result<Self, LineError> {
+    pub fn new(input: R, names: &[&str], what: &str) -> Result<Self, LineError> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
@@ -111,7 +111,7 @@ impl<R: std::io::Read> NamedCsv<R> {
         Ok(NamedCsv {
             reader,
             index,
-            names,
+            names: names.iter().map(|n| n.to_string()).collect(),
             record: csv::StringRecord::new(),
         })
     }
@@ -129,7 +129,7 @@ impl<R: std::io::Read> NamedCsv<R> {
             line: self.record.position().map(|p| p.line()).unwrap_or(0),
             record: &self.record,
             index: &self.index,
-            names: self.names,
+            names: &self.names,
         }))
     }
 }
@@ -140,7 +140,7 @@ pub struct Row<'a> {
     pub line: u64,
     record: &'a csv::StringRecord,
     index: &'a [usize],
-    names: &'static [&'static str],
+    names: &'a [String],
 }
 
 impl Row<'_> {
@@ -155,7 +155,7 @@ impl Row<'_> {
     /// Column `k` as a finite number.
     pub fn number(&self, k: usize) -> Result<f64, LineError> {
         let text = self.text(k);
-        let name = self.names.get(k).copied().unwrap_or("?");
+        let name = self.names.get(k).map_or("?", String::as_str);
         let v: f64 = text
             .parse()
             .map_err(|_| (self.line, format!("{name} '{text}' is not a number")))?;

@@ -19,6 +19,8 @@ fn gait_color(g: Gait) -> RGBColor {
         Gait::Backward => RGBColor(214, 39, 40),
         Gait::Left => RGBColor(44, 160, 44),
         Gait::Right => RGBColor(255, 127, 14),
+        Gait::TurnLeft => RGBColor(148, 103, 189),
+        Gait::TurnRight => RGBColor(140, 86, 75),
     }
 }
 
@@ -127,8 +129,8 @@ fn draw_footprints<DB: DrawingBackend>(
     w: &World,
     r: &SimReport,
 ) -> DrawResult {
-    let hull = |at: nalgebra::Point2<f64>| -> Vec<(f64, f64)> {
-        let rot = nalgebra::Rotation2::new(w.heading_rad);
+    let hull = |at: nalgebra::Point2<f64>, heading_rad: f64| -> Vec<(f64, f64)> {
+        let rot = nalgebra::Rotation2::new(heading_rad);
         let mut v: Vec<(f64, f64)> = r
             .footprint_body_mm
             .iter()
@@ -142,14 +144,20 @@ fn draw_footprints<DB: DrawingBackend>(
         }
         v
     };
-    let end = r.path.last().map_or(w.start_mm, |p| p.body_mm);
+    let end = r
+        .path
+        .last()
+        .map_or((w.start_mm, w.heading_rad), |p| (p.body_mm, p.heading_rad));
     chart
-        .draw_series(LineSeries::new(hull(w.start_mm), BLACK.mix(0.5)))
+        .draw_series(LineSeries::new(
+            hull(w.start_mm, w.heading_rad),
+            BLACK.mix(0.5),
+        ))
         .map_err(err)?
         .label("footprint (start, end)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
     chart
-        .draw_series(LineSeries::new(hull(end), BLACK.mix(0.8)))
+        .draw_series(LineSeries::new(hull(end.0, end.1), BLACK.mix(0.8)))
         .map_err(err)?;
     Ok(())
 }

@@ -37,16 +37,24 @@ pub struct RobotDocument {
     pub sensors: Option<SensorsDocument>,
 }
 
-/// The `sensors:` section.
+/// The `sensors:` section, in the form the robot file uses: `ultrasonic`
+/// for one ranger named `front`, `ultrasonics` for a list.
 #[derive(Debug, Clone, Serialize)]
 pub struct SensorsDocument {
-    /// The obstacle ranger.
-    pub ultrasonic: UltrasonicDocument,
+    /// The one obstacle ranger.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ultrasonic: Option<UltrasonicDocument>,
+    /// The named obstacle rangers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ultrasonics: Option<Vec<UltrasonicDocument>>,
 }
 
-/// The ultrasonic ranger.
+/// An ultrasonic ranger.
 #[derive(Debug, Clone, Serialize)]
 pub struct UltrasonicDocument {
+    /// Name (lists only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Body frame, mm.
     pub position_mm: [f64; 3],
     /// Degrees from +x towards +y.
@@ -181,19 +189,34 @@ impl Robot {
                 ],
             },
             legs: self.legs.iter().map(leg_document).collect(),
-            sensors: self.sensors.ultrasonic.map(|u| SensorsDocument {
-                ultrasonic: UltrasonicDocument {
-                    position_mm: [
-                        u.position_body_mm.x,
-                        u.position_body_mm.y,
-                        u.position_body_mm.z,
-                    ],
-                    // Degrees as written (the radians round-trip to 1e-9°).
-                    yaw_deg: (rad_to_deg(u.yaw_rad) * 1e9).round() / 1e9,
-                    beam_width_deg: (rad_to_deg(u.beam_width_rad) * 1e9).round() / 1e9,
-                    range_cm: [u.min_range_cm, u.max_range_cm],
-                },
-            }),
+            sensors: sensors_document(&self.sensors.ultrasonic),
         }
+    }
+}
+
+/// The `sensors:` section of the document, `None` without rangers.
+fn sensors_document(rangers: &[super::Ultrasonic]) -> Option<SensorsDocument> {
+    let one = |u: &super::Ultrasonic, named: bool| UltrasonicDocument {
+        name: named.then(|| u.name.clone()),
+        position_mm: [
+            u.position_body_mm.x,
+            u.position_body_mm.y,
+            u.position_body_mm.z,
+        ],
+        // Degrees as written (the radians round-trip to 1e-9°).
+        yaw_deg: (rad_to_deg(u.yaw_rad) * 1e9).round() / 1e9,
+        beam_width_deg: (rad_to_deg(u.beam_width_rad) * 1e9).round() / 1e9,
+        range_cm: [u.min_range_cm, u.max_range_cm],
+    };
+    match rangers {
+        [] => None,
+        [u] if u.name == "front" => Some(SensorsDocument {
+            ultrasonic: Some(one(u, false)),
+            ultrasonics: None,
+        }),
+        list => Some(SensorsDocument {
+            ultrasonic: None,
+            ultrasonics: Some(list.iter().map(|u| one(u, true)).collect()),
+        }),
     }
 }

@@ -13,8 +13,8 @@ use nalgebra::Point3;
 use serde::Deserialize;
 
 use super::{
-    Body, DhJoint, JointLimits, Knee, Leg, LegId, Mount, Robot, Sensors, ServoCalibration,
-    ServoDynamics, Ultrasonic,
+    Body, DhJoint, JointLimits, Knee, Leg, LegId, MAX_ULTRASONICS, Mount, Robot, Sensors,
+    ServoCalibration, ServoDynamics, Ultrasonic,
 };
 use crate::io::validate::{Fields, Num};
 use crate::io::yaml::{self, FileError, Spanned, position};
@@ -121,11 +121,15 @@ struct RawRobot {
 struct RawSensors {
     #[serde(default)]
     ultrasonic: Option<Spanned<RawUltrasonic>>,
+    #[serde(default)]
+    ultrasonics: Option<Spanned<Vec<Spanned<RawUltrasonic>>>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawUltrasonic {
+    #[serde(default)]
+    name: Option<Spanned<String>>,
     position_mm: Spanned<[f64; 3]>,
     #[serde(default)]
     yaw_deg: Option<Num>,
@@ -313,11 +317,9 @@ impl Validator<'_> {
                 ),
             );
         };
-        let sensors = Sensors {
-            ultrasonic: match raw.sensors.as_ref().and_then(|s| s.ultrasonic.as_ref()) {
-                Some(u) => Some(self.ultrasonic(u)?),
-                None => None,
-            },
+        let sensors = match &raw.sensors {
+            Some(s) => self.sensors(s)?,
+            None => Sensors::default(),
         };
         Ok(Robot {
             name: raw.name,
@@ -329,28 +331,109 @@ impl Validator<'_> {
         })
     }
 
-    fn ultrasonic(&self, raw: &Spanned<RawUltrasonic>) -> Result<Ultrasonic, RobotError> {
+    /// The `sensors:` section: one ranger (`ultrasonic:`, named `front`) or
+    /// a list of named ones (`ultrasonics:`), not both.
+    fn sensors(&self, raw: &RawSensors) -> Result<Sensors, RobotError> {
+        match (&raw.ultrasonic, &raw.ultrasonics) {
+            (Some(_), Some(list)) => self.f.fail(
+                position(list),
+                "sensors: give either ultrasonic (one sensor) or ultrasonics (a list), not both"
+                    .to_string(),
+            ),
+            (Some(u), None) => Ok(Sensors {
+                ultrasonic: vec![self.ultrasonic(u, "sensors.ultrasonic", None)?],
+            }),
+            (None, Some(list)) => {
+                if list.value.is_empty() || list.value.len() > MAX_ULTRASONICS {
+                    return self.f.fail(
+                        position(list),
+                        format!(
+                            "sensors.ultrasonics lists 1 to {MAX_ULTRASONICS} sensors, got {}",
+                            list.value.len()
+                        ),
+                    );
+                }
+                let mut out: Vec<Ultrasonic> = Vec::new();
+                for (k, u) in list.value.iter().enumerate() {
+                    let what = format!("sensors.ultrasonics[{k}]");
+                    let s = self.ultrasonic(u, &what, Some(&out))?;
+                    out.push(s);
+                }
+                Ok(Sensors { ultrasonic: out })
+            }
+            (None, None) => Ok(Sensors::default()),
+        }
+    }
+
+    /// One ranger; `named` holds the rangers before it in a list (whose
+    /// members need a unique name), `None` for the one-sensor form.
+    fn ultrasonic(
+        &self,
+        raw: &Spanned<RawUltrasonic>,
+        what: &str,
+        named: Option<&[Ultrasonic]>,
+    ) -> Result<Ultrasonic, RobotError> {
         let u = &raw.value;
+        let name = match (&u.name, named) {
+            (Some(n), Some(before)) => {
+                let ok = !n.value.is_empty()
+                    && n.value.len() <= 16
+                    && n.value
+                        .bytes()
+                        .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+                if !ok {
+                    return self.f.fail(
+                        position(n),
+                        format!(
+                            "{what}.name must be 1 to 16 characters of a-z, 0-9 and _ (it names trace columns), got '{}'",
+                            n.value
+                        ),
+                    );
+                }
+                if before.iter().any(|b| b.name == n.value) {
+                    return self.f.fail(
+                        position(n),
+                        format!("{what}.name '{}' is used twice", n.value),
+                    );
+                }
+                n.value.clone()
+            }
+            (None, Some(_)) => {
+                return self.f.fail(
+                    position(raw),
+                    format!("{what} needs a name (it names the sensor's trace column)"),
+                );
+            }
+            (Some(n), None) => {
+                return self.f.fail(
+                    position(n),
+                    format!(
+                        "{what}.name: the one-sensor form is named 'front'; list named sensors under sensors.ultrasonics"
+                    ),
+                );
+            }
+            (None, None) => "front".to_string(),
+        };
         let p = self.f.each_within(
             u.position_mm.value,
             position(&u.position_mm),
-            "sensors.ultrasonic.position_mm",
+            &format!("{what}.position_mm"),
             POSITION_MM,
         )?;
         let yaw = self.f.within_or(
             u.yaw_deg.as_ref(),
-            "sensors.ultrasonic.yaw_deg",
+            &format!("{what}.yaw_deg"),
             ANGLE_DEG,
             0.0,
         )?;
         let beam = self
             .f
-            .positive(&u.beam_width_deg, "sensors.ultrasonic.beam_width_deg")?;
+            .positive(&u.beam_width_deg, &format!("{what}.beam_width_deg"))?;
         if beam >= 180.0 {
             return self.f.fail(
                 position(&u.beam_width_deg),
                 format!(
-                    "sensors.ultrasonic.beam_width_deg is the full cone angle and must be below 180, got {beam}"
+                    "{what}.beam_width_deg is the full cone angle and must be below 180, got {beam}"
                 ),
             );
         }
@@ -359,12 +442,13 @@ impl Validator<'_> {
             return self.f.fail(
                 position(&u.range_cm),
                 format!(
-                    "sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max <= {}, got [{lo}, {hi}]",
+                    "{what}.range_cm must be [min, max] with 0 <= min < max <= {}, got [{lo}, {hi}]",
                     RANGE_CM.max
                 ),
             );
         }
         Ok(Ultrasonic {
+            name,
             position_body_mm: Point3::new(p[0], p[1], p[2]),
             yaw_rad: deg_to_rad(yaw),
             beam_width_rad: deg_to_rad(beam),

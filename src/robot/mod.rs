@@ -419,9 +419,12 @@ pub struct Body {
     pub com_body_mm: Point3<f64>,
 }
 
-/// The ultrasonic ranger that looks for obstacles (the paper's GH-311).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// An ultrasonic ranger that looks for obstacles (the paper's GH-311).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Ultrasonic {
+    /// Its name (`front` for the one-sensor form of the robot file): trace
+    /// and path columns are `distance_NAME_cm` / `sensor_NAME_cm`.
+    pub name: String,
     /// Where the transducer sits, body frame (mm).
     pub position_body_mm: Point3<f64>,
     /// Where it looks in the body x–y plane: 0 along +x (forward), positive
@@ -435,11 +438,43 @@ pub struct Ultrasonic {
     pub max_range_cm: f64,
 }
 
+impl Ultrasonic {
+    /// Which side of straight ahead the sensor looks to: a yaw within
+    /// [`AHEAD_YAW_RAD`] of 0 looks ahead (and counts for both sides).
+    pub fn side(&self) -> SensorSide {
+        if self.yaw_rad.abs() <= AHEAD_YAW_RAD {
+            SensorSide::Ahead
+        } else if self.yaw_rad > 0.0 {
+            SensorSide::Left
+        } else {
+            SensorSide::Right
+        }
+    }
+}
+
+/// A sensor whose yaw is within this of 0 (1°) looks straight ahead.
+pub const AHEAD_YAW_RAD: f64 = std::f64::consts::PI / 180.0;
+
+/// Where a ranger looks, for a controller that compares the two sides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensorSide {
+    /// Left of straight ahead (yaw above 1°).
+    Left,
+    /// Straight ahead (yaw within ±1°): counts for both sides.
+    Ahead,
+    /// Right of straight ahead (yaw below −1°).
+    Right,
+}
+
+/// Most ultrasonic rangers a robot file may list.
+pub const MAX_ULTRASONICS: usize = 4;
+
 /// The robot's sensors, for the runtime and the simulator.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Sensors {
-    /// The obstacle ranger, when the robot file describes one.
-    pub ultrasonic: Option<Ultrasonic>,
+    /// The obstacle rangers (none, one, or up to [`MAX_ULTRASONICS`]), in
+    /// the robot file's order.
+    pub ultrasonic: Vec<Ultrasonic>,
 }
 
 /// A validated robot: four legs, body, defaults.

@@ -22,6 +22,10 @@
 //!   forward if clear, else the next step.
 //! - An episode ends after `episode_cycles` forward cycles without an
 //!   obstacle.
+//! - A **steering** policy (`steer:`) has no list: each step is chosen from
+//!   the reading at the cycle end that starts it ([`Steer::respond`]:
+//!   toward the side whose sensors read farther, or back off when both are
+//!   close), at most `max_responses` per episode.
 //!
 //! The frame stepping and the safe switch are [`spider_table::Player`]'s,
 //! the same state machine a Rust firmware runs; this module adds the
@@ -32,8 +36,10 @@
 
 use spider_table::{Decision, Player, Playing, Tables as _};
 
+use super::policy::{Side, Steer};
 use super::{
-    Event, EventSink, Gait, Leds, Policy, PwmFrame, Reading, RunError, TableId, TableSet, ms,
+    AvoidStep, Event, EventSink, Gait, Leds, Policy, PwmFrame, Ranges, Reading, RunError, TableId,
+    TableSet, ms,
 };
 
 /// What the controller is doing between decisions.
@@ -41,14 +47,23 @@ use super::{
 pub enum Mode {
     /// Walking forward.
     Forward,
-    /// Walking avoidance step `step` of the policy.
+    /// Walking avoidance step `step` of the episode.
     Avoiding {
-        /// Index into [`Policy::avoid`].
+        /// Steps of the episode before this one (for a fixed order, the
+        /// index into [`Policy::avoid`]).
         step: usize,
+        /// What this step walks.
+        walk: AvoidStep,
         /// Cycles of this step completed.
         cycles: u32,
         /// Consecutive cycle ends with the path clear.
         clear_streak: u32,
+    },
+    /// Turning back toward the course with this turn gait
+    /// ([`super::policy::HeadingReturn`]).
+    Returning {
+        /// The turn gait.
+        gait: Gait,
     },
     /// Stopped: no gait of the policy can go on.
     Stopped,
@@ -71,10 +86,17 @@ struct Brain {
     blocked: Option<(u64, f64)>,
     /// The latest reading says the path is clear.
     clear_now: bool,
+    /// The latest ranges (what a steering policy chooses from).
+    ranges: Ranges,
     /// Next avoidance step of the current episode, when one is open.
     episode_next: Option<usize>,
     /// Forward cycles without an obstacle in the current episode.
     episode_clear_cycles: u32,
+    /// Forward cycles since the last response or return.
+    forward_cycles: u32,
+    /// Heading relative to the start (µrad, counter-clockwise positive):
+    /// the turn of every turning cycle played, summed.
+    heading_urad: i64,
 }
 
 /// The controller's name for what the player plays.
@@ -113,8 +135,11 @@ impl<'t> Controller<'t> {
                 mode: Mode::Forward,
                 blocked: None,
                 clear_now: true,
+                ranges: Ranges::ahead(None),
                 episode_next: None,
                 episode_clear_cycles: 0,
+                forward_cycles: 0,
+                heading_urad: 0,
             },
         })
     }
@@ -127,6 +152,12 @@ impl<'t> Controller<'t> {
     /// The current mode.
     pub fn mode(&self) -> Mode {
         self.brain.mode
+    }
+
+    /// The heading relative to the start (rad, counter-clockwise positive),
+    /// summed from the turn per cycle of every turning cycle completed.
+    pub fn heading_rad(&self) -> f64 {
+        self.brain.heading_urad as f64 * 1e-6
     }
 
     /// The gait walked, or entered during a transition.
@@ -165,6 +196,9 @@ impl<'t> Controller<'t> {
         let decision = match self.player.decision_due(tables)? {
             Some(g) => {
                 let gait = Gait::from_index(g).unwrap_or(Gait::Forward);
+                if let Some(t) = tables.gait(gait) {
+                    self.brain.heading_urad += i64::from(t.turn_urad);
+                }
                 self.brain.decide(gait, t_us, log, tables)?
             }
             None => Decision::Continue,
@@ -199,8 +233,10 @@ impl Brain {
         log: &mut dyn EventSink,
     ) -> Result<(), RunError> {
         let p = &self.policy;
-        self.clear_now = reading.distance_cm.is_none_or(|d| d > p.clear_cm);
-        if let Some(d) = reading.distance_cm.filter(|&d| d <= p.threshold_cm) {
+        let nearest = reading.distance_cm();
+        self.ranges = reading.ranges;
+        self.clear_now = nearest.is_none_or(|d| d > p.clear_cm);
+        if let Some(d) = nearest.filter(|&d| d <= p.threshold_cm) {
             if self.blocked.is_none() && self.mode == Mode::Forward {
                 log.record(&Event::Obstacle {
                     time_ms: ms(t_us),
@@ -228,11 +264,23 @@ impl Brain {
         let p = self.policy.clone();
         match self.mode {
             Mode::Stopped => return Ok(Decision::Stop),
-            Mode::Forward => {
+            Mode::Forward | Mode::Returning { .. } => {
                 if let Some((_, d)) = blocked {
                     let step = self.episode_next.unwrap_or(0);
                     let why = format!("obstacle at {d} cm (threshold {} cm)", p.threshold_cm);
                     return self.start_step(gait, step, why, t_us, log, tables);
+                }
+                if let Mode::Returning { gait: turn } = self.mode {
+                    if self.return_turn(tables) == Some(turn) {
+                        return Ok(Decision::Continue);
+                    }
+                    self.mode = Mode::Forward;
+                    self.forward_cycles = 0;
+                    let why = format!(
+                        "back on course (heading {:.1} deg from the start)",
+                        self.heading_urad as f64 * 1e-6 * 180.0 / std::f64::consts::PI
+                    );
+                    return switch(gait, Gait::Forward, why, t_us, log, tables);
                 }
                 if self.episode_next.is_some() {
                     self.episode_clear_cycles += 1;
@@ -240,22 +288,39 @@ impl Brain {
                         self.episode_next = None;
                     }
                 }
+                self.forward_cycles += 1;
+                let due = p
+                    .steer
+                    .and_then(|s| s.heading_return)
+                    .is_some_and(|h| self.forward_cycles >= h.after_cycles);
+                if let Some(turn) = self.return_turn(tables).filter(|_| due) {
+                    self.mode = Mode::Returning { gait: turn };
+                    let why = format!(
+                        "turning back toward the course (heading {:.1} deg from the start)",
+                        self.heading_urad as f64 * 1e-6 * 180.0 / std::f64::consts::PI
+                    );
+                    return switch(gait, turn, why, t_us, log, tables);
+                }
             }
             Mode::Avoiding {
                 step,
+                walk: s,
                 cycles,
                 clear_streak,
             } => {
-                let s = p.avoid[step];
                 let cycles = cycles + 1;
                 let clear_streak = if clear { clear_streak + 1 } else { 0 };
                 self.mode = Mode::Avoiding {
                     step,
+                    walk: s,
                     cycles,
                     clear_streak,
                 };
+                let after_clear = p
+                    .steer
+                    .map_or(p.after_clear_cycles, |st| st.after_clear_cycles);
                 let done = if s.until_clear {
-                    clear_streak > p.after_clear_cycles
+                    clear_streak > after_clear
                 } else {
                     cycles >= s.cycles && self.clear_now
                 };
@@ -267,8 +332,7 @@ impl Brain {
                 if done {
                     let why = if s.until_clear {
                         format!(
-                            "path clear; walked {} more cycles of {} after it cleared",
-                            p.after_clear_cycles,
+                            "path clear; walked {after_clear} more cycles of {} after it cleared",
                             s.gait.name()
                         )
                     } else {
@@ -289,6 +353,40 @@ impl Brain {
         Ok(Decision::Continue)
     }
 
+    /// The side toward the course, when the policy turns back to it and
+    /// the heading is more than half a turn cycle off it (in either sense,
+    /// the turn gait of that side being loaded).
+    fn course_side(&self, tables: &TableSet) -> Option<Side> {
+        self.policy.steer?.heading_return?;
+        let error = -self.heading_urad;
+        let turn = |g: Gait| tables.gait(g).map_or(0, |t| i64::from(t.turn_urad));
+        if error > 0 && tables.gait(Gait::TurnLeft).is_some() && 2 * error > turn(Gait::TurnLeft) {
+            Some(Side::Left)
+        } else if error < 0
+            && tables.gait(Gait::TurnRight).is_some()
+            && 2 * error < turn(Gait::TurnRight)
+        {
+            Some(Side::Right)
+        } else {
+            None
+        }
+    }
+
+    /// The turn gait that brings the heading back toward the course, when
+    /// it is off ([`Brain::course_side`]) and the sensors on that side read
+    /// farther than the policy's `heading_return.clear_cm`.
+    fn return_turn(&self, tables: &TableSet) -> Option<Gait> {
+        let h = self.policy.steer?.heading_return?;
+        let (gait, side) = match self.course_side(tables)? {
+            Side::Left => (Gait::TurnLeft, crate::robot::SensorSide::Left),
+            Side::Right => (Gait::TurnRight, crate::robot::SensorSide::Right),
+        };
+        self.ranges
+            .nearest_on_cm(side)
+            .is_none_or(|d| d > h.clear_cm)
+            .then_some(gait)
+    }
+
     /// Starts avoidance step `step` of the episode, or stops when the
     /// policy has no such step.
     fn start_step(
@@ -300,21 +398,33 @@ impl Brain {
         log: &mut dyn EventSink,
         tables: &TableSet,
     ) -> Result<Decision, RunError> {
-        let Some(s) = self.policy.avoid.get(step).copied() else {
+        let next = match self.policy.steer {
+            None => self.policy.avoid.get(step).copied(),
+            Some(st) => (step < st.max_responses as usize)
+                .then(|| st.respond(&self.ranges, self.course_side(tables))),
+        };
+        let Some(s) = next else {
             self.mode = Mode::Stopped;
             log.record(&Event::Stop {
                 time_ms: ms(t_us),
-                reason: format!(
-                    "no gait can move: {why}, and every avoidance step of the policy has been tried"
-                ),
+                reason: match self.policy.steer {
+                    None => format!(
+                        "no gait can move: {why}, and every avoidance step of the policy has been tried"
+                    ),
+                    Some(Steer { max_responses, .. }) => format!(
+                        "no gait can move: {why}, after {max_responses} responses in this episode (steer.max_responses)"
+                    ),
+                },
                 leds: Leds::showing(None),
             })?;
             return Ok(Decision::Stop);
         };
         self.episode_next = Some(step + 1);
         self.episode_clear_cycles = 0;
+        self.forward_cycles = 0;
         self.mode = Mode::Avoiding {
             step,
+            walk: s,
             cycles: 0,
             clear_streak: 0,
         };

@@ -203,25 +203,41 @@ fn table_name(tables: &TableSet, id: TableId) -> &str {
 }
 
 /// Writes the body path of a simulation as CSV:
-/// `time_ms,x_mm,y_mm,table,frame,sensor_cm,clearance_mm`, one line per
-/// frame (sensor empty without an echo, clearance −1 without obstacles).
+/// `time_ms,x_mm,y_mm,heading_deg,table,frame,SENSORS,clearance_mm`, one
+/// line per frame, where SENSORS is `sensor_cm` for a robot with one
+/// ranger and `sensor_NAME_cm` for each of several (empty without an
+/// echo); clearance is −1 without obstacles.
 pub fn write_path_csv<W: Write>(
     out: &mut W,
     report: &SimReport,
     tables: &TableSet,
 ) -> std::io::Result<()> {
-    writeln!(out, "time_ms,x_mm,y_mm,table,frame,sensor_cm,clearance_mm")?;
+    let sensors: Vec<String> = match report.sensor_names.as_slice() {
+        [_] => vec!["sensor_cm".to_string()],
+        names => names.iter().map(|n| format!("sensor_{n}_cm")).collect(),
+    };
+    writeln!(
+        out,
+        "time_ms,x_mm,y_mm,heading_deg,table,frame,{},clearance_mm",
+        sensors.join(",")
+    )?;
     for p in &report.path {
+        let sensors: Vec<String> = p
+            .sensors_cm
+            .iter()
+            .map(|d| d.map(|d| format!("{d:.2}")).unwrap_or_default())
+            .collect();
         writeln!(
             out,
-            "{}.{:03},{:.3},{:.3},{},{},{},{:.3}",
+            "{}.{:03},{:.3},{:.3},{:.3},{},{},{},{:.3}",
             p.t_us / 1000,
             p.t_us % 1000,
             tidy(p.body_mm.x, 3),
             tidy(p.body_mm.y, 3),
+            tidy(crate::units::rad_to_deg(p.heading_rad), 3),
             table_name(tables, p.table),
             p.frame,
-            p.sensor_cm.map(|d| format!("{d:.2}")).unwrap_or_default(),
+            sensors.join(","),
             if p.clearance_mm.is_finite() {
                 p.clearance_mm
             } else {

@@ -35,12 +35,15 @@ pub mod trace;
 use serde::Serialize;
 use spider_table::{FrameRecord, JOINTS};
 
+use crate::robot::{MAX_ULTRASONICS, SensorSide};
+
 pub use controller::Controller;
 pub use policy::{AvoidStep, Policy};
 pub use run::{RunEnd, RunSummary, run};
 pub use tables::{LoadedTable, TableError, TableSet};
 
-/// The four walking algorithms of the paper.
+/// The gaits a controller plays: the paper's four walking algorithms and
+/// the two turns in place.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Gait {
     /// Walk forward (the default).
@@ -51,19 +54,33 @@ pub enum Gait {
     Left,
     /// Walk to the right (sideways, body −y).
     Right,
+    /// Turn in place counter-clockwise (to the left).
+    TurnLeft,
+    /// Turn in place clockwise (to the right).
+    TurnRight,
 }
 
 impl Gait {
-    /// All four, in binary-id order.
-    pub const ALL: [Gait; 4] = [Gait::Forward, Gait::Backward, Gait::Left, Gait::Right];
+    /// All six, in binary-id order.
+    pub const ALL: [Gait; 6] = [
+        Gait::Forward,
+        Gait::Backward,
+        Gait::Left,
+        Gait::Right,
+        Gait::TurnLeft,
+        Gait::TurnRight,
+    ];
 
-    /// `forward`, `backward`, `left` or `right`: the gait and table name.
+    /// `forward`, `backward`, `left`, `right`, `turn-left` or `turn-right`:
+    /// the gait and table name.
     pub fn name(self) -> &'static str {
         match self {
             Gait::Forward => "forward",
             Gait::Backward => "backward",
             Gait::Left => "left",
             Gait::Right => "right",
+            Gait::TurnLeft => "turn-left",
+            Gait::TurnRight => "turn-right",
         }
     }
 
@@ -72,7 +89,8 @@ impl Gait {
         Gait::ALL.into_iter().find(|g| g.name() == name)
     }
 
-    /// The binary table's gait id: 1 forward, 2 backward, 3 left, 4 right.
+    /// The binary table's gait id: 1 forward, 2 backward, 3 left, 4 right,
+    /// 5 turn-left, 6 turn-right.
     pub fn id(self) -> u16 {
         self.index() as u16 + 1
     }
@@ -82,13 +100,15 @@ impl Gait {
         Gait::ALL.get(index).copied()
     }
 
-    /// 0..4 in [`Gait::ALL`] order (the player's gait numbers).
+    /// 0..6 in [`Gait::ALL`] order (the player's gait numbers).
     pub fn index(self) -> usize {
         match self {
             Gait::Forward => 0,
             Gait::Backward => 1,
             Gait::Left => 2,
             Gait::Right => 3,
+            Gait::TurnLeft => 4,
+            Gait::TurnRight => 5,
         }
     }
 }
@@ -102,18 +122,76 @@ pub enum TableId {
     Transition(Gait, Gait),
 }
 
+/// What the ultrasonic rangers measure at one instant: one distance per
+/// sensor (cm; `None`: no echo, nothing in range), in the robot file's
+/// order, each with the side it looks to. Fixed size: a reading never
+/// allocates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ranges {
+    cm: [Option<f64>; MAX_ULTRASONICS],
+    sides: [SensorSide; MAX_ULTRASONICS],
+    len: usize,
+}
+
+impl Ranges {
+    /// One sensor looking straight ahead (the one-sensor trace and robot).
+    pub fn ahead(distance_cm: Option<f64>) -> Ranges {
+        Ranges::new(&[(SensorSide::Ahead, distance_cm)])
+    }
+
+    /// The sensors' sides and distances, in order; at most
+    /// [`MAX_ULTRASONICS`] (more are ignored).
+    pub fn new(readings: &[(SensorSide, Option<f64>)]) -> Ranges {
+        let mut r = Ranges {
+            cm: [None; MAX_ULTRASONICS],
+            sides: [SensorSide::Ahead; MAX_ULTRASONICS],
+            len: readings.len().min(MAX_ULTRASONICS),
+        };
+        for (k, &(side, d)) in readings.iter().take(MAX_ULTRASONICS).enumerate() {
+            r.sides[k] = side;
+            r.cm[k] = d;
+        }
+        r
+    }
+
+    /// The distances, in sensor order.
+    pub fn distances_cm(&self) -> &[Option<f64>] {
+        &self.cm[..self.len]
+    }
+
+    /// The nearest echo of any sensor (cm): what the 30 cm rule compares.
+    pub fn nearest_cm(&self) -> Option<f64> {
+        self.distances_cm()
+            .iter()
+            .flatten()
+            .copied()
+            .min_by(f64::total_cmp)
+    }
+
+    /// The nearest echo of the sensors that look to `side` or straight
+    /// ahead (cm); `None` when they see nothing (or there are none).
+    pub fn nearest_on_cm(&self, side: SensorSide) -> Option<f64> {
+        (0..self.len)
+            .filter(|&k| self.sides[k] == side || self.sides[k] == SensorSide::Ahead)
+            .filter_map(|k| self.cm[k])
+            .min_by(f64::total_cmp)
+    }
+}
+
 /// One sample of the sensors.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reading {
-    /// Ultrasonic distance ahead (cm); `None`: no echo (nothing in range).
-    pub distance_cm: Option<f64>,
+    /// What the ultrasonic rangers measure.
+    pub ranges: Ranges,
     /// Smoke detected (the GH-312's digital output).
     pub smoke: bool,
     /// Temperature (°C, LM35).
     pub temperature_c: f64,
 }
 
-/// The paper's green direction LEDs: which walking algorithm runs.
+/// The paper's green direction LEDs: which walking algorithm runs. A turn
+/// lights the LED of its side, as the strafe to that side does (the log
+/// names the gait).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Leds {
     /// Forward LED.
@@ -126,14 +204,21 @@ pub struct Leds {
     pub right: bool,
 }
 
+impl Reading {
+    /// The nearest echo of any sensor (cm; `None`: no echo).
+    pub fn distance_cm(&self) -> Option<f64> {
+        self.ranges.nearest_cm()
+    }
+}
+
 impl Leds {
     /// The LED of `g` lit, the others dark; all dark for `None` (stopped).
     pub fn showing(g: Option<Gait>) -> Leds {
         Leds {
             forward: g == Some(Gait::Forward),
             backward: g == Some(Gait::Backward),
-            left: g == Some(Gait::Left),
-            right: g == Some(Gait::Right),
+            left: matches!(g, Some(Gait::Left | Gait::TurnLeft)),
+            right: matches!(g, Some(Gait::Right | Gait::TurnRight)),
         }
     }
 }

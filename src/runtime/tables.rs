@@ -151,12 +151,12 @@ impl spider_table::Table for LoadedTable {
     }
 }
 
-/// The four gaits and the transitions between them, as exported into one
+/// The gaits and the transitions between them, as exported into one
 /// folder by `spider-gait export` (`NAME.bin`, `transitions/A-to-B.bin`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableSet {
-    gaits: [Option<LoadedTable>; 4],
-    transitions: [[Option<LoadedTable>; 4]; 4],
+    gaits: [Option<LoadedTable>; Gait::ALL.len()],
+    transitions: [[Option<LoadedTable>; Gait::ALL.len()]; Gait::ALL.len()],
     /// The channel map shared by every table.
     pub channels: [u8; JOINTS],
 }

@@ -1,14 +1,18 @@
 //! A recorded sensor trace (CSV) as a [`SensorSource`].
 //!
 //! Columns, in any order, with a header line:
-//! `time_ms,distance_cm,smoke,temperature_c` (docs/controller.md).
+//! `time_ms,distance_cm,smoke,temperature_c` (docs/controller.md), or,
+//! for a robot with several rangers, one distance column per sensor named
+//! after it: `time_ms,distance_left_cm,distance_right_cm,smoke,temperature_c`.
+//! A one-sensor trace (`distance_cm`) stays valid with any robot: its
+//! sensor looks straight ahead.
 //!
 //! - `time_ms`: time of the sample (ms, 0 to 86 400 000, one day;
 //!   decimals allowed); never
 //!   decreasing (time going backwards is an error; equal times: the later
 //!   line wins);
-//! - `distance_cm`: ultrasonic distance (cm, ≥ 0); empty, `none` or `inf`
-//!   for no echo;
+//! - `distance_cm` or `distance_NAME_cm`: ultrasonic distance (cm, ≥ 0);
+//!   empty, `none` or `inf` for no echo;
 //! - `smoke`: `0` or `1` (also `false`/`true`), the GH-312's digital output;
 //! - `temperature_c`: °C.
 //!
@@ -19,8 +23,9 @@
 use std::io::Read;
 use std::path::Path;
 
-use super::{Reading, RunError, SensorSource};
+use super::{Ranges, Reading, RunError, SensorSource};
 use crate::io::columns::{LineError, NamedCsv};
+use crate::robot::{SensorSide, Ultrasonic};
 
 /// A bad trace file (unreadable, or a bad line with its number).
 pub type TraceError = crate::io::CsvFileError;
@@ -30,8 +35,23 @@ pub const MAX_TIME_MS: f64 = 86_400_000.0;
 /// The farthest distance a sample may report (cm).
 pub const MAX_DISTANCE_CM: f64 = 100_000.0;
 
-/// The columns a trace must have.
+/// The columns of a one-sensor trace.
 pub const COLUMNS: [&str; 4] = ["time_ms", "distance_cm", "smoke", "temperature_c"];
+
+/// The columns of a trace of `sensors` (the one-sensor form for none or
+/// one), and the side each distance column looks to.
+pub fn columns(sensors: &[Ultrasonic]) -> (Vec<String>, Vec<SensorSide>) {
+    if sensors.len() <= 1 {
+        return (
+            COLUMNS.iter().map(|c| c.to_string()).collect(),
+            vec![SensorSide::Ahead],
+        );
+    }
+    let mut names = vec!["time_ms".to_string()];
+    names.extend(sensors.iter().map(|s| format!("distance_{}_cm", s.name)));
+    names.extend(["smoke".to_string(), "temperature_c".to_string()]);
+    (names, sensors.iter().map(Ultrasonic::side).collect())
+}
 
 /// A validated trace in memory.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,16 +64,39 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// Reads a trace file.
-    pub fn load(path: &Path) -> Result<Trace, TraceError> {
-        Trace::from_reader(TraceError::open(path, "sensor trace")?, path)
+    /// Reads a trace file of a robot with `sensors` (the robot file's
+    /// rangers).
+    pub fn load(path: &Path, sensors: &[Ultrasonic]) -> Result<Trace, TraceError> {
+        Trace::from_reader(TraceError::open(path, "sensor trace")?, path, sensors)
     }
 
     /// Reads a trace from `input`; `path` names it in errors.
-    pub fn from_reader(input: impl Read, path: &Path) -> Result<Trace, TraceError> {
+    pub fn from_reader(
+        mut input: impl Read,
+        path: &Path,
+        sensors: &[Ultrasonic],
+    ) -> Result<Trace, TraceError> {
         let err = |line: u64, message: String| TraceError::at(path, (line, message));
         let to_err = |e: LineError| TraceError::at(path, e);
-        let mut csv = NamedCsv::new(input, &COLUMNS, "a trace").map_err(to_err)?;
+        let mut text = String::new();
+        input
+            .read_to_string(&mut text)
+            .map_err(|e| err(1, format!("cannot read the trace: {e}")))?;
+        // A one-sensor trace names its distance column `distance_cm`;
+        // otherwise the columns are those of the robot's sensors.
+        let one_sensor = text
+            .lines()
+            .next()
+            .is_some_and(|h| h.split(',').any(|c| c.trim() == "distance_cm"));
+        let (names, sides) = columns(if one_sensor { &[] } else { sensors });
+        let n = sides.len();
+        let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let what = if n > 1 {
+            format!("a trace of the robot's {n} sensors (or a one-sensor trace with distance_cm)")
+        } else {
+            "a trace".to_string()
+        };
+        let mut csv = NamedCsv::new(text.as_bytes(), &name_refs, &what).map_err(to_err)?;
         let mut times_us: Vec<u64> = Vec::new();
         let mut readings = Vec::new();
         while let Some(row) = csv.next_row().map_err(to_err)? {
@@ -81,25 +124,30 @@ impl Trace {
                     ));
                 }
             }
-            let distance_cm = match field(1).to_ascii_lowercase().as_str() {
-                "" | "none" | "inf" => None,
-                _ => {
-                    let d = number(1)?;
-                    if d < 0.0 {
-                        return Err(err(line, format!("distance_cm must be >= 0, got {d}")));
+            let mut distances: Vec<(SensorSide, Option<f64>)> = Vec::with_capacity(n);
+            for (k, &side) in sides.iter().enumerate() {
+                let col = &names[k + 1];
+                let d = match field(k + 1).to_ascii_lowercase().as_str() {
+                    "" | "none" | "inf" => None,
+                    _ => {
+                        let d = number(k + 1)?;
+                        if d < 0.0 {
+                            return Err(err(line, format!("{col} must be >= 0, got {d}")));
+                        }
+                        if d > MAX_DISTANCE_CM {
+                            return Err(err(
+                                line,
+                                format!(
+                                    "{col} must be at most {MAX_DISTANCE_CM} (1 km; empty for no echo), got {d}"
+                                ),
+                            ));
+                        }
+                        Some(d)
                     }
-                    if d > MAX_DISTANCE_CM {
-                        return Err(err(
-                            line,
-                            format!(
-                                "distance_cm must be at most {MAX_DISTANCE_CM} (1 km; empty for no echo), got {d}"
-                            ),
-                        ));
-                    }
-                    Some(d)
-                }
-            };
-            let smoke = match field(2).to_ascii_lowercase().as_str() {
+                };
+                distances.push((side, d));
+            }
+            let smoke = match field(n + 1).to_ascii_lowercase().as_str() {
                 "0" | "false" => false,
                 "1" | "true" => true,
                 other => {
@@ -111,7 +159,7 @@ impl Trace {
                     ));
                 }
             };
-            let temperature_c = number(3)?;
+            let temperature_c = number(n + 2)?;
             if !(-273.15..=1000.0).contains(&temperature_c) {
                 return Err(err(
                     line,
@@ -120,7 +168,7 @@ impl Trace {
             }
             times_us.push(t_us);
             readings.push(Reading {
-                distance_cm,
+                ranges: Ranges::new(&distances),
                 smoke,
                 temperature_c,
             });

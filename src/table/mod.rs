@@ -270,18 +270,33 @@ impl GaitTable {
     }
 
     /// The binary table's record of every frame: stance, phase, swing leg,
-    /// and the body relative to the start pose in micrometres.
+    /// the body relative to the start pose in micrometres along the start
+    /// pose's axes and, for a turning gait, its yaw relative to the start
+    /// pose in µrad.
     pub fn frame_records(&self) -> Vec<FrameRecord> {
         let start = self.start_body_world_mm();
+        // A straight gait's body never turns: its records are exactly the
+        // world offsets (no rotation, not even by zero).
+        let start_yaw_rad = match (self.turn, self.frames.last()) {
+            (Some(_), Some(last)) => Some(self.frame_cycles_on(last, -1.0).body_yaw_rad),
+            _ => None,
+        };
         self.frames
             .iter()
             .map(|f| {
-                let rel = (f.body_world_mm - start) * 1000.0;
+                let mut rel = (f.body_world_mm - start) * 1000.0;
+                let mut yaw_urad = 0;
+                if let Some(s) = start_yaw_rad {
+                    rel = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), -s)
+                        * rel;
+                    yaw_urad = ((f.body_yaw_rad - s) * 1e6).round() as i32;
+                }
                 FrameRecord {
                     stance_mask: (0..4).filter(|&i| f.stance[i]).fold(0u8, |m, i| m | 1 << i),
                     phase: f.phase.code(),
                     swing_leg: f.swing_leg.map_or(0, |l| l.number()),
                     body_um: [rel.x, rel.y, rel.z].map(|v| v.round() as i32),
+                    yaw_urad,
                 }
             })
             .collect()

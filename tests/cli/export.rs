@@ -451,7 +451,7 @@ fn an_export_killed_at_any_moment_leaves_the_old_set_the_new_one_or_a_refused_on
             let inspect = spider_gait().arg("inspect").arg(&out).output().unwrap();
             assert_eq!(inspect.status.code(), Some(1), "{}", stdout(&inspect));
             assert!(stderr(&inspect).contains("is torn"), "{}", stderr(&inspect));
-            let gaits = spider_kit::runtime::Policy::default().gaits();
+            let gaits = spider_kit::runtime::Policy::fixed_order().gaits();
             let e = spider_kit::runtime::TableSet::load(&out, &gaits).unwrap_err();
             assert!(e.to_string().contains("is torn"), "{e}");
             "torn"

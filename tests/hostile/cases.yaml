@@ -92,10 +92,25 @@
   exit: 2
   stderr: ["neutral_reach_mm must lie within (0, 10000] mm, got 1e308"]
 - name: a sensor range of 1e308 cm
-  robot: [["range_cm: [2, 400]", "range_cm: [2, 1e308]"]]
+  robot: [["yaw_deg: -12\n      beam_width_deg: 30\n      range_cm: [2, 400]", "yaw_deg: -12\n      beam_width_deg: 30\n      range_cm: [2, 1e308]"]]
   run: [spider-ik, --robot, "{robot}", check-robot]
   exit: 2
-  stderr: ["sensors.ultrasonic.range_cm must be [min, max] with 0 <= min < max <= 100000"]
+  stderr: ["sensors.ultrasonics[1].range_cm must be [min, max] with 0 <= min < max <= 100000"]
+- name: two sensors with one name
+  robot: [["- name: right", "- name: left"]]
+  run: [spider-ik, --robot, "{robot}", check-robot]
+  exit: 2
+  stderr: ["robot.yaml:", "sensors.ultrasonics[1].name 'left' is used twice"]
+- name: a listed sensor without a name
+  robot: [["- name: right\n      position_mm", "- position_mm"]]
+  run: [spider-ik, --robot, "{robot}", check-robot]
+  exit: 2
+  stderr: ["robot.yaml:", "sensors.ultrasonics[1] needs a name"]
+- name: both sensor forms at once
+  robot: [["sensors:\n", "sensors:\n  ultrasonic: {position_mm: [130, 0, 20], beam_width_deg: 30, range_cm: [2, 400]}\n"]]
+  run: [spider-ik, --robot, "{robot}", check-robot]
+  exit: 2
+  stderr: ["robot.yaml:", "give either ultrasonic (one sensor) or ultrasonics (a list), not both"]
 
 # --- Robot file: YAML that is "strict" in name only
 - name: a YAML 1.1 boolean (yes) is not a boolean

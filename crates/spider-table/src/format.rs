@@ -18,7 +18,8 @@
 //!     20    4  frame count (≥ 1)
 //!     24    1  units (1 PWM µs, 2 hundredths of a degree, 3 1e-4 rad)
 //!     25    1  value type (1 uint16, 2 int16)
-//!     26    2  frame record size (16 in versions 2 and 3; 0 in version 1)
+//!     26    2  frame record size (16 in version 2, 20 in version 3; 0 in
+//!              version 1)
 //!     28    4  scale: units per LSB, IEEE-754 f32 (1.0, 0.01, 0.0001)
 //!     32    4  frame period (µs, ≥ 1)
 //!     36    4  stride (µm)
@@ -30,8 +31,8 @@
 //!     88    8  reserved, 0
 //!     96    …  values: frame count × 12 values of 2 bytes, frame by frame,
 //!              joints in the order L11 L12 L13 L21 … L43
-//!      …    …  (versions 2 and 3) frame records: frame count × 16 bytes, see
-//!              [`FrameRecord`]
+//!      …    …  (versions 2 and 3) frame records: frame count × 16 bytes
+//!              (version 2) or × 20 bytes (version 3), see [`FrameRecord`]
 //!    end−4  4  CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it
 //! ```
 //!
@@ -42,7 +43,7 @@
 //! ```
 //! use spider_table::{EncodeHeader, FrameRecord, ValueUnit, decode, encode_into, encoded_len};
 //! let frames = [[1500u16 as i32; 12]];
-//! let records = [FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3] }];
+//! let records = [FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3], yaw_urad: 0 }];
 //! let header = EncodeHeader {
 //!     gait_id: 1,
 //!     name: "forward",
@@ -71,8 +72,21 @@ pub const MAGIC: [u8; 8] = *b"SPKGAIT\0";
 pub const VERSION: u16 = 3;
 /// The version of a table with frame records and no turn.
 pub const VERSION_STRAIGHT: u16 = 2;
-/// Bytes of one frame record (versions 2 and 3).
+/// Bytes of one frame record of a straight table (version 2).
 pub const FRAME_RECORD_SIZE: usize = 16;
+/// Bytes of one frame record of a turning table (version 3): a version 2
+/// record and the body's yaw.
+pub const TURN_RECORD_SIZE: usize = 20;
+
+/// Bytes of each frame record in a table of `version` (0: no records, or
+/// an unknown version).
+pub const fn record_size(version: u16) -> usize {
+    match version {
+        2 => FRAME_RECORD_SIZE,
+        3 => TURN_RECORD_SIZE,
+        _ => 0,
+    }
+}
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 96;
 /// Joints per frame: three per leg, L11 … L43.
@@ -225,8 +239,8 @@ pub struct Header {
     pub units: ValueUnit,
     /// Units per LSB.
     pub scale: f32,
-    /// Bytes of each frame record: 16 in versions 2 and 3, 0 in version 1 (no
-    /// records).
+    /// Bytes of each frame record: 16 in version 2, 20 in version 3, 0 in
+    /// version 1 (no records).
     pub frame_record_size: u16,
     /// Frame period (µs).
     pub frame_period_us: u32,
@@ -254,14 +268,16 @@ impl Header {
 /// What a frame is doing (frame records of versions 2 and 3), so that a controller
 /// can tell where it may switch gaits and a simulator how the body moves.
 ///
-/// Layout, 16 bytes: `u8` stance mask (bit *i* set: the foot of Leg *i*+1
-/// is on the ground), `u8` phase (1 sway, 2 lift, 3 carry, 4 place,
-/// 5 push; see [`Phase`]), `u8` swing leg (1–4 during lift, carry and
-/// place, else 0), `u8` reserved (0), then `i32` x, y, z of the body at
-/// this frame relative to the body at the table's start pose, in
-/// micrometres, along the body axes of the start pose (a straight gait's
-/// body never turns; a turning gait's turns by the header's turn per
-/// cycle over the cycle).
+/// Layout, 16 bytes in version 2: `u8` stance mask (bit *i* set: the foot
+/// of Leg *i*+1 is on the ground), `u8` phase (1 sway, 2 lift, 3 carry,
+/// 4 place, 5 push; see [`Phase`]), `u8` swing leg (1–4 during lift, carry
+/// and place, else 0), `u8` reserved (0), then `i32` x, y, z of the body
+/// at this frame relative to the body at the table's start pose, in
+/// micrometres, along the body axes of the start pose. Version 3 (a
+/// turning gait) appends `i32` yaw: the body's heading at this frame
+/// relative to the start pose, in µrad, counter-clockwise positive; the
+/// last frame's yaw is the header's turn per cycle. A straight gait's body
+/// never turns, so version 2 stores no yaw (it reads as 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameRecord {
     /// Bit *i* set: the foot of Leg *i*+1 is on the ground.
@@ -273,6 +289,9 @@ pub struct FrameRecord {
     /// Body position relative to the start pose (µm, the start pose's body
     /// axes).
     pub body_um: [i32; 3],
+    /// Body yaw relative to the start pose (µrad, counter-clockwise
+    /// positive); stored in version 3 records only, 0 in version 2.
+    pub yaw_urad: i32,
 }
 
 impl FrameRecord {
@@ -311,29 +330,35 @@ impl FrameRecord {
         }
     }
 
-    /// The record's 16 bytes.
-    pub fn to_bytes(self) -> [u8; FRAME_RECORD_SIZE] {
-        let mut b = [0u8; FRAME_RECORD_SIZE];
+    /// The record's 20 bytes as version 3 stores them; a version 2 record
+    /// is the first [`FRAME_RECORD_SIZE`] of them.
+    pub fn to_bytes(self) -> [u8; TURN_RECORD_SIZE] {
+        let mut b = [0u8; TURN_RECORD_SIZE];
         b[0] = self.stance_mask;
         b[1] = self.phase;
         b[2] = self.swing_leg;
-        for (k, v) in self.body_um.iter().enumerate() {
+        for (k, v) in self.body_um.iter().chain([&self.yaw_urad]).enumerate() {
             b[4 + 4 * k..8 + 4 * k].copy_from_slice(&v.to_le_bytes());
         }
         b
     }
 
-    /// The record in `b` (its first 16 bytes) and its reserved byte.
-    fn from_bytes(b: &[u8]) -> Option<(FrameRecord, u8)> {
-        let b: &[u8; FRAME_RECORD_SIZE] = b.get(..FRAME_RECORD_SIZE)?.try_into().ok()?;
-        let i =
-            |k: usize| i32::from_le_bytes([b[4 + 4 * k], b[5 + 4 * k], b[6 + 4 * k], b[7 + 4 * k]]);
+    /// The record of `size` bytes (16, or 20 with the yaw) at the start of
+    /// `b`, and its reserved byte.
+    fn from_bytes(b: &[u8], size: usize) -> Option<(FrameRecord, u8)> {
+        let b = b.get(..size)?;
+        let i = |k: usize| -> Option<i32> {
+            Some(i32::from_le_bytes(
+                b.get(4 + 4 * k..8 + 4 * k)?.try_into().ok()?,
+            ))
+        };
         Some((
             FrameRecord {
                 stance_mask: b[0],
                 phase: b[1],
                 swing_leg: b[2],
-                body_um: [i(0), i(1), i(2)],
+                body_um: [i(0)?, i(1)?, i(2)?],
+                yaw_urad: if size == TURN_RECORD_SIZE { i(3)? } else { 0 },
             },
             b[3],
         ))
@@ -363,11 +388,15 @@ impl TableView<'_> {
         })
     }
 
-    /// The record of `frame` (version 2), or `None` out of range or in a
-    /// version 1 table.
+    /// The record of `frame` (versions 2 and 3), or `None` out of range or
+    /// in a version 1 table.
     pub fn record(&self, frame: usize) -> Option<FrameRecord> {
-        let at = frame.checked_mul(FRAME_RECORD_SIZE)?;
-        FrameRecord::from_bytes(self.records.get(at..)?).map(|(r, _)| r)
+        let size = usize::from(self.header.frame_record_size);
+        if size == 0 {
+            return None;
+        }
+        let at = frame.checked_mul(size)?;
+        FrameRecord::from_bytes(self.records.get(at..)?, size).map(|(r, _)| r)
     }
 
     /// True when the table has frame records (versions 2 and 3).
@@ -559,7 +588,7 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     }
     let joints = u16_at(bytes, 18);
     let frames = u32_at(bytes, 20);
-    let record_size = if version == 1 { 0 } else { FRAME_RECORD_SIZE };
+    let record_size = record_size(version);
     let payload_len = u64::from(frames) * u64::from(joints) * 2;
     let records_len = u64::from(frames) * record_size as u64;
     if joints as usize != JOINTS
@@ -689,11 +718,12 @@ fn check_records(view: &TableView<'_>) -> Result<(), Option<BinaryError>> {
     if !view.has_records() {
         return Ok(());
     }
+    let size = usize::from(view.header.frame_record_size);
     for frame in 0..view.header.frame_count as usize {
         let (record, reserved) = view
             .records
-            .get(frame * FRAME_RECORD_SIZE..)
-            .and_then(FrameRecord::from_bytes)
+            .get(frame * size..)
+            .and_then(|b| FrameRecord::from_bytes(b, size))
             .ok_or(None)?;
         if reserved != 0 {
             return Err(Some(BinaryError::BadRecord {
@@ -778,7 +808,7 @@ pub enum EncodeError {
         /// What is wrong.
         field: &'static str,
     },
-    /// The output buffer is shorter than [`encoded_len`].
+    /// The output buffer is shorter than [`encoded_len_for`].
     BufferTooSmall {
         /// Bytes needed.
         needed: usize,
@@ -827,16 +857,27 @@ impl fmt::Display for EncodeError {
 
 impl core::error::Error for EncodeError {}
 
-/// Bytes of a table of `frames` frames: version 2 or 3 with records, or
-/// version 1 without.
+/// Bytes of a straight table of `frames` frames: version 2 with records,
+/// or version 1 without. A turning table needs [`encoded_len_for`].
 pub fn encoded_len(frames: usize, with_records: bool) -> usize {
     let record = if with_records { FRAME_RECORD_SIZE } else { 0 };
     HEADER_SIZE + frames * (JOINTS * 2 + record) + CRC_SIZE
 }
 
+/// Bytes [`encode_into`] writes for `h` and `frames` frames, with or
+/// without records: a turning table's (version 3) records are 20 bytes.
+pub fn encoded_len_for(h: &EncodeHeader<'_>, frames: usize, with_records: bool) -> usize {
+    let record = match (with_records, h.turn_urad != 0) {
+        (false, _) => 0,
+        (true, false) => FRAME_RECORD_SIZE,
+        (true, true) => TURN_RECORD_SIZE,
+    };
+    HEADER_SIZE + frames * (JOINTS * 2 + record) + CRC_SIZE
+}
+
 /// Writes a binary table (see the layout above) into the start of `out`:
-/// version 2 (3 with a turn) with one record per frame, or version 1 when `records` is
-/// `None`. Returns the bytes written ([`encoded_len`]).
+/// version 2 (3 with a turn) with one record per frame, or version 1 when
+/// `records` is `None`. Returns the bytes written ([`encoded_len_for`]).
 pub fn encode_into(
     h: &EncodeHeader<'_>,
     frames: &[[i32; JOINTS]],
@@ -863,14 +904,22 @@ pub fn encode_into(
         {
             return Err(EncodeError::BadRecord { frame, field });
         }
+        if h.turn_urad == 0 {
+            if let Some(frame) = records.iter().position(|r| r.yaw_urad != 0) {
+                return Err(EncodeError::BadRecord {
+                    frame,
+                    field: "yaw (a table without a turn per cycle stores none)",
+                });
+            }
+        }
     }
     let (version, record_size) = match records {
-        Some(_) if h.turn_urad != 0 => (VERSION, FRAME_RECORD_SIZE),
+        Some(_) if h.turn_urad != 0 => (VERSION, TURN_RECORD_SIZE),
         Some(_) => (VERSION_STRAIGHT, FRAME_RECORD_SIZE),
         None if h.turn_urad != 0 => return Err(EncodeError::TurnWithoutRecords),
         None => (1, 0),
     };
-    let len = encoded_len(frames.len(), records.is_some());
+    let len = encoded_len_for(h, frames.len(), records.is_some());
     let (Ok(len32), Ok(count32)) = (u32::try_from(len), u32::try_from(frames.len())) else {
         return Err(EncodeError::TooLarge {
             frames: frames.len(),
@@ -922,7 +971,7 @@ pub fn encode_into(
         }
     }
     for r in records.unwrap_or_default() {
-        w.put(&r.to_bytes());
+        w.put(&r.to_bytes()[..record_size]);
     }
     debug_assert_eq!(w.at, len - CRC_SIZE);
     let crc = crc32(&w.out[..len - CRC_SIZE]);

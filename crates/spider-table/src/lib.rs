@@ -29,7 +29,7 @@
 //! use spider_table::{Decision, Player, Tables, check_playable, decode, gait_id};
 //! # use spider_table::{EncodeHeader, FrameRecord, ValueUnit, encode_into};
 //! # let mut flash = [0u8; 180];
-//! # let rec = FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3] };
+//! # let rec = FrameRecord { stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3], yaw_urad: 0 };
 //! # let header = EncodeHeader { gait_id: 1, name: "forward", units: ValueUnit::PwmMicroseconds,
 //! #     frame_period_us: 50_000, stride_um: 0, turn_urad: 0, channels: core::array::from_fn(|j| j as u8) };
 //! # encode_into(&header, &[[1500; 12], [1510; 12]], Some(&[rec, rec]), &mut flash).unwrap();
@@ -56,8 +56,8 @@ pub mod player;
 
 pub use format::{
     BinaryError, CRC_SIZE, EncodeError, EncodeHeader, FRAME_RECORD_SIZE, FrameRecord, HEADER_SIZE,
-    Header, JOINTS, MAGIC, MAX_NAME_BYTES, NAME_LEN, Phase, TableView, VERSION, ValueUnit, crc32,
-    decode, encode_into, encoded_len,
+    Header, JOINTS, MAGIC, MAX_NAME_BYTES, NAME_LEN, Phase, TURN_RECORD_SIZE, TableView, VERSION,
+    ValueUnit, crc32, decode, encode_into, encoded_len, encoded_len_for, record_size,
 };
 pub use ids::{gait_id, transition_id};
 pub use playable::{PlayableError, check_playable, check_transition};

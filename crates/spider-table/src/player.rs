@@ -25,7 +25,7 @@
 //!     fn pulses_us(&self, frame: usize) -> Option<[u16; 12]> { (frame < 2).then_some([1500; 12]) }
 //!     fn record(&self, frame: usize) -> Option<spider_table::FrameRecord> {
 //!         (frame < 2).then_some(spider_table::FrameRecord {
-//!             stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3],
+//!             stance_mask: 0b1111, phase: 5, swing_leg: 0, body_um: [0; 3], yaw_urad: 0,
 //!         })
 //!     }
 //! }

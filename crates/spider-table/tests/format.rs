@@ -6,7 +6,8 @@
 use proptest::prelude::*;
 use spider_table::{
     BinaryError, CRC_SIZE, EncodeError, EncodeHeader, FRAME_RECORD_SIZE, FrameRecord, HEADER_SIZE,
-    JOINTS, MAX_NAME_BYTES, Phase, ValueUnit, crc32, decode, encode_into, encoded_len,
+    JOINTS, MAX_NAME_BYTES, Phase, TURN_RECORD_SIZE, ValueUnit, crc32, decode, encode_into,
+    encoded_len, encoded_len_for, record_size,
 };
 
 /// A real table: the shipped forward gait with 3 frames per swing, one
@@ -21,12 +22,14 @@ fn records(n: usize) -> Vec<FrameRecord> {
                 phase: 5,
                 swing_leg: 0,
                 body_um: [k as i32 * 1000, -7, 0],
+                yaw_urad: 0,
             },
             _ => FrameRecord {
                 stance_mask: 0b1110,
                 phase: 3,
                 swing_leg: 1,
                 body_um: [k as i32 * 1000, 0, 0],
+                yaw_urad: 0,
             },
         })
         .collect()
@@ -175,10 +178,11 @@ fn names_what_is_wrong() {
     );
 }
 
-/// A turning gait's table is version 3 with its turn per cycle at offset
-/// 52; the same table without a turn is version 2 and differs from it in
-/// the version, those four bytes and the CRC alone; a version 2 table with
-/// anything at offset 52 is rejected; a turn needs frame records.
+/// A turning gait's table is version 3: its turn per cycle at offset 52
+/// and 20-byte frame records that end with the body's yaw. The same
+/// table without a turn is version 2, 16-byte records, no yaw. Version 2
+/// with anything at offset 52 is rejected; a turn needs frame records; a
+/// straight table cannot carry a yaw.
 #[test]
 fn a_turn_makes_version_3_and_only_version_3_carries_one() {
     let frames: Vec<[i32; JOINTS]> = (0..3).map(|f| [1500 + f; JOINTS]).collect();
@@ -186,36 +190,88 @@ fn a_turn_makes_version_3_and_only_version_3_carries_one() {
         turn_urad: -646_975,
         ..header(ValueUnit::PwmMicroseconds)
     };
-    let v3 = encode(&turning, &frames, Some(&records(3))).unwrap();
+    let turned: Vec<FrameRecord> = records(3)
+        .into_iter()
+        .enumerate()
+        .map(|(k, r)| FrameRecord {
+            yaw_urad: -215_658 * (k as i32 + 1) - 1,
+            ..r
+        })
+        .collect();
+    assert_eq!(
+        encoded_len(3, true) + 3 * 4,
+        encoded_len_for(&turning, 3, true)
+    );
+    assert_eq!(TURN_RECORD_SIZE, FRAME_RECORD_SIZE + 4);
+    assert_eq!(
+        [0, 1, 2, 3, 4].map(record_size),
+        [0, 0, FRAME_RECORD_SIZE, TURN_RECORD_SIZE, 0]
+    );
+    let mut v3 = vec![0; encoded_len_for(&turning, 3, true)];
+    assert_eq!(
+        encode_into(&turning, &frames, Some(&turned), &mut v3),
+        Ok(v3.len())
+    );
     let view = decode(&v3).unwrap();
     assert_eq!(view.header.version, 3);
     assert_eq!(view.header.turn_urad, -646_975);
+    assert_eq!(usize::from(view.header.frame_record_size), TURN_RECORD_SIZE);
     assert_eq!(&v3[52..56], &(-646_975i32).to_le_bytes());
+    for (k, r) in turned.iter().enumerate() {
+        assert_eq!(view.record(k), Some(*r));
+        let at = HEADER_SIZE + 3 * 24 + k * TURN_RECORD_SIZE;
+        assert_eq!(&v3[at + 16..at + 20], &r.yaw_urad.to_le_bytes());
+    }
+    assert_eq!(view.record(3), None);
     let v2 = encode(
         &header(ValueUnit::PwmMicroseconds),
         &frames,
         Some(&records(3)),
     )
     .unwrap();
-    assert_eq!(decode(&v2).unwrap().header.version, 2);
-    assert_eq!(decode(&v2).unwrap().header.turn_urad, 0);
-    let differ: Vec<usize> = (0..v2.len()).filter(|&k| v2[k] != v3[k]).collect();
-    let crc = v2.len() - CRC_SIZE;
-    assert!(
-        differ
-            .iter()
-            .all(|&k| k == 8 || (52..56).contains(&k) || k >= crc),
-        "{differ:?}"
+    let v2_view = decode(&v2).unwrap();
+    assert_eq!(v2_view.header.version, 2);
+    assert_eq!(v2_view.header.turn_urad, 0);
+    assert_eq!(
+        usize::from(v2_view.header.frame_record_size),
+        FRAME_RECORD_SIZE
     );
-    // Version 2 with a turn: the loader names the reserved field.
+    assert_eq!(v2_view.record(1), Some(records(3)[1]));
+    // The version 3 table is the version 2 one with the turn, the longer
+    // records and its own length and CRC.
+    assert_eq!(v2[96..96 + 72], v3[96..96 + 72]);
+    for k in 0..3 {
+        let (a, b) = (96 + 72 + 16 * k, 96 + 72 + 20 * k);
+        assert_eq!(v2[a..a + 16], v3[b..b + 16]);
+    }
+    // Read as version 2, the 20-byte records do not add up to the length.
     let mut b = v3.clone();
     b[8] = 2;
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::PayloadMismatch { frames: 3, .. })
+    ));
+    // Version 2 with a turn: the loader names the reserved field.
+    let mut b = v2.clone();
+    b[52] = 1;
     reseal(&mut b);
     assert!(matches!(
         decode(&b),
         Err(BinaryError::BadField {
             offset: 52,
             field: "reserved field"
+        })
+    ));
+    // A version 3 table claiming 16-byte records is refused.
+    let mut b = v3.clone();
+    b[26] = 16;
+    reseal(&mut b);
+    assert!(matches!(
+        decode(&b),
+        Err(BinaryError::BadField {
+            offset: 26,
+            field: "frame record size"
         })
     ));
     // Version 4 is not read.
@@ -230,6 +286,27 @@ fn a_turn_makes_version_3_and_only_version_3_carries_one() {
     assert_eq!(
         encode_into(&turning, &frames, None, &mut out),
         Err(EncodeError::TurnWithoutRecords)
+    );
+    let mut out = vec![0; encoded_len(3, true)];
+    assert_eq!(
+        encode_into(
+            &header(ValueUnit::PwmMicroseconds),
+            &frames,
+            Some(&turned),
+            &mut out
+        ),
+        Err(EncodeError::BadRecord {
+            frame: 0,
+            field: "yaw (a table without a turn per cycle stores none)"
+        })
+    );
+    // A buffer sized for a straight table is too small for a turning one.
+    assert_eq!(
+        encode_into(&turning, &frames, Some(&turned), &mut out),
+        Err(EncodeError::BufferTooSmall {
+            needed: encoded_len_for(&turning, 3, true),
+            given: encoded_len(3, true)
+        })
     );
 }
 
@@ -352,12 +429,14 @@ fn the_encoder_refuses_what_the_loader_would() {
         phase: 5,
         swing_leg: 0,
         body_um: [0; 3],
+        yaw_urad: 0,
     };
     let bad = FrameRecord {
         stance_mask: 0b1111,
         phase: 2,
         swing_leg: 3,
         body_um: [0; 3],
+        yaw_urad: 0,
     };
     let h = header(ValueUnit::PwmMicroseconds);
     assert!(matches!(
@@ -539,12 +618,14 @@ fn frame_records_round_trip_full_width_values() {
             phase: Phase::Push.code(),
             swing_leg: 0,
             body_um: [-123_456_789, 987_654_321, -1],
+            yaw_urad: 0,
         },
         FrameRecord {
             stance_mask: 0b1011,
             phase: Phase::Carry.code(),
             swing_leg: 3,
             body_um: [i32::MIN, i32::MAX, 0x0102_0304],
+            yaw_urad: 0,
         },
     ];
     let b = encode(

@@ -13,6 +13,7 @@ fn push(body_x: i32) -> FrameRecord {
         phase: 5,
         swing_leg: 0,
         body_um: [body_x, 0, 0],
+        yaw_urad: 0,
     }
 }
 
@@ -22,6 +23,7 @@ fn carry(leg: u8) -> FrameRecord {
         phase: 3,
         swing_leg: leg,
         body_um: [0; 3],
+        yaw_urad: 0,
     }
 }
 

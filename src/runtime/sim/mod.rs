@@ -1,15 +1,17 @@
 //! The closed-loop simulator of `spider-run sim`: a flat 2-D world of
-//! rectangular obstacles, the ultrasonic sensor as a cone (the beam width
-//! of the robot file), and the robot body moved by each frame's body
-//! motion from the binary tables (format version 2 frame records).
+//! rectangular obstacles, each ultrasonic sensor of the robot file as a
+//! cone (its mount, yaw and beam width), and the robot body moved by each
+//! frame's body motion from the binary tables (the frame records: position
+//! and, for a turning gait, yaw relative to the table's start pose).
 //!
-//! The body never turns (the four gaits translate it), so the robot's
-//! ground footprint is one convex polygon in the body frame: the hull of
-//! the body outline and of every hip, knee and foot position that any
-//! loaded frame commands (forward kinematics of the pulses through the
-//! servo calibration). A frame whose footprint touches an obstacle ends
-//! the run as a collision. Legs are not lifted over obstacles: an obstacle
-//! is as tall as the robot.
+//! The body turns with the turn gaits, and the sensors and the footprint
+//! turn with it. The footprint is one convex polygon in the body frame:
+//! the hull of the body outline and of every hip, knee and foot position
+//! that any loaded frame commands (forward kinematics of the pulses
+//! through the servo calibration), placed at the body's pose of each
+//! frame. A frame whose footprint touches an obstacle ends the run as a
+//! collision. Legs are not lifted over obstacles: an obstacle is as tall
+//! as the robot.
 //!
 //! The controller, the monitor and the runner are those of
 //! [`crate::runtime`]; only the sensors and the servo output are simulated.
@@ -24,10 +26,10 @@ use nalgebra::{Point2, Rotation2, Vector2};
 use crate::geometry::{Rect, cone_rect_distance, convex_hull, polygon_rect_distance};
 use crate::kinematics::joint_frames_leg;
 use crate::robot::servo::angle_from_pulse_rad;
-use crate::robot::{LegId, Robot, Ultrasonic};
+use crate::robot::{LegId, Robot, SensorSide, Ultrasonic};
 use crate::runtime::{
-    Controller, Event, Flow, Gait, Policy, PwmFrame, Reading, RunError, RunSummary, SensorSource,
-    ServoOutput, TableId, TableSet,
+    Controller, Event, Flow, Gait, Policy, PwmFrame, Ranges, Reading, RunError, RunSummary,
+    SensorSource, ServoOutput, TableId, TableSet,
 };
 pub use world::{Area, World};
 
@@ -62,9 +64,9 @@ impl Outcome {
 /// Why a simulation cannot run.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// The robot file has no `sensors.ultrasonic`.
+    /// The robot file has no `sensors.ultrasonic` or `sensors.ultrasonics`.
     #[error(
-        "the robot file has no sensors.ultrasonic section; the simulator needs the sensor's mount and beam width (docs/robot-format.md)"
+        "the robot file has no sensors.ultrasonic section; the simulator needs the sensors' mount and beam width (docs/robot-format.md)"
     )]
     NoUltrasonic,
     /// The tables do not fit the robot file.
@@ -92,8 +94,11 @@ pub struct PathPoint {
     pub table: TableId,
     /// Frame index in it.
     pub frame: usize,
-    /// What the sensor measured (cm; `None`: no echo).
-    pub sensor_cm: Option<f64>,
+    /// Body heading (rad from world +x towards +y).
+    pub heading_rad: f64,
+    /// What each sensor measured (cm; `None`: no echo), in the robot
+    /// file's order.
+    pub sensors_cm: Vec<Option<f64>>,
     /// Smallest distance from the footprint to any obstacle (mm).
     pub clearance_mm: f64,
 }
@@ -120,6 +125,8 @@ pub struct SimReport {
     pub gaits_used: BTreeSet<Gait>,
     /// Length of the body origin's path (mm).
     pub distance_mm: f64,
+    /// The sensors' names, in the order of [`PathPoint::sensors_cm`].
+    pub sensor_names: Vec<String>,
 }
 
 /// The footprint polygon (body frame, mm): the hull of the body outline and
@@ -156,12 +163,14 @@ pub fn footprint_body_mm(robot: &Robot, tables: &TableSet) -> Vec<Point2<f64>> {
 /// The simulated world and body, shared by the sensor and the servo side.
 struct State<'a> {
     world: &'a World,
-    sensor: Ultrasonic,
+    sensors: Vec<Ultrasonic>,
     footprint: Vec<Point2<f64>>,
+    heading_rad: f64,
     rotation: Rotation2<f64>,
     body_mm: Point2<f64>,
     table_origin_mm: Point2<f64>,
-    last_sensor_cm: Option<f64>,
+    table_origin_heading_rad: f64,
+    last_sensor_cm: Vec<Option<f64>>,
     path: Vec<PathPoint>,
     min_clearance: Option<(f64, String)>,
     min_sensor_cm: Option<f64>,
@@ -171,9 +180,8 @@ struct State<'a> {
 }
 
 impl State<'_> {
-    /// Distance the sensor cone sees to the nearest obstacle (mm).
-    fn cone_distance_mm(&self) -> Option<f64> {
-        let s = self.sensor;
+    /// Distance the cone of sensor `s` sees to the nearest obstacle (mm).
+    fn cone_distance_mm(&self, s: &Ultrasonic) -> Option<f64> {
         let apex = self.body_mm + self.rotation * s.position_body_mm.coords.xy();
         let heading = self.rotation * Vector2::new(s.yaw_rad.cos(), s.yaw_rad.sin());
         self.world
@@ -206,19 +214,29 @@ struct SimSensors<'s, 'a>(&'s RefCell<State<'a>>);
 impl SensorSource for SimSensors<'_, '_> {
     fn read(&mut self, _t_us: u64) -> Result<Reading, RunError> {
         let mut s = self.0.borrow_mut();
-        let true_cm = s.cone_distance_mm().map(|d| d / 10.0);
-        if let Some(d) = true_cm {
+        let mut readings: Vec<(SensorSide, Option<f64>)> = Vec::with_capacity(s.sensors.len());
+        for u in &s.sensors {
+            let true_cm = s.cone_distance_mm(u).map(|d| d / 10.0);
+            // What an HC-SR04-class ranger reports: nothing beyond its
+            // range, its minimum when closer than that, in steps of 1 mm.
+            let reported = true_cm
+                .filter(|&d| d <= u.max_range_cm)
+                .map(|d| (d.max(u.min_range_cm) * 10.0).round() / 10.0);
+            readings.push((u.side(), reported));
+        }
+        let nearest_true = s
+            .sensors
+            .iter()
+            .filter_map(|u| s.cone_distance_mm(u))
+            .min_by(f64::total_cmp)
+            .map(|d| d / 10.0);
+        if let Some(d) = nearest_true {
             s.min_sensor_cm = Some(s.min_sensor_cm.map_or(d, |m: f64| m.min(d)));
         }
-        // What an HC-SR04-class ranger reports: nothing beyond its range,
-        // its minimum when closer than that, in steps of 1 mm.
-        let reported = true_cm
-            .filter(|&d| d <= s.sensor.max_range_cm)
-            .map(|d| (d.max(s.sensor.min_range_cm) * 10.0).round() / 10.0);
-        s.last_sensor_cm = reported;
+        s.last_sensor_cm = readings.iter().map(|r| r.1).collect();
         let inside = |r: &Rect| r.contains(&s.body_mm);
         Ok(Reading {
-            distance_cm: reported,
+            ranges: Ranges::new(&readings),
             smoke: s.world.smoke.iter().any(|a| inside(&a.rect)),
             temperature_c: s.world.temperature_c,
         })
@@ -232,13 +250,17 @@ impl ServoOutput for SimBody<'_, '_> {
         let mut s = self.0.borrow_mut();
         if frame.frame == 0 {
             s.table_origin_mm = s.body_mm;
+            s.table_origin_heading_rad = s.heading_rad;
         }
+        // The record is relative to the table's start pose, along its axes.
         let rel = Vector2::new(
             f64::from(frame.record.body_um[0]),
             f64::from(frame.record.body_um[1]),
         ) / 1000.0;
         let before = s.body_mm;
-        s.body_mm = s.table_origin_mm + s.rotation * rel;
+        s.body_mm = s.table_origin_mm + Rotation2::new(s.table_origin_heading_rad) * rel;
+        s.heading_rad = s.table_origin_heading_rad + f64::from(frame.record.yaw_urad) * 1e-6;
+        s.rotation = Rotation2::new(s.heading_rad);
         s.distance_mm += (s.body_mm - before).norm();
         if let TableId::Gait(g) = frame.table {
             s.gaits_used.insert(g);
@@ -255,7 +277,8 @@ impl ServoOutput for SimBody<'_, '_> {
             body_mm: s.body_mm,
             table: frame.table,
             frame: frame.frame,
-            sensor_cm: s.last_sensor_cm,
+            heading_rad: s.heading_rad,
+            sensors_cm: s.last_sensor_cm.clone(),
             clearance_mm,
         };
         s.path.push(point);
@@ -283,7 +306,9 @@ pub fn simulate(
     tables: &TableSet,
     policy: Policy,
 ) -> Result<SimReport, SimError> {
-    let sensor = robot.sensors.ultrasonic.ok_or(SimError::NoUltrasonic)?;
+    if robot.sensors.ultrasonic.is_empty() {
+        return Err(SimError::NoUltrasonic);
+    }
     let robot_channels: [u8; 12] = core::array::from_fn(|k| robot.legs[k / 3].servo[k % 3].channel);
     if tables.channels != robot_channels {
         return Err(SimError::Mismatch(format!(
@@ -294,12 +319,14 @@ pub fn simulate(
     let footprint = footprint_body_mm(robot, tables);
     let state = RefCell::new(State {
         world,
-        sensor,
+        sensors: robot.sensors.ultrasonic.clone(),
         footprint: footprint.clone(),
+        heading_rad: world.heading_rad,
         rotation: Rotation2::new(world.heading_rad),
         body_mm: world.start_mm,
         table_origin_mm: world.start_mm,
-        last_sensor_cm: None,
+        table_origin_heading_rad: world.heading_rad,
+        last_sensor_cm: vec![None; robot.sensors.ultrasonic.len()],
         path: Vec::new(),
         min_clearance: None,
         min_sensor_cm: None,
@@ -342,5 +369,6 @@ pub fn simulate(
         min_sensor_distance_cm: s.min_sensor_cm,
         gaits_used: s.gaits_used,
         distance_mm: s.distance_mm,
+        sensor_names: s.sensors.iter().map(|u| u.name.clone()).collect(),
     })
 }
