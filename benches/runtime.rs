@@ -1,6 +1,7 @@
 //! The reference controller: the cost of one frame (`Controller::step`,
 //! which must not allocate or touch files), an hour of replay in memory
-//! (every frame's 12 CSV lines written), and the corridor simulation.
+//! (every frame's 12 CSV lines written), and the simulation of the corner
+//! world with the default (steering) policy.
 //!
 //! Run: `cargo bench --bench runtime`. The tables come from a fresh export
 //! of the shipped robot and gaits into a temporary folder.
@@ -30,7 +31,7 @@ fn runtime(c: &mut Criterion) {
         budget_bytes: None,
     };
     export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export");
-    let policy = Policy::fixed_order();
+    let policy = Policy::steering();
     let tables = TableSet::load(dir.path(), &policy.gaits()).expect("tables");
 
     let mut group = c.benchmark_group("runtime");
@@ -62,7 +63,7 @@ fn runtime(c: &mut Criterion) {
         csv.push_str(&format!("{},{d},0,22.5\n", k * 100));
     }
     let trace =
-        Trace::from_reader(csv.as_bytes(), std::path::Path::new("bench.csv")).expect("trace");
+        Trace::from_reader(csv.as_bytes(), std::path::Path::new("bench.csv"), &[]).expect("trace");
     group.sample_size(10);
     group.bench_function("replay one hour in memory (PWM CSV + log)", |b| {
         b.iter(|| {
@@ -78,9 +79,9 @@ fn runtime(c: &mut Criterion) {
             run(&mut controller, &mut trace, &mut pwm, &mut log, &end).expect("run")
         })
     });
-    let corridor = sim::world::load(&common::root().join("worlds/corridor.yaml")).expect("world");
-    group.bench_function("simulate worlds/corridor.yaml", |b| {
-        b.iter(|| sim::simulate(&robot, &corridor, &tables, policy.clone()).expect("sim"))
+    let corner = sim::world::load(&common::root().join("worlds/corner.yaml")).expect("world");
+    group.bench_function("simulate worlds/corner.yaml", |b| {
+        b.iter(|| sim::simulate(&robot, &corner, &tables, policy.clone()).expect("sim"))
     });
     group.finish();
 }

@@ -1250,9 +1250,10 @@ fn angle_about(
 }
 
 /// The shipped turns in place (runs of 2026-12-17, docs/gaits.md#turning):
-/// about the body centre, 37.069° per cycle (left positive), every leg in
-/// the middle ¾ of its 272.0 mm reach arc after 30 mm at both ends, its
-/// stroke sweeping the turn; one cycle leaves the body where it was,
+/// about the body centre, 30° per cycle (left positive; the gait files cap
+/// the 37.1° the arcs allow), every leg in the middle ¾ of its 272.0 mm
+/// reach arc after 30 mm at both ends, its stroke sweeping the turn in the
+/// middle of that used part; one cycle leaves the body where it was,
 /// turned by the turn, with every foot back where it was in the body.
 #[test]
 fn turns_in_place_sweep_the_middle_of_their_reach_arcs() {
@@ -1265,11 +1266,11 @@ fn turns_in_place_sweep_the_middle_of_their_reach_arcs() {
         let sign = if spec.name == "turn-left" { 1.0 } else { -1.0 };
         assert_eq!(t.centre_body_mm, nalgebra::Point2::origin());
         assert!(
-            (t.angle_rad.to_degrees() - sign * 37.069).abs() < 5e-4,
+            (t.angle_rad.to_degrees() - sign * 30.0).abs() < 1e-12,
             "{t:?}"
         );
         assert_eq!(table.stride_mm, 0.0);
-        assert!((table.turn_rate_deg_s() - sign * 5.90).abs() < 0.005);
+        assert!((table.turn_rate_deg_s() - sign * 30.0 / 5.5).abs() < 1e-9);
         let c = t.centre_body_mm;
         for r in &table.reach {
             assert_eq!(r.used_part, UsedPart::Middle, "{} {}", spec.name, r.leg);
@@ -1286,6 +1287,13 @@ fn turns_in_place_sweep_the_middle_of_their_reach_arcs() {
             let k0 = angle_about(&c, &r.neutral_body_mm, &r.stroke_back_mm);
             let k1 = angle_about(&c, &r.neutral_body_mm, &r.stroke_front_mm);
             assert!(((k1 - k0) - t.angle_rad).abs() < 1e-9, "{}", r.leg);
+            // The capped stroke sits in the middle of the used part, inside it.
+            assert!(
+                (0.5 * (k0 + k1) - 0.5 * (u0 + u1)).abs() < 1e-9,
+                "{}",
+                r.leg
+            );
+            assert!(t.angle_rad.abs() < (u1 - u0) - 1e-3, "{}", r.leg);
         }
         let last = table.frames.last().unwrap();
         assert!(last.body_world_mm.xy().coords.norm() < 1e-9);
@@ -1441,6 +1449,7 @@ fn tune_ranks_a_turning_gait_by_its_turning_rate() {
     assert!(rates.iter().all(|&r| r > 0.0), "{rates:?}");
     assert!(rates.windows(2).all(|w| w[0] >= w[1]), "{rates:?}");
     let given = report.base.outcome.as_ref().unwrap();
-    assert!((given.turn_deg_s - 5.90).abs() < 0.005, "{given:?}");
+    // turn-left as shipped: 30 deg per 5.5 s cycle.
+    assert!((given.turn_deg_s - 30.0 / 5.5).abs() < 1e-9, "{given:?}");
     assert_eq!(given.speed_mm_s, 0.0);
 }

@@ -66,9 +66,11 @@ fn the_shipped_forward_gait_walks_its_stride() {
 }
 
 /// Both shipped turns in place, played from their encoded tables (format
-/// version 3), turn their planned 37.1° per cycle within 10 % (within 1 %
-/// here), stay level (tilt under 3°) and lift every swing foot clear
-/// (docs/gaits.md#turning: 1.000 and 0.996 of the turn over two cycles).
+/// version 3), turn their planned 30° per cycle within 10 % (within 1 %
+/// here), stay level (tilt under 3° in the first cycle) and lift every
+/// swing foot clear, at least 9 mm (docs/gaits.md#turning: 0.998 and 0.994
+/// of the turn over two cycles, lowest carry clearance 10.0 mm in the
+/// first).
 #[test]
 fn the_shipped_turns_turn_their_planned_angle() {
     let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
@@ -76,7 +78,7 @@ fn the_shipped_turns_turn_their_planned_angle() {
         let (t, table) = play_table(&robot, &root().join(format!("gaits/{name}.yaml")));
         // The header holds whole microradians.
         assert!((t.turn_deg - table.turn_rad().to_degrees()).abs() <= 0.5e-6f64.to_degrees());
-        assert!((t.turn_deg - sign * 37.069).abs() < 1e-3, "{}", t.turn_deg);
+        assert!((t.turn_deg - sign * 30.0).abs() < 1e-4, "{}", t.turn_deg);
         let run = simulate(&robot, &t, &one_cycle(), &mut |_| {}).unwrap();
         assert!(run.walks(), "{name}: {:#?}", run.misses);
         let c = &run.metrics.cycles[0];
@@ -90,7 +92,7 @@ fn the_shipped_turns_turn_their_planned_angle() {
         // Turning in place: the body stays within a few millimetres.
         assert!(c.advance_mm.hypot(c.drift_mm) < 10.0, "{name}: {c:?}");
         for s in &run.metrics.swings {
-            assert!(!s.touched && s.min_clearance_mm > 10.0, "{name}: {s:?}");
+            assert!(!s.touched && s.min_clearance_mm > 9.0, "{name}: {s:?}");
         }
     }
 }

@@ -113,8 +113,13 @@ struct Replay {
 }
 
 fn replay(trace: &str, policy: Policy) -> Replay {
+    replay_with(trace, policy, &[])
+}
+
+/// A replay of a trace of the robot with `sensors`.
+fn replay_with(trace: &str, policy: Policy, sensors: &[robot::Ultrasonic]) -> Replay {
     let tables = tables();
-    let mut trace = Trace::from_reader(trace.as_bytes(), Path::new("trace.csv"), &[]).unwrap();
+    let mut trace = Trace::from_reader(trace.as_bytes(), Path::new("trace.csv"), sensors).unwrap();
     let mut controller = Controller::new(&tables, policy).unwrap();
     let mut pwm = CsvServoStream::new(Vec::new(), "pwm").unwrap();
     let mut events: Vec<Event> = Vec::new();
@@ -1534,4 +1539,55 @@ fn the_steering_policy_in_the_corridor_and_the_dead_end() {
     assert!(r.path.iter().all(|p| p.clearance_mm > 0.0));
     let (clearance, _) = r.min_clearance_mm.clone().unwrap();
     assert!((clearance - 32.0).abs() < 0.05, "{clearance}");
+}
+
+/// Replayed with the shipped robot's two sensors, the steering policy turns
+/// away from the side that sees the obstacle: an obstacle at 28 cm on the
+/// left only turns it right, on the right only left; both sides at 20 cm
+/// back it off first. The fixed order side-steps left in every case.
+#[test]
+fn a_two_sensor_trace_steers_away_from_the_side_that_sees_the_obstacle() {
+    let robot = shipped_robot();
+    let sensors = &robot.sensors.ultrasonic;
+    let trace = |left: &str, right: &str| {
+        let mut s =
+            String::from("time_ms,distance_left_cm,distance_right_cm,smoke,temperature_c\n");
+        for t in (0..=30_000).step_by(100) {
+            let (l, r) = if (1_000..8_000).contains(&t) {
+                (left, right)
+            } else {
+                ("", "")
+            };
+            s.push_str(&format!("{t},{l},{r},0,20\n"));
+        }
+        s
+    };
+    let first_change = |t: &str, p: Policy| {
+        let r = replay_with(t, p, sensors);
+        gait_changes(&r.events).first().map(|c| c.2)
+    };
+    assert_eq!(
+        first_change(&trace("28", "150"), Policy::steering()),
+        Some("turn-right")
+    );
+    assert_eq!(
+        first_change(&trace("150", "28"), Policy::steering()),
+        Some("turn-left")
+    );
+    assert_eq!(
+        first_change(&trace("", "28"), Policy::steering()),
+        Some("turn-left")
+    );
+    assert_eq!(
+        first_change(&trace("20", "20"), Policy::steering()),
+        Some("backward")
+    );
+    assert_eq!(
+        first_change(&trace("28", "150"), Policy::fixed_order()),
+        Some("left")
+    );
+    assert_eq!(
+        first_change(&trace("150", "28"), Policy::fixed_order()),
+        Some("left")
+    );
 }

@@ -16,9 +16,9 @@ pub fn shipped_robot() -> (Robot, RobotSource) {
     robot::load_file(&root().join("robots/spider.yaml")).expect("shipped robot")
 }
 
-/// The four shipped gaits, in the export's (file name) order.
+/// The six shipped gaits, in gait id order.
 pub fn shipped_gaits() -> Vec<GaitSource> {
-    ["backward", "forward", "left", "right"]
+    spider_kit::spider_table::ids::KNOWN_GAITS
         .iter()
         .map(|n| {
             GaitSource::load(&root().join("gaits").join(format!("{n}.yaml"))).expect("shipped gait")

@@ -673,12 +673,22 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
         let _ = writeln!(
             out,
             "  records     stance, phase and body motion per frame; {safe} frames with all feet down; body at the end {}",
-            last.map(|r| format!(
-                "({:.3}, {:.3}, {:.3}) mm",
-                f64::from(r.body_um[0]) / 1000.0,
-                f64::from(r.body_um[1]) / 1000.0,
-                f64::from(r.body_um[2]) / 1000.0
-            ))
+            last.map(|r| {
+                let yaw = if h.version >= 3 {
+                    format!(
+                        ", yaw {:+.3} deg",
+                        crate::units::rad_to_deg(f64::from(r.yaw_urad) * 1e-6)
+                    )
+                } else {
+                    String::new()
+                };
+                format!(
+                    "({:.3}, {:.3}, {:.3}) mm{yaw}",
+                    f64::from(r.body_um[0]) / 1000.0,
+                    f64::from(r.body_um[1]) / 1000.0,
+                    f64::from(r.body_um[2]) / 1000.0
+                )
+            })
             .unwrap_or_default()
         );
     } else {
@@ -766,7 +776,7 @@ fn phase_leg(table: &GaitTable, frame: usize) -> String {
     }
 }
 
-/// `, turn 37.1 deg/cycle left (5.9 deg/s)` for a turning table, else
+/// `, turn 30.0 deg/cycle left (5.5 deg/s)` for a turning table, else
 /// nothing.
 fn turn_note(table: &GaitTable) -> String {
     match table.turn {

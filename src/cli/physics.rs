@@ -12,15 +12,9 @@ use crate::robot::Robot;
 use crate::runtime::LoadedTable;
 use crate::spider_table::{ValueUnit, gait_id};
 
-/// The gaits played when none is named.
-const DEFAULT_GAITS: [&str; 6] = [
-    "forward",
-    "backward",
-    "left",
-    "right",
-    "turn-left",
-    "turn-right",
-];
+/// The gaits played when none is named: every gait with a fixed id, as
+/// shipped.
+const DEFAULT_GAITS: [&str; 6] = crate::spider_table::ids::KNOWN_GAITS;
 
 /// Arguments of `spider-run physics`.
 #[derive(Debug, clap::Args)]

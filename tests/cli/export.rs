@@ -75,11 +75,11 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
             .unwrap()["turn_deg_per_cycle"]
             .clone()
     };
-    assert!((turn_of("turn-left").as_f64().unwrap() - 37.069).abs() < 1e-3);
-    assert!((turn_of("turn-right").as_f64().unwrap() + 37.069).abs() < 1e-3);
+    assert!((turn_of("turn-left").as_f64().unwrap() - 30.0).abs() < 1e-9);
+    assert!((turn_of("turn-right").as_f64().unwrap() + 30.0).abs() < 1e-9);
     assert!(turn_of("forward").is_null());
     assert!(
-        text.contains("turn-left: 314 frames, stride 0.0 mm, turn +37.1 deg, margin 15.3 mm"),
+        text.contains("turn-left: 275 frames, stride 0.0 mm, turn +30.0 deg, margin 15.0 mm"),
         "{text}"
     );
     let g = &manifest["gaits"][0];
@@ -105,8 +105,12 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
     assert!(said.contains("  gait        turn-left (id 5)"), "{said}");
     assert!(
         said.contains(
-            "  turn        +37.069 deg per cycle (646975 urad, counter-clockwise positive)"
+            "  turn        +30.000 deg per cycle (523599 urad, counter-clockwise positive)"
         ),
+        "{said}"
+    );
+    assert!(
+        said.contains("body at the end (0.000, 0.000, 0.000) mm, yaw +30.000 deg"),
         "{said}"
     );
     // No temporary files are left behind.
@@ -476,9 +480,12 @@ fn an_export_killed_at_any_moment_leaves_the_old_set_the_new_one_or_a_refused_on
         .output()
         .unwrap();
     assert_eq!(single.status.code(), Some(0), "one file alone is valid");
+    // The fixed order plays left.bin (the steering policy does not).
     let replay = crate::common::spider_run()
         .args([
             "replay",
+            "--controller",
+            "robots/controller-fixed.yaml",
             "--sensors",
             "docs/examples/trace-obstacle.csv",
             "--tables",

@@ -28,7 +28,7 @@ fn check_passes_every_shipped_gait() {
     }
     assert_eq!(text.matches("  PASS").count(), 6, "{text}");
     assert!(
-        text.contains("gaits/turn-left.yaml: gait 'turn-left': stride 0.0 mm, cycle 6280 ms, speed 0.0 mm/s, turn 37.1 deg/cycle left (5.9 deg/s), 314 frames"),
+        text.contains("gaits/turn-left.yaml: gait 'turn-left': stride 0.0 mm, cycle 5500 ms, speed 0.0 mm/s, turn 30.0 deg/cycle left (5.5 deg/s), 275 frames"),
         "{text}"
     );
     assert!(text.contains("min stability margin "));

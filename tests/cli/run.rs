@@ -29,6 +29,24 @@ fn sim(world: &Path, out: &Path) -> Output {
     run_with("sim", "--world", world, exported_tables(), out)
 }
 
+/// `spider-run sim` in `world` into `out` with the fixed-order policy.
+fn sim_fixed_order(world: &Path, out: &Path) -> Output {
+    spider_run()
+        .args([
+            "sim",
+            "--controller",
+            "robots/controller-fixed.yaml",
+            "--world",
+        ])
+        .arg(world)
+        .arg("--tables")
+        .arg(exported_tables())
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 const TRACE: &str = "docs/examples/trace-obstacle.csv";
 
 #[test]
@@ -54,10 +72,12 @@ fn replay_writes_the_pwm_stream_and_the_monitoring_log() {
         .collect();
     assert_eq!(events[0]["event"], "start");
     assert_eq!(events[0]["leds"]["forward"], true);
+    // The default policy steers; the trace's one sensor looks ahead, so
+    // it turns to the preferred side, left.
     let gait = events.iter().find(|e| e["event"] == "gait").unwrap();
     assert_eq!(gait["from"], "forward");
-    assert_eq!(gait["to"], "left");
-    assert_eq!(gait["via"], "forward-to-left");
+    assert_eq!(gait["to"], "turn-left");
+    assert_eq!(gait["via"], "forward-to-turn-left");
     assert_eq!(gait["leds"]["left"], true);
     assert!(
         events
@@ -110,7 +130,7 @@ fn missing_or_corrupted_tables_stop_the_controller_at_start() {
     assert!(err.contains("spider-gait export"), "{err}");
     // A corrupted table: status 1, the file and the reason.
     std::fs::create_dir(dir.path().join("transitions")).unwrap();
-    for entry in ["forward", "backward", "left", "right"] {
+    for entry in spider_kit::spider_table::ids::KNOWN_GAITS {
         std::fs::copy(
             exported_tables().join(format!("{entry}.bin")),
             dir.path().join(format!("{entry}.bin")),
@@ -142,14 +162,20 @@ fn sim_in_the_corridor_reaches_the_goal_and_draws_the_path() {
     let out = sim(Path::new("worlds/corridor.yaml"), dir.path());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
-    assert!(text.starts_with("corridor: goal after"), "{text}");
-    assert!(text.contains("gaits used: forward, left"), "{text}");
+    assert!(text.starts_with("corridor: goal after 355.9 s"), "{text}");
+    assert!(
+        text.contains("gaits used: forward, backward, turn-left, turn-right"),
+        "{text}"
+    );
     for f in ["path.csv", "events.jsonl", "path.png", "path.svg"] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }
     let path = std::fs::read_to_string(dir.path().join("path.csv")).unwrap();
-    assert!(path.starts_with("time_ms,x_mm,y_mm,table,frame,sensor_cm,clearance_mm\n0.000,"));
-    assert!(path.contains(",forward-to-left,0,"));
+    assert!(path.starts_with(
+        "time_ms,x_mm,y_mm,heading_deg,table,frame,sensor_left_cm,sensor_right_cm,clearance_mm\n0.000,"
+    ));
+    assert!(path.contains(",forward-to-turn-left,0,"));
+    assert!(path.contains(",90.000,turn-left-to-forward,"));
     let svg = std::fs::read_to_string(dir.path().join("path.svg")).unwrap();
     assert!(svg.contains("corridor") && svg.contains("goal after"));
 }
@@ -157,7 +183,8 @@ fn sim_in_the_corridor_reaches_the_goal_and_draws_the_path() {
 #[test]
 fn sim_in_the_dead_end_backs_away_and_stops() {
     let dir = tempfile::tempdir().unwrap();
-    let out = sim(Path::new("worlds/dead-end.yaml"), dir.path());
+    // The fixed order; the steering policy wanders until the time limit.
+    let out = sim_fixed_order(Path::new("worlds/dead-end.yaml"), dir.path());
     // No goal in this world: stopping is the expected end.
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let text = stdout(&out);
@@ -348,5 +375,28 @@ fn physics_says_no_with_status_1_when_a_gait_does_not_walk() {
     assert!(
         text.contains("touched the floor during its carry"),
         "{text}"
+    );
+}
+
+/// The corner world: the default (steering) policy reaches the goal round
+/// the corner (exit 0); the fixed order runs into a wall (exit 1).
+#[test]
+fn sim_in_the_corner_steers_round_it_and_the_fixed_order_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sim(Path::new("worlds/corner.yaml"), dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.starts_with("corner: goal after 239.6 s"), "{text}");
+    assert!(
+        text.contains("gaits used: forward, backward, turn-left"),
+        "{text}"
+    );
+    let fixed = tempfile::tempdir().unwrap();
+    let out = sim_fixed_order(Path::new("worlds/corner.yaml"), fixed.path());
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stdout(&out).starts_with("corner: collision after 143.1 s"),
+        "{}",
+        stdout(&out)
     );
 }

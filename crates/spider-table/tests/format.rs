@@ -637,9 +637,34 @@ fn frame_records_round_trip_full_width_values() {
     let view = decode(&b).unwrap();
     for (f, r) in records.iter().enumerate() {
         assert_eq!(view.record(f), Some(*r), "frame {f}");
-        assert_eq!(&b[HEADER_SIZE + 2 * 24 + f * 16..][..16], &r.to_bytes());
+        assert_eq!(
+            &b[HEADER_SIZE + 2 * 24 + f * 16..][..16],
+            &r.to_bytes()[..FRAME_RECORD_SIZE]
+        );
     }
     assert_eq!(view.record(2), None);
+    // A turning table's yaw uses all four bytes too.
+    let turning = EncodeHeader {
+        turn_urad: i32::MIN,
+        ..header(ValueUnit::CentiDegrees)
+    };
+    let turned = [
+        FrameRecord {
+            yaw_urad: i32::MAX,
+            ..records[0]
+        },
+        FrameRecord {
+            yaw_urad: i32::MIN,
+            ..records[1]
+        },
+    ];
+    let mut b = vec![0; encoded_len_for(&turning, 2, true)];
+    encode_into(&turning, &frames, Some(&turned), &mut b).unwrap();
+    let view = decode(&b).unwrap();
+    for (f, r) in turned.iter().enumerate() {
+        assert_eq!(view.record(f), Some(*r), "frame {f}");
+        assert_eq!(&b[HEADER_SIZE + 2 * 24 + f * 20..][..20], &r.to_bytes());
+    }
 }
 
 /// The error names the right failure at each boundary, not just any.
