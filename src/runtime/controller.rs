@@ -237,7 +237,8 @@ impl Brain {
         self.ranges = reading.ranges;
         self.clear_now = nearest.is_none_or(|d| d > p.clear_cm);
         if let Some(d) = nearest.filter(|&d| d <= p.threshold_cm) {
-            if self.blocked.is_none() && self.mode == Mode::Forward {
+            let walking_on = matches!(self.mode, Mode::Forward | Mode::Returning { .. });
+            if self.blocked.is_none() && walking_on {
                 log.record(&Event::Obstacle {
                     time_ms: ms(t_us),
                     distance_cm: d,
@@ -276,10 +277,16 @@ impl Brain {
                     }
                     self.mode = Mode::Forward;
                     self.forward_cycles = 0;
-                    let why = format!(
-                        "back on course (heading {:.1} deg from the start)",
-                        self.heading_urad as f64 * 1e-6 * 180.0 / std::f64::consts::PI
-                    );
+                    let why = match self.course_side(tables) {
+                        None => format!(
+                            "back on course (heading {:.1} deg from the start)",
+                            self.heading_deg()
+                        ),
+                        Some(_) => format!(
+                            "stopped turning back: that side is no longer clear (heading {:.1} deg from the start)",
+                            self.heading_deg()
+                        ),
+                    };
                     return switch(gait, Gait::Forward, why, t_us, log, tables);
                 }
                 if self.episode_next.is_some() {
@@ -297,7 +304,7 @@ impl Brain {
                     self.mode = Mode::Returning { gait: turn };
                     let why = format!(
                         "turning back toward the course (heading {:.1} deg from the start)",
-                        self.heading_urad as f64 * 1e-6 * 180.0 / std::f64::consts::PI
+                        self.heading_deg()
                     );
                     return switch(gait, turn, why, t_us, log, tables);
                 }
@@ -351,6 +358,11 @@ impl Brain {
             }
         }
         Ok(Decision::Continue)
+    }
+
+    /// The heading relative to the start (°).
+    fn heading_deg(&self) -> f64 {
+        crate::units::rad_to_deg(self.heading_urad as f64 * 1e-6)
     }
 
     /// The side toward the course, when the policy turns back to it and
