@@ -639,16 +639,7 @@ fn bad_steering_policies_name_the_line() {
             "give either avoid (a fixed order of steps) or steer (respond to the readings), not both",
         ),
     ];
-    for (text, expected) in cases {
-        assert_ne!(text, good, "{expected}: the edit did not apply");
-        let e = policy::load_str(&text, Path::new("p.yaml"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.starts_with("p.yaml:"), "{e}");
-        assert!(e.contains(expected), "{e}");
-        let line: u64 = e.split(':').nth(1).unwrap().parse().unwrap();
-        assert!(line > 1, "{e}");
-    }
+    assert_policy_errors_name_their_line(&good, &cases);
     let neither = format!(
         "{}{}",
         &good[..good.find("steer:\n").unwrap()],
@@ -692,8 +683,15 @@ fn bad_policy_files_name_the_line() {
             "avoid cycles must be at least 1",
         ),
     ];
+    assert_policy_errors_name_their_line(&good, &cases);
+}
+
+/// Each edited policy file (`good` with one edit) is refused with an error
+/// naming `p.yaml`, a line after the first, and the expected words.
+fn assert_policy_errors_name_their_line(good: &str, cases: &[(String, &str)]) {
     for (text, expected) in cases {
-        let e = policy::load_str(&text, Path::new("p.yaml"))
+        assert_ne!(text, good, "{expected}: the edit did not apply");
+        let e = policy::load_str(text, Path::new("p.yaml"))
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("p.yaml:"), "{e}");

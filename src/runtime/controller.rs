@@ -389,14 +389,11 @@ impl Brain {
     /// farther than the policy's `heading_return.clear_cm`.
     fn return_turn(&self, tables: &TableSet) -> Option<Gait> {
         let h = self.policy.steer?.heading_return?;
-        let (gait, side) = match self.course_side(tables)? {
-            Side::Left => (Gait::TurnLeft, crate::robot::SensorSide::Left),
-            Side::Right => (Gait::TurnRight, crate::robot::SensorSide::Right),
-        };
+        let side = self.course_side(tables)?;
         self.ranges
-            .nearest_on_cm(side)
+            .nearest_on_cm(side.sensors())
             .is_none_or(|d| d > h.clear_cm)
-            .then_some(gait)
+            .then_some(side.turn_gait())
     }
 
     /// Starts avoidance step `step` of the episode, or stops when the

@@ -48,6 +48,32 @@ pub enum Side {
     Right,
 }
 
+impl Side {
+    /// The turn in place toward this side.
+    pub fn turn_gait(self) -> Gait {
+        match self {
+            Side::Left => Gait::TurnLeft,
+            Side::Right => Gait::TurnRight,
+        }
+    }
+
+    /// The sideways walk toward this side.
+    pub fn strafe_gait(self) -> Gait {
+        match self {
+            Side::Left => Gait::Left,
+            Side::Right => Gait::Right,
+        }
+    }
+
+    /// The sensors that look to this side.
+    pub fn sensors(self) -> crate::robot::SensorSide {
+        match self {
+            Side::Left => crate::robot::SensorSide::Left,
+            Side::Right => crate::robot::SensorSide::Right,
+        }
+    }
+}
+
 /// The `steer:` section: the response chosen from the readings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Steer {
@@ -107,11 +133,9 @@ impl Steer {
         } else {
             course.unwrap_or(self.prefer)
         };
-        let gait = match (self.response, side) {
-            (Response::Turn, Side::Left) => Gait::TurnLeft,
-            (Response::Turn, Side::Right) => Gait::TurnRight,
-            (Response::Strafe, Side::Left) => Gait::Left,
-            (Response::Strafe, Side::Right) => Gait::Right,
+        let gait = match self.response {
+            Response::Turn => side.turn_gait(),
+            Response::Strafe => side.strafe_gait(),
         };
         AvoidStep {
             gait,

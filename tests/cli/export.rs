@@ -25,14 +25,7 @@ fn export_with_defaults_writes_every_gait_and_format_and_a_manifest() {
         text.contains("quantisation (pwm_us): joints 0.05"),
         "{text}"
     );
-    const GAITS: [&str; 6] = [
-        "forward",
-        "backward",
-        "left",
-        "right",
-        "turn-left",
-        "turn-right",
-    ];
+    const GAITS: [&str; 6] = spider_kit::spider_table::ids::KNOWN_GAITS;
     for gait in GAITS {
         for ext in ["csv", "json", "h", "bin"] {
             assert!(
