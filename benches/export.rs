@@ -26,6 +26,8 @@ fn default_export(c: &mut Criterion) {
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
     };
     let mut group = c.benchmark_group("export");
     group.sample_size(20);

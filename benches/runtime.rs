@@ -29,6 +29,8 @@ fn runtime(c: &mut Criterion) {
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
     };
     export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export");
     let policy = Policy::steering();

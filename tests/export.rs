@@ -55,6 +55,8 @@ fn options(out: &Path, units: Units) -> ExportOptions {
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
     }
 }
 

@@ -46,6 +46,8 @@ fn export_shipped(dir: &Path) -> Exported {
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
         transitions: true,
     };
     export(&robot, &source, &shipped_gaits(), &opts, &mut |_| {}).unwrap()

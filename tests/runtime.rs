@@ -61,6 +61,8 @@ fn export_into(dir: &Path, units: Units) {
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
     };
     export(
         &shipped_robot(),

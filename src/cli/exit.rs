@@ -127,6 +127,7 @@ impl From<JobError> for CliError {
             JobError::CheckFailed { .. }
             | JobError::Plan(_)
             | JobError::Budget { .. }
+            | JobError::BoardFit(_)
             | JobError::Export(_) => CliError::failure(e.to_string()),
             JobError::DuplicateName(_) => CliError::usage(e.to_string()),
             JobError::Write { .. } => CliError::output(e.to_string()),

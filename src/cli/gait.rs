@@ -95,6 +95,15 @@ struct ExportArgs {
     /// Fail when a gait's binary or C payload exceeds this many bytes.
     #[arg(long, value_name = "BYTES")]
     budget: Option<u64>,
+    /// Largest foot error (mm) of the compact keyframe tables (keys-h,
+    /// keys-bin), by FK of every played frame against the plan.
+    #[arg(long, value_name = "MM", default_value_t = crate::export::keyframe::DEFAULT_MAX_ERROR_MM, value_parser = parse_max_error)]
+    max_error_mm: f64,
+    /// Check that the tables fit this board: uno, nano, mega2560, esp32,
+    /// rp2040, sbrio, or a board file (docs/boards.md); fail, writing
+    /// nothing, if they do not.
+    #[arg(long, value_name = "BOARD|FILE", value_parser = parse_board)]
+    board: Option<crate::export::board::Board>,
     /// Do not draw the plots into OUT/plots/.
     #[arg(long)]
     no_plots: bool,
@@ -173,6 +182,27 @@ enum ExportFormat {
     C,
     /// Checksummed binary.
     Bin,
+    /// Compact keyframe table as a C header, with the player spider_keys.h.
+    #[value(name = "keys-h")]
+    KeysH,
+    /// Compact keyframe table as a binary table (format version 4).
+    #[value(name = "keys-bin")]
+    KeysBin,
+}
+
+/// `--max-error-mm`: a positive number of millimetres.
+fn parse_max_error(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a positive number of millimetres (e.g. 0.5)"
+        )),
+    }
+}
+
+/// `--board`: a shipped profile or a board file.
+fn parse_board(s: &str) -> Result<crate::export::board::Board, String> {
+    crate::export::board::Board::find(s).map_err(|e| e.to_string())
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -406,6 +436,8 @@ impl ExportArgs {
                     ExportFormat::Json => Format::Json,
                     ExportFormat::C => Format::CHeader,
                     ExportFormat::Bin => Format::Binary,
+                    ExportFormat::KeysH => Format::KeysHeader,
+                    ExportFormat::KeysBin => Format::KeysBinary,
                 })
                 .collect(),
             units: match self.units {
@@ -420,6 +452,8 @@ impl ExportArgs {
             frames_per_swing: self.frames_per_swing,
             force: self.force,
             budget_bytes: self.budget,
+            max_error_mm: self.max_error_mm,
+            board: self.board.clone(),
         }
     }
 }

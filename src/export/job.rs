@@ -11,6 +11,8 @@ use serde::Serialize;
 
 use spider_table::ValueUnit;
 
+use super::board::{Board, BoardFit, FormatFit, TableFit, bytes_on_board};
+use super::keys::{DECODER_FILE, DECODER_HEADER, encode_keys};
 use super::{ExportError, Format, Quantisation, encode, exporter, quantisation};
 use crate::gait::{self, CheckReport, GaitSpec, PlanError};
 use std::io::Write as _;
@@ -37,6 +39,11 @@ pub struct ExportOptions {
     pub force: bool,
     /// Largest binary or C payload allowed per gait (bytes).
     pub budget_bytes: Option<u64>,
+    /// The largest foot error (mm) the compact keyframe tables may play
+    /// (`--max-error-mm`).
+    pub max_error_mm: f64,
+    /// Check the set against this board (`--board`).
+    pub board: Option<Board>,
     /// Also plan, check and write a transition table for every ordered pair
     /// of gaits, into `transitions/` (what a controller plays to switch
     /// gaits without a jump).
@@ -99,6 +106,9 @@ pub enum JobError {
         /// Budget.
         budget: u64,
     },
+    /// The set does not fit the board (`--board`); nothing was written.
+    #[error("{0}")]
+    BoardFit(String),
     /// Two gaits have the same name (their files would collide).
     #[error("two gaits are named '{0}'; gait names must be unique in one export")]
     DuplicateName(String),
@@ -174,8 +184,32 @@ pub struct GaitRecord {
     pub joins: Option<[String; 2]>,
     /// Quantisation of the integer encoding.
     pub quantisation: QuantisationRecord,
+    /// The compact keyframe form, when a keys format was written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub keyframes: Option<KeysRecord>,
     /// Files written.
     pub files: Vec<FileRecord>,
+    /// Bytes of the compact keys blob, also when no keys format was
+    /// written (for the board report); not in the manifest.
+    #[serde(skip)]
+    pub keys_blob_bytes: Option<usize>,
+}
+
+/// A table's compact keyframe form.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KeysRecord {
+    /// The bound the keyframes were chosen for (mm).
+    pub max_error_mm: f64,
+    /// Keyframes over the four legs.
+    pub keyframes: usize,
+    /// Bytes of the keys blob.
+    pub bytes: usize,
+    /// Largest foot error of the played frames against the plan (mm, FK).
+    pub max_foot_error_mm: f64,
+    /// Largest joint error of the played frames against the plan (°).
+    pub max_joint_error_deg: f64,
+    /// Fastest joint of the played frames (°/s).
+    pub max_speed_deg_s: f64,
 }
 
 /// The manifest (`manifest.json`).
@@ -202,6 +236,13 @@ pub struct Manifest {
     pub transitions: Vec<GaitRecord>,
     /// Total bytes per format (files).
     pub total_bytes: BTreeMap<String, usize>,
+    /// Files of the set that are no table (the C player of the compact
+    /// tables, `spider_keys.h`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub support_files: Vec<FileRecord>,
+    /// The fit on the board of `--board`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub board: Option<BoardFit>,
 }
 
 /// The manifest's file name.
@@ -284,7 +325,34 @@ pub fn export(
         &mut pending,
         progress,
     )?;
-    let manifest = manifest(
+    let board = match &opts.board {
+        Some(b) => {
+            let fit = board_fit(b, &formats, &records, &transition_records);
+            if !fit.fits() {
+                return Err(JobError::BoardFit(board_advice(
+                    b,
+                    &fit,
+                    &records,
+                    &transition_records,
+                )));
+            }
+            Some(fit)
+        }
+        None => None,
+    };
+    let mut support_files = Vec::new();
+    if formats.contains(&Format::KeysHeader) {
+        let bytes = DECODER_HEADER.as_bytes().to_vec();
+        support_files.push(FileRecord {
+            path: DECODER_FILE.to_string(),
+            format: Format::KeysHeader.name(),
+            bytes: bytes.len(),
+            payload_bytes: 0,
+            sha256: sha256_hex(&bytes),
+        });
+        pending.push((opts.out_dir.join(DECODER_FILE), bytes));
+    }
+    let mut manifest = manifest(
         robot,
         robot_file,
         &formats,
@@ -292,6 +360,8 @@ pub fn export(
         records,
         transition_records,
     );
+    manifest.support_files = support_files;
+    manifest.board = board;
     write_set(&pending, &manifest, &opts.out_dir, progress)?;
     Ok(Exported {
         manifest,
@@ -388,7 +458,11 @@ fn serialise(
         let table = &p.table;
         let name = &table.gait_name;
         progress(&format!("{name}: encoding"));
-        let enc = encode(robot, table, opts.units)?;
+        let mut enc = encode(robot, table, opts.units)?;
+        if formats.iter().any(|f| f.is_keys()) || opts.board.is_some() {
+            progress(&format!("{name}: choosing keyframes"));
+            enc.keys = Some(encode_keys(robot, &enc, opts.max_error_mm)?);
+        }
         let Quantisation {
             max_joint_error_deg,
             max_foot_error_mm,
@@ -437,7 +511,20 @@ fn serialise(
                 max_joint_error_deg,
                 max_foot_error_mm,
             },
+            keyframes: enc
+                .keys
+                .as_ref()
+                .filter(|_| formats.iter().any(|f| f.is_keys()))
+                .map(|k| KeysRecord {
+                    max_error_mm: k.max_error_mm,
+                    keyframes: k.keyframes.stored(),
+                    bytes: k.blob.len(),
+                    max_foot_error_mm: k.error.max_foot_error_mm,
+                    max_joint_error_deg: k.error.max_joint_error_deg,
+                    max_speed_deg_s: k.error.max_speed_deg_s,
+                }),
             files,
+            keys_blob_bytes: enc.keys.as_ref().map(|k| k.blob.len()),
         });
     }
     Ok(records)
@@ -476,7 +563,163 @@ fn manifest(
         gaits,
         transitions,
         total_bytes,
+        support_files: Vec::new(),
+        board: None,
     }
+}
+
+/// The bytes every table needs on `board` in each exported format it
+/// reads.
+fn board_fit(
+    board: &Board,
+    formats: &[Format],
+    gaits: &[GaitRecord],
+    transitions: &[GaitRecord],
+) -> BoardFit {
+    let read: Vec<Format> = formats
+        .iter()
+        .copied()
+        .filter(|&f| board.reads(f))
+        .collect();
+    let tables: Vec<TableFit> = gaits
+        .iter()
+        .chain(transitions)
+        .map(|r| TableFit {
+            name: r.name.clone(),
+            bytes: read
+                .iter()
+                .filter_map(|f| {
+                    let file = r.files.iter().find(|x| x.format == f.name())?;
+                    Some((
+                        f.name().to_string(),
+                        bytes_on_board(*f, file.bytes, file.payload_bytes),
+                    ))
+                })
+                .collect(),
+        })
+        .collect();
+    let room = board.table_bytes();
+    let formats = read
+        .iter()
+        .map(|f| {
+            let bytes = tables
+                .iter()
+                .flat_map(|t| &t.bytes)
+                .filter(|(n, _)| n == f.name())
+                .map(|(_, b)| b)
+                .sum();
+            FormatFit {
+                format: f.name().to_string(),
+                bytes,
+                fits: bytes <= room,
+            }
+        })
+        .collect();
+    BoardFit {
+        board: board.name.clone(),
+        table_memory: board.table_memory,
+        capacity_bytes: board.capacity_bytes,
+        reserve_bytes: board.reserve_bytes,
+        table_bytes: room,
+        formats,
+        tables,
+    }
+}
+
+/// What does not fit and what would: the compact encoding, or the
+/// transitions (largest first) to leave out.
+fn board_advice(
+    board: &Board,
+    fit: &BoardFit,
+    gaits: &[GaitRecord],
+    transitions: &[GaitRecord],
+) -> String {
+    let room = fit.table_bytes;
+    let mut lines = Vec::new();
+    if fit.formats.is_empty() {
+        return format!(
+            "board '{}' reads none of the exported formats (it reads {}); nothing was written",
+            board.name,
+            board.formats.join(", ")
+        );
+    }
+    for f in fit.formats.iter().filter(|f| !f.fits) {
+        lines.push(format!(
+            "board '{}': the {} tables need {} bytes, {} more than the {} bytes left for tables ({} of {} less {} kept for the firmware)",
+            board.name,
+            f.format,
+            f.bytes,
+            f.bytes - room,
+            room,
+            match board.table_memory {
+                super::board::TableMemory::Flash => "flash",
+                super::board::TableMemory::Ram => "RAM",
+            },
+            board.capacity_bytes,
+            board.reserve_bytes
+        ));
+        let compact = if f.format == Format::CHeader.name() || f.format == Format::KeysHeader.name()
+        {
+            Format::KeysHeader
+        } else {
+            Format::KeysBinary
+        };
+        let compact_bytes: u64 = gaits
+            .iter()
+            .chain(transitions)
+            .filter_map(|r| r.keys_blob_bytes)
+            .map(|b| match compact {
+                Format::KeysHeader => b as u64 + 12,
+                _ => (b + spider_table::HEADER_SIZE + spider_table::CRC_SIZE) as u64,
+            })
+            .sum();
+        if f.format != compact.name() && compact_bytes <= room && board.reads(compact) {
+            lines.push(format!(
+                "the compact keyframe tables need {compact_bytes} bytes and fit: export with --format {} (and --board {})",
+                compact.name(),
+                board.name
+            ));
+            continue;
+        }
+        // Leave out transitions, largest first, until the rest fits.
+        let size = |r: &GaitRecord| -> u64 {
+            fit.tables
+                .iter()
+                .find(|t| t.name == r.name)
+                .and_then(|t| t.bytes.iter().find(|(n, _)| *n == f.format))
+                .map_or(0, |(_, b)| *b)
+        };
+        let gaits_bytes: u64 = gaits.iter().map(size).sum();
+        if gaits_bytes > room {
+            lines.push(format!(
+                "the gaits alone need {gaits_bytes} bytes: export fewer gaits{}",
+                if f.format == Format::KeysHeader.name() || f.format == Format::KeysBinary.name() {
+                    ", or allow a larger --max-error-mm"
+                } else {
+                    ", or the compact tables (--format keys-h)"
+                }
+            ));
+            continue;
+        }
+        let mut order: Vec<&GaitRecord> = transitions.iter().collect();
+        order.sort_by(|a, b| size(b).cmp(&size(a)).then(a.name.cmp(&b.name)));
+        let mut total = f.bytes;
+        let mut dropped = Vec::new();
+        for t in order {
+            if total <= room {
+                break;
+            }
+            total -= size(t);
+            dropped.push(t.name.clone());
+        }
+        lines.push(format!(
+            "it fits without these {} transitions ({total} bytes): {}; a controller that never makes those switches does not need them",
+            dropped.len(),
+            dropped.join(", ")
+        ));
+    }
+    lines.push("nothing was written".to_string());
+    lines.join("; ")
 }
 
 /// Writes the set: every table and the manifest complete on disk in

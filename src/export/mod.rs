@@ -7,10 +7,13 @@
 //! units and the servo pulses, so every format carries the same integers.
 
 pub mod binary;
+pub mod board;
 pub mod c_header;
 pub mod csv;
 pub mod job;
 pub mod json;
+pub mod keyframe;
+pub mod keys;
 pub mod set;
 
 use nalgebra::Point3;
@@ -59,6 +62,14 @@ pub enum ExportError {
         /// Why.
         message: String,
     },
+    /// No keyframes meet the bound.
+    #[error("{source}")]
+    Keyframes {
+        /// Gait.
+        gait: String,
+        /// Why.
+        source: keyframe::KeyframeError,
+    },
     /// The binary encoder refused the table.
     #[error("gait '{gait}': {source}")]
     Encode {
@@ -91,20 +102,44 @@ pub enum Format {
     CHeader,
     /// Checksummed binary for loading into memory.
     Binary,
+    /// Compact keyframe table as a C header (`NAME.keys.h`).
+    KeysHeader,
+    /// Compact keyframe table as a binary table, version 4 (`NAME.keys.bin`).
+    KeysBinary,
 }
 
 impl Format {
     /// Every format, in manifest order.
     pub const ALL: [Format; 4] = [Format::Csv, Format::Json, Format::CHeader, Format::Binary];
 
-    /// `csv`, `json`, `c` or `bin`.
+    /// The compact keyframe formats.
+    pub const KEYS: [Format; 2] = [Format::KeysHeader, Format::KeysBinary];
+
+    /// Every format, the default four and the compact two.
+    pub const EVERY: [Format; 6] = [
+        Format::Csv,
+        Format::Json,
+        Format::CHeader,
+        Format::Binary,
+        Format::KeysHeader,
+        Format::KeysBinary,
+    ];
+
+    /// `csv`, `json`, `c`, `bin`, `keys-h` or `keys-bin`.
     pub fn name(self) -> &'static str {
         match self {
             Format::Csv => "csv",
             Format::Json => "json",
             Format::CHeader => "c",
             Format::Binary => "bin",
+            Format::KeysHeader => "keys-h",
+            Format::KeysBinary => "keys-bin",
         }
+    }
+
+    /// True for the compact keyframe formats.
+    pub fn is_keys(self) -> bool {
+        Format::KEYS.contains(&self)
     }
 
     /// File extension.
@@ -114,6 +149,8 @@ impl Format {
             Format::Json => "json",
             Format::CHeader => "h",
             Format::Binary => "bin",
+            Format::KeysHeader => "keys.h",
+            Format::KeysBinary => "keys.bin",
         }
     }
 }
@@ -147,6 +184,8 @@ pub struct EncodedTable<'a> {
     /// CRC-32 of the binary table (its last four bytes; named in the C
     /// header).
     pub binary_crc32: u32,
+    /// The compact keyframe form, when a keys format is exported.
+    pub keys: Option<keys::KeysEncoding>,
 }
 
 /// Encodes a table: pulses through the servo calibration (errors, never
@@ -223,6 +262,7 @@ pub fn encode<'a>(
         turn_urad,
         binary,
         binary_crc32,
+        keys: None,
     })
 }
 
@@ -318,5 +358,7 @@ pub fn exporter(format: Format, delimiter: u8) -> Box<dyn Exporter> {
         Format::Json => Box::new(json::JsonExporter),
         Format::CHeader => Box::new(c_header::CHeaderExporter),
         Format::Binary => Box::new(binary::BinaryExporter),
+        Format::KeysHeader => Box::new(keys::KeysHeaderExporter),
+        Format::KeysBinary => Box::new(keys::KeysBinaryExporter),
     }
 }

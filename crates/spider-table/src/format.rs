@@ -485,6 +485,11 @@ pub enum BinaryError {
         /// What is wrong.
         field: &'static str,
     },
+    /// A compact keyframe table (format version 4) given to the loader of
+    /// full tables; read it with [`crate::keys::decode`].
+    CompactTable,
+    /// The keyframes of a compact table are malformed.
+    BadKeys(crate::keys::KeysError),
     /// A payload value is outside the range its units allow.
     ValueOutOfRange {
         /// Frame.
@@ -534,6 +539,10 @@ impl fmt::Display for BinaryError {
             BinaryError::BadField { offset, field } => {
                 write!(f, "invalid {field} (header offset {offset})")
             }
+            BinaryError::CompactTable => f.write_str(
+                "a compact keyframe table (format version 4), not a table of every frame: read it as one (spider_table::keys::decode)",
+            ),
+            BinaryError::BadKeys(e) => write!(f, "{e}"),
             BinaryError::ValueOutOfRange {
                 frame,
                 joint,
@@ -572,6 +581,9 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
         return Err(BinaryError::BadMagic);
     }
     let version = u16_at(bytes, 8);
+    if version == crate::keys::KEYS_VERSION {
+        return Err(BinaryError::CompactTable);
+    }
     if !(1..=VERSION).contains(&version) {
         return Err(BinaryError::UnsupportedVersion { version });
     }
@@ -622,6 +634,49 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     Ok(view)
 }
 
+/// The header of a compact table (format `version` 4): length, magic,
+/// version, header size, file size, joints and frame count, CRC-32, then
+/// the fields as in [`decode`] with a frame record size of 0.
+pub(crate) fn decode_header(bytes: &[u8], version: u16) -> Result<Header, BinaryError> {
+    let len = bytes.len();
+    if len < HEADER_SIZE + crate::keys::BLOB_HEADER_SIZE + CRC_SIZE {
+        return Err(BinaryError::TooShort { len });
+    }
+    if bytes[..8] != MAGIC {
+        return Err(BinaryError::BadMagic);
+    }
+    let found = u16_at(bytes, 8);
+    if found != version {
+        return Err(BinaryError::UnsupportedVersion { version: found });
+    }
+    let header_size = u16_at(bytes, 10);
+    if usize::from(header_size) != HEADER_SIZE {
+        return Err(BinaryError::BadHeaderSize { size: header_size });
+    }
+    let recorded = u32_at(bytes, 12);
+    if usize::try_from(recorded).ok() != Some(len) {
+        return Err(BinaryError::LengthMismatch {
+            recorded,
+            actual: len,
+        });
+    }
+    let joints = u16_at(bytes, 18);
+    let frames = u32_at(bytes, 20);
+    if joints as usize != JOINTS || frames == 0 || frames > u32::from(u16::MAX) {
+        return Err(BinaryError::PayloadMismatch {
+            frames,
+            joints,
+            actual: len,
+        });
+    }
+    let stored = u32_at(bytes, len - CRC_SIZE);
+    let computed = crc32(&bytes[..len - CRC_SIZE]);
+    if stored != computed {
+        return Err(BinaryError::BadChecksum { stored, computed });
+    }
+    decode_fields(bytes, version, 0, frames, stored)
+}
+
 /// The header fields after the length and CRC checks.
 fn decode_fields(
     bytes: &[u8],
@@ -657,6 +712,7 @@ fn decode_fields(
         }
     }
     let turn_urad = i32::from_le_bytes([bytes[52], bytes[53], bytes[54], bytes[55]]);
+    // Version 4 (compact) carries the turn of the table it compacts.
     if version < 3 && turn_urad != 0 {
         return bad(52, "reserved field");
     }

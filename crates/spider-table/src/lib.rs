@@ -51,6 +51,8 @@
 
 pub mod format;
 pub mod ids;
+pub mod keyframe;
+pub mod keys;
 pub mod playable;
 pub mod player;
 

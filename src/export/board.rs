@@ -1,0 +1,244 @@
+//! Board profiles: where a controller keeps its tables and how much room
+//! they have there, and whether an exported set fits (docs/boards.md).
+//!
+//! A profile gives the memory the tables live in (the flash left to a
+//! sketch on a microcontroller, the RAM of an sbRIO that loads files), a
+//! reserve for the rest of the firmware, and which formats a firmware on
+//! that board reads. The tables may use `capacity_bytes − reserve_bytes`.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::Format;
+use crate::io::FileError;
+
+/// Where a board keeps its tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TableMemory {
+    /// Compiled into the program in flash (C headers, embedded binaries).
+    Flash,
+    /// Loaded from files into RAM.
+    Ram,
+}
+
+/// A board profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Board {
+    /// Short name (`uno`).
+    pub name: String,
+    /// What it is, and where the figures come from.
+    pub description: String,
+    /// Where the tables live.
+    pub table_memory: TableMemory,
+    /// Bytes of that memory a program may use (a sketch's flash: the chip's
+    /// flash less its bootloader; or RAM).
+    pub capacity_bytes: u64,
+    /// SRAM of the board (bytes), for the report.
+    pub sram_bytes: u64,
+    /// Bytes of `capacity_bytes` kept for the rest of the firmware.
+    pub reserve_bytes: u64,
+    /// Formats a firmware on this board reads (`c`, `keys-h`, `bin`,
+    /// `keys-bin`, `csv`, `json`).
+    pub formats: Vec<String>,
+}
+
+const MCU_FORMATS: [&str; 4] = ["c", "keys-h", "bin", "keys-bin"];
+
+impl Board {
+    /// Bytes the tables may use.
+    pub fn table_bytes(&self) -> u64 {
+        self.capacity_bytes.saturating_sub(self.reserve_bytes)
+    }
+
+    /// True when a firmware on this board reads `format`.
+    pub fn reads(&self, format: Format) -> bool {
+        self.formats.iter().any(|f| f == format.name())
+    }
+
+    /// The shipped profiles.
+    pub fn profiles() -> Vec<Board> {
+        let mcu = |name: &str, description: &str, capacity, sram, reserve| Board {
+            name: name.into(),
+            description: description.into(),
+            table_memory: TableMemory::Flash,
+            capacity_bytes: capacity,
+            sram_bytes: sram,
+            reserve_bytes: reserve,
+            formats: MCU_FORMATS.iter().map(|s| s.to_string()).collect(),
+        };
+        vec![
+            mcu(
+                "uno",
+                "Arduino Uno (ATmega328P): 32768 bytes of flash less the 512-byte Optiboot bootloader (boards.txt upload.maximum_size 32256), 2048 bytes of SRAM",
+                32_256,
+                2_048,
+                16_384,
+            ),
+            mcu(
+                "nano",
+                "Arduino Nano (ATmega328P): 32768 bytes of flash less the 2048-byte bootloader (boards.txt upload.maximum_size 30720), 2048 bytes of SRAM",
+                30_720,
+                2_048,
+                16_384,
+            ),
+            mcu(
+                "mega2560",
+                "Arduino Mega 2560 (ATmega2560): 262144 bytes of flash less the 8192-byte bootloader (boards.txt upload.maximum_size 253952), 8192 bytes of SRAM",
+                253_952,
+                8_192,
+                65_536,
+            ),
+            mcu(
+                "esp32",
+                "ESP32 (ESP32-WROOM-32, 4 MB flash): the 1310720-byte app partition of the default partition table, 327680 bytes of data RAM",
+                1_310_720,
+                327_680,
+                1_048_576,
+            ),
+            mcu(
+                "rp2040",
+                "Raspberry Pi Pico (RP2040): 2097152 bytes of QSPI flash, 270336 bytes of SRAM",
+                2_097_152,
+                270_336,
+                1_048_576,
+            ),
+            Board {
+                name: "sbrio".into(),
+                description: "NI sbRIO-9637: 512 MB of DDR3 RAM, tables read from files (LabVIEW) into RAM; 512 MB of nonvolatile storage".into(),
+                table_memory: TableMemory::Ram,
+                capacity_bytes: 512 * 1024 * 1024,
+                sram_bytes: 512 * 1024 * 1024,
+                reserve_bytes: 256 * 1024 * 1024,
+                formats: ["csv", "json", "bin", "keys-bin"]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect(),
+            },
+        ]
+    }
+
+    /// The shipped profile `name`, or the board file at `name` (a path, or
+    /// a name ending in `.yaml`).
+    pub fn find(name: &str) -> Result<Board, BoardError> {
+        if let Some(b) = Board::profiles().into_iter().find(|b| b.name == name) {
+            return Ok(b);
+        }
+        if name.ends_with(".yaml") || name.ends_with(".yml") || name.contains('/') {
+            return Board::load(Path::new(name)).map_err(BoardError::File);
+        }
+        Err(BoardError::Unknown {
+            name: name.to_string(),
+            known: Board::profiles()
+                .iter()
+                .map(|b| b.name.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+    }
+
+    /// Loads and checks a board file.
+    pub fn load(path: &Path) -> Result<Board, FileError> {
+        let text = crate::io::yaml::read(path, "board file")?;
+        let board: Board = crate::io::yaml::parse(&text, path)?;
+        let bad = |message: String| FileError::invalid(path, (1, 1), message);
+        if board.name.is_empty() {
+            return Err(bad("name must not be empty".into()));
+        }
+        if board.capacity_bytes == 0 {
+            return Err(bad("capacity_bytes must be above 0".into()));
+        }
+        if board.reserve_bytes >= board.capacity_bytes {
+            return Err(bad(format!(
+                "reserve_bytes ({}) must be less than capacity_bytes ({})",
+                board.reserve_bytes, board.capacity_bytes
+            )));
+        }
+        for f in &board.formats {
+            if !Format::EVERY.iter().any(|x| x.name() == f) {
+                return Err(bad(format!(
+                    "unknown format '{f}' in formats (expected csv, json, c, bin, keys-h or keys-bin)"
+                )));
+            }
+        }
+        if board.formats.is_empty() {
+            return Err(bad("formats must name at least one format".into()));
+        }
+        Ok(board)
+    }
+}
+
+/// Why a board cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum BoardError {
+    /// Not a shipped profile nor a file.
+    #[error("unknown board '{name}' (known: {known}; or give a board file, NAME.yaml)")]
+    Unknown {
+        /// The name given.
+        name: String,
+        /// The shipped profiles.
+        known: String,
+    },
+    /// The board file is wrong.
+    #[error(transparent)]
+    File(FileError),
+}
+
+/// One table's bytes on the board, per format.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TableFit {
+    /// Table name (`forward`, `forward-to-left`).
+    pub name: String,
+    /// Bytes per format name.
+    pub bytes: Vec<(String, u64)>,
+}
+
+/// Whether one format of a set fits the board.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FormatFit {
+    /// Format name.
+    pub format: String,
+    /// Bytes of every table together.
+    pub bytes: u64,
+    /// True when `bytes` ≤ the board's table bytes.
+    pub fits: bool,
+}
+
+/// The fit of an exported set on a board.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoardFit {
+    /// The board's name.
+    pub board: String,
+    /// Where the tables live.
+    pub table_memory: TableMemory,
+    /// Bytes of that memory.
+    pub capacity_bytes: u64,
+    /// Kept for the firmware.
+    pub reserve_bytes: u64,
+    /// Left for the tables.
+    pub table_bytes: u64,
+    /// Per exported format the board reads.
+    pub formats: Vec<FormatFit>,
+    /// Per table.
+    pub tables: Vec<TableFit>,
+}
+
+/// The bytes a table needs on a board in `format`, given the file bytes
+/// and the payload bytes of the export: the C headers' arrays (values or
+/// keys, and the 12-byte channel map) sit in flash; binary tables and the
+/// files of a RAM board take their whole size.
+pub fn bytes_on_board(format: Format, file_bytes: usize, payload_bytes: usize) -> u64 {
+    match format {
+        Format::CHeader | Format::KeysHeader => payload_bytes as u64 + 12,
+        _ => file_bytes as u64,
+    }
+}
+
+impl BoardFit {
+    /// True when every exported format the board reads fits.
+    pub fn fits(&self) -> bool {
+        self.formats.iter().all(|f| f.fits)
+    }
+}
