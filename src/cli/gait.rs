@@ -492,6 +492,47 @@ fn export(
     Ok(if failed { Exit::Failure } else { Exit::Success })
 }
 
+/// One table's compact form: keyframes, bytes, played error.
+fn keys_summary(k: &crate::export::job::KeysRecord, frames: usize) -> String {
+    format!(
+        "keyframes: {} of {} leg-frames, {} bytes, played foot error {:.3} mm (bound {} mm), joints {:.3} deg",
+        k.keyframes,
+        4 * frames,
+        k.bytes,
+        k.max_foot_error_mm,
+        k.max_error_mm,
+        k.max_joint_error_deg
+    )
+}
+
+/// The fit of the set on `--board`.
+fn write_board_fit(fit: &crate::export::board::BoardFit, out: &mut String) {
+    let memory = match fit.table_memory {
+        crate::export::board::TableMemory::Flash => "flash",
+        crate::export::board::TableMemory::Ram => "RAM",
+    };
+    for f in &fit.formats {
+        let _ = writeln!(
+            out,
+            "board {}: {} tables {} bytes of {} left for tables ({} bytes of {memory} less {} kept for the firmware): fit, {} bytes to spare",
+            fit.board,
+            f.format,
+            f.bytes,
+            fit.table_bytes,
+            fit.capacity_bytes,
+            fit.reserve_bytes,
+            fit.table_bytes - f.bytes
+        );
+    }
+    if fit.formats.is_empty() {
+        let _ = writeln!(
+            out,
+            "board {}: none of the exported formats is one it reads",
+            fit.board
+        );
+    }
+}
+
 /// The summary of an export: per gait and transition, then the totals.
 /// Returns true when a table failed its check (exported with --force).
 fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut String) -> bool {
@@ -527,6 +568,9 @@ fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut Strin
                 .unwrap_or_default()
         );
         failed |= !g.check.passed;
+        if let Some(k) = &g.keyframes {
+            let _ = writeln!(out, "  {}", keys_summary(k, g.frames));
+        }
         for f in &g.files {
             let _ = writeln!(
                 out,
@@ -550,12 +594,16 @@ fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut Strin
     for g in &m.transitions {
         let _ = writeln!(
             out,
-            "  {}: {} frames ({:.1} s), margin {:.1} mm{}",
+            "  {}: {} frames ({:.1} s), margin {:.1} mm{}{}",
             g.name,
             g.frames,
             g.cycle_time_ms / 1000.0,
             tidy(g.min_stability_margin_mm, 1),
-            forced(g.check.passed)
+            forced(g.check.passed),
+            g.keyframes
+                .as_ref()
+                .map(|k| format!("; {}", keys_summary(k, g.frames)))
+                .unwrap_or_default()
         );
         failed |= !g.check.passed;
     }
@@ -582,6 +630,18 @@ fn write_export_summary(m: &crate::export::Manifest, dir: &Path, out: &mut Strin
         dir.display(),
         crate::export::job::MANIFEST
     );
+    for f in &m.support_files {
+        let _ = writeln!(
+            out,
+            "  and {}/{} ({} bytes), the C player of the compact tables",
+            dir.display(),
+            f.path,
+            f.bytes
+        );
+    }
+    if let Some(fit) = &m.board {
+        write_board_fit(fit, out);
+    }
     failed
 }
 
@@ -624,14 +684,76 @@ fn inspect_set(dir: &Path) -> Result<Exit, CliError> {
         let path = dir.join(rel);
         let bytes = std::fs::read(&path)
             .map_err(|e| CliError::usage(format!("cannot read '{}': {e}", path.display())))?;
-        spider_table::decode(&bytes)
-            .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
+        let valid = if rel.ends_with(".keys.bin") {
+            spider_table::keys::decode(&bytes).map(|_| ())
+        } else {
+            spider_table::decode(&bytes).map(|_| ())
+        };
+        valid.map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
         tables += 1;
     }
     print_stdout(&format!(
         "{}: a complete table set: {files} files, each with the SHA-256 its manifest records; {tables} binary tables valid\n",
         dir.display()
     ))?;
+    Ok(Exit::Success)
+}
+
+/// `inspect` of a compact keyframe table (`.keys.bin`, format version 4).
+fn inspect_keys(path: &Path, bytes: &[u8]) -> Result<Exit, CliError> {
+    let view = spider_table::keys::decode(bytes)
+        .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
+    let h = &view.header;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: valid spider-kit compact keyframe table, format version {}",
+        path.display(),
+        h.version
+    );
+    let _ = writeln!(out, "  gait        {} (id {})", h.name_str(), h.gait_id);
+    let _ = writeln!(
+        out,
+        "  frames      {} x {} joints, {} keyframes over the four legs",
+        h.frame_count,
+        spider_table::JOINTS,
+        view.blob.keyframes()
+    );
+    let _ = writeln!(out, "  units       {}", h.units.name());
+    let _ = writeln!(
+        out,
+        "  period      {} us ({:.3} s per cycle)",
+        h.frame_period_us,
+        f64::from(h.frame_period_us) * f64::from(h.frame_count) / 1e6
+    );
+    let _ = writeln!(
+        out,
+        "  channels    {}",
+        h.channels
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let _ = writeln!(
+        out,
+        "  size        {} bytes (keys {} bytes), CRC-32 {:#010x} ok",
+        bytes.len(),
+        view.blob.bytes().len(),
+        h.crc32
+    );
+    if let Some(first) = view.frame(0) {
+        let _ = writeln!(
+            out,
+            "  frame 0     {}",
+            first
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    print_stdout(&out)?;
     Ok(Exit::Success)
 }
 
@@ -643,6 +765,9 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
     let out = &mut text;
     let bytes = std::fs::read(path)
         .map_err(|e| CliError::usage(format!("cannot read '{}': {e}", path.display())))?;
+    if bytes.len() >= 10 && bytes[8..10] == spider_table::keys::KEYS_VERSION.to_le_bytes() {
+        return inspect_keys(path, &bytes);
+    }
     let view = spider_table::decode(&bytes)
         .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
     let h = &view.header;

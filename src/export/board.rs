@@ -237,8 +237,9 @@ pub fn bytes_on_board(format: Format, file_bytes: usize, payload_bytes: usize) -
 }
 
 impl BoardFit {
-    /// True when every exported format the board reads fits.
+    /// True when the board reads at least one exported format and every
+    /// one it reads fits.
     pub fn fits(&self) -> bool {
-        self.formats.iter().all(|f| f.fits)
+        !self.formats.is_empty() && self.formats.iter().all(|f| f.fits)
     }
 }

@@ -64,6 +64,8 @@ struct RawManifest {
     gaits: Vec<RawGait>,
     #[serde(default)]
     transitions: Vec<RawGait>,
+    #[serde(default)]
+    support_files: Vec<RawFile>,
 }
 
 #[derive(Deserialize)]
@@ -100,6 +102,7 @@ impl SetManifest {
             .iter()
             .chain(&raw.transitions)
             .flat_map(|g| &g.files)
+            .chain(&raw.support_files)
             .map(|f| (f.path.clone(), f.sha256.clone()))
             .collect();
         Ok(Some(SetManifest {

@@ -159,7 +159,8 @@ mod tests {
         assert_eq!(lerp(0, -3, 1, 2), -2);
         assert_eq!(lerp(10, 13, 1, 3), 11);
         assert_eq!(lerp(5, 5, 3, 9), 5);
-        assert_eq!(lerp(7, 9, 0, 0), 7);
+        // A span of no steps is already at its end.
+        assert_eq!(lerp(7, 9, 0, 0), 9);
         assert_eq!(lerp(100, 3000, 255, 255), 3000);
         assert_eq!(lerp(-18000, 18000, 254, 255), 17859);
         assert_eq!(lerp(-18000, 18000, 1, 2), 0);

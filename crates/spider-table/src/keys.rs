@@ -476,6 +476,30 @@ impl<'a> Blob<'a> {
         self.bytes
     }
 
+    /// Keyframes over the four tracks (each track's first frame and the
+    /// last frame of every span).
+    pub fn keyframes(&self) -> usize {
+        (0..4)
+            .map(|leg| {
+                let Ok(mut state) = self.start(leg) else {
+                    return 0;
+                };
+                let mut count = 1;
+                while state.span.gap != 0 {
+                    count += 1;
+                    state.from_frame += usize::from(state.span.gap);
+                    state.span = HOLD;
+                    if state.from_frame + 1 < self.frame_count()
+                        && self.next_span(&mut state).is_err()
+                    {
+                        break;
+                    }
+                }
+                count
+            })
+            .sum()
+    }
+
     /// A player at frame 0.
     pub fn player(&self) -> KeysPlayer<'a> {
         KeysPlayer {

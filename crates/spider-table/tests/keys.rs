@@ -1,0 +1,251 @@
+//! Compact keyframe tables: what the encoder writes the player plays back
+//! exactly, the interpolation rule's properties, and no input makes the
+//! parser or the player panic.
+
+use proptest::prelude::*;
+use spider_table::keyframe::{Shape, WEIGHT_ONE, interpolate, weight};
+use spider_table::keys::{self, Blob, KeySpan, KeyTrack, blob_len, encode_blob_into};
+use spider_table::{EncodeHeader, ValueUnit};
+
+/// The values a track plays, computed directly from its spans.
+fn direct(first: [i32; 3], spans: &[KeySpan]) -> Vec<[i32; 3]> {
+    let mut out = vec![first];
+    let mut v = first;
+    for s in spans {
+        for t in 1..=s.gap {
+            out.push(std::array::from_fn(|j| {
+                interpolate(s.shape, v[j], v[j] + s.delta[j], s.bow[j], t, s.gap)
+            }));
+        }
+        v = std::array::from_fn(|j| v[j] + s.delta[j]);
+    }
+    out
+}
+
+fn shape() -> impl Strategy<Value = Shape> {
+    (0u8..9).prop_map(|c| Shape::from_code(c).unwrap())
+}
+
+fn span() -> impl Strategy<Value = KeySpan> {
+    (
+        1u8..=255,
+        shape(),
+        prop::array::uniform3(-80i32..=80),
+        prop::array::uniform3(-40i32..=40),
+    )
+        .prop_map(|(gap, shape, delta, bow)| KeySpan {
+            gap,
+            shape,
+            delta,
+            bow,
+        })
+}
+
+/// Four tracks of random spans over the same number of frames, values
+/// kept inside the PWM range.
+fn tracks() -> impl Strategy<Value = (usize, [[i32; 3]; 4], [Vec<KeySpan>; 4])> {
+    (
+        prop::array::uniform4(prop::collection::vec(span(), 0..12)),
+        prop::array::uniform4(prop::array::uniform3(1200i32..=1800)),
+    )
+        .prop_map(|(mut spans, first)| {
+            // Cut every track to the shortest one's frame count.
+            let len = |s: &Vec<KeySpan>| s.iter().map(|x| usize::from(x.gap)).sum::<usize>();
+            let n = spans.iter().map(len).min().unwrap();
+            for s in &mut spans {
+                let mut left = n;
+                let mut cut = Vec::new();
+                for x in s.iter() {
+                    if left == 0 {
+                        break;
+                    }
+                    let gap = usize::from(x.gap).min(left);
+                    cut.push(KeySpan {
+                        gap: gap as u8,
+                        ..*x
+                    });
+                    left -= gap;
+                }
+                *s = cut;
+            }
+            (n + 1, first, spans)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Encode, parse, play: every frame of every track is what the spans
+    /// say, and a second cycle repeats the first.
+    #[test]
+    fn encoded_tracks_play_back_exactly((n, first, spans) in tracks()) {
+        let tracks: [KeyTrack<'_>; 4] = std::array::from_fn(|i| KeyTrack { first: first[i], spans: &spans[i] });
+        let mut out = vec![0u8; blob_len(&tracks)];
+        let len = encode_blob_into(ValueUnit::PwmMicroseconds, n, &tracks, &mut out).unwrap();
+        prop_assert_eq!(len, out.len());
+        let blob = Blob::parse(&out).unwrap();
+        prop_assert_eq!(blob.frame_count(), n);
+        prop_assert_eq!(blob.keyframes(), spans.iter().map(|s| s.len() + 1).sum::<usize>());
+        let expected: [Vec<[i32; 3]>; 4] = std::array::from_fn(|i| direct(first[i], &spans[i]));
+        let mut player = blob.player();
+        for cycle in 0..2 {
+            for f in 0..n {
+                let (index, v) = player.next_frame();
+                prop_assert_eq!(index, f, "cycle {}", cycle);
+                for leg in 0..4 {
+                    prop_assert_eq!(&v[leg * 3..leg * 3 + 3], &expected[leg][f][..]);
+                }
+            }
+        }
+        prop_assert_eq!(blob.frame(n - 1).unwrap(), {
+            let mut v = [0; 12];
+            for leg in 0..4 { v[leg * 3..leg * 3 + 3].copy_from_slice(&expected[leg][n - 1]); }
+            v
+        });
+    }
+
+    /// Whatever the bytes, parsing never panics, and a blob that parses
+    /// plays without panicking.
+    #[test]
+    fn any_bytes_parse_or_fail_without_panic(bytes in prop::collection::vec(any::<u8>(), 0..200)) {
+        if let Ok(blob) = Blob::parse(&bytes) {
+            let mut p = blob.player();
+            for _ in 0..blob.frame_count().min(300) + 1 {
+                let _ = p.next_frame();
+            }
+        }
+        let _ = keys::decode(&bytes);
+    }
+
+    /// A real blob with one bit flipped parses or fails without panic; if
+    /// it parses, it still plays every frame within the units' range.
+    #[test]
+    fn a_flipped_bit_never_panics((n, first, spans) in tracks(), bit in 0usize..4096) {
+        let tracks: [KeyTrack<'_>; 4] = std::array::from_fn(|i| KeyTrack { first: first[i], spans: &spans[i] });
+        let mut out = vec![0u8; blob_len(&tracks)];
+        encode_blob_into(ValueUnit::PwmMicroseconds, n, &tracks, &mut out).unwrap();
+        let at = bit % (out.len() * 8);
+        out[at / 8] ^= 0x80 >> (at % 8);
+        if let Ok(blob) = Blob::parse(&out) {
+            let mut p = blob.player();
+            for _ in 0..blob.frame_count() {
+                let (_, v) = p.next_frame();
+                prop_assert!(v.iter().all(|x| (100..=3000).contains(x)));
+            }
+        }
+    }
+
+    /// The weight runs from 0 to 1 without going back, for every shape.
+    #[test]
+    fn weights_rise_from_zero_to_one(code in 0u8..9, span in 1u8..=255) {
+        let shape = Shape::from_code(code).unwrap();
+        prop_assert_eq!(weight(shape, 0, span), 0);
+        prop_assert_eq!(weight(shape, span, span), WEIGHT_ONE);
+        for t in 1..=span {
+            prop_assert!(weight(shape, t, span) >= weight(shape, t - 1, span));
+        }
+    }
+}
+
+/// The shapes are the planner's eases: smoothstep and the trapezoids at
+/// their breakpoints, to the weight's 1/65536 rounding.
+#[test]
+fn shapes_match_their_formulas() {
+    let smooth = |u: f64| u * u * (3.0 - 2.0 * u);
+    let trapezoid = |r: f64, u: f64| {
+        let peak = 1.0 / (1.0 - r);
+        if u < r {
+            peak * u * u / (2.0 * r)
+        } else if u <= 1.0 - r {
+            peak * (u - 0.5 * r)
+        } else {
+            1.0 - peak * (1.0 - u) * (1.0 - u) / (2.0 * r)
+        }
+    };
+    for span in [1u8, 2, 7, 10, 33, 255] {
+        for t in 0..=span {
+            let u = f64::from(t) / f64::from(span);
+            let w = |s| f64::from(weight(s, t, span)) / f64::from(WEIGHT_ONE);
+            let near = |a: f64, b: f64| (a - b).abs() <= 0.5 / 65536.0 + 1e-12;
+            assert!(near(w(Shape::Linear), u));
+            assert!(near(w(Shape::Accelerate), u * u));
+            assert!(near(w(Shape::Decelerate), 1.0 - (1.0 - u) * (1.0 - u)));
+            assert!(near(w(Shape::Smooth), smooth(u)), "{t}/{span}");
+            for m in 1..=5u8 {
+                assert!(
+                    near(w(Shape::Trapezoid(m)), trapezoid(f64::from(m) / 10.0, u)),
+                    "trapezoid {m}: {t}/{span}"
+                );
+            }
+        }
+    }
+    assert_eq!(Shape::from_code(9), None);
+    for code in 0..9 {
+        assert_eq!(Shape::from_code(code).unwrap().code(), code);
+    }
+}
+
+/// The bow bends the middle of a span: `bow` at w = ½, none at the ends.
+#[test]
+fn the_bow_is_the_offset_at_the_middle() {
+    assert_eq!(interpolate(Shape::Linear, 1000, 1200, 30, 5, 10), 1130);
+    assert_eq!(interpolate(Shape::Linear, 1000, 1200, -30, 5, 10), 1070);
+    assert_eq!(interpolate(Shape::Linear, 1000, 1200, 30, 0, 10), 1000);
+    assert_eq!(interpolate(Shape::Linear, 1000, 1200, 30, 10, 10), 1200);
+    // A bow of 40 at a quarter of the way: 4·¼·¾ = ¾ of it.
+    assert_eq!(interpolate(Shape::Linear, 0, 0, 40, 1, 4), 30);
+}
+
+/// The encoder refuses what the format cannot hold or the player would
+/// send out of range.
+#[test]
+fn the_encoder_refuses_bad_tracks() {
+    let span = KeySpan {
+        gap: 3,
+        shape: Shape::Linear,
+        delta: [10, 0, 0],
+        bow: [0; 3],
+    };
+    let ok = [span];
+    let tracks: [KeyTrack<'_>; 4] = std::array::from_fn(|_| KeyTrack {
+        first: [1500; 3],
+        spans: &ok,
+    });
+    let mut out = vec![0u8; 256];
+    assert!(encode_blob_into(ValueUnit::PwmMicroseconds, 4, &tracks, &mut out).is_ok());
+    // The spans end before the last frame.
+    assert!(encode_blob_into(ValueUnit::PwmMicroseconds, 5, &tracks, &mut out).is_err());
+    // A bow that sends a pulse above 3000 µs.
+    let wild = [KeySpan {
+        bow: [4000, 0, 0],
+        ..span
+    }];
+    let bad: [KeyTrack<'_>; 4] = std::array::from_fn(|_| KeyTrack {
+        first: [1500; 3],
+        spans: &wild,
+    });
+    assert!(encode_blob_into(ValueUnit::PwmMicroseconds, 4, &bad, &mut out).is_err());
+    // Too small a buffer.
+    assert!(encode_blob_into(ValueUnit::PwmMicroseconds, 4, &tracks, &mut out[..10]).is_err());
+    // A bad name in the binary table.
+    let h = EncodeHeader {
+        gait_id: 1,
+        name: "",
+        units: ValueUnit::PwmMicroseconds,
+        frame_period_us: 20_000,
+        stride_um: 0,
+        turn_urad: 0,
+        channels: std::array::from_fn(|j| j as u8),
+    };
+    assert!(keys::encode_keys_into(&h, 4, &tracks, &mut [0u8; 512]).is_err());
+    let named = EncodeHeader {
+        name: "forward",
+        ..h
+    };
+    let mut file = vec![0u8; keys::encoded_keys_len(&tracks)];
+    keys::encode_keys_into(&named, 4, &tracks, &mut file).unwrap();
+    let view = keys::decode(&file).unwrap();
+    assert_eq!(view.header.name_str(), "forward");
+    assert_eq!(view.frame(3).unwrap()[0], 1510);
+    assert_eq!(view.frame(4), None);
+}
