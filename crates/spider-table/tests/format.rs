@@ -152,11 +152,14 @@ fn names_what_is_wrong() {
     b[0] = b'X';
     assert_eq!(decode(&b), Err(BinaryError::BadMagic));
     let mut b = good.clone();
-    b[8] = 4;
+    b[8] = 5;
     assert_eq!(
         decode(&b),
-        Err(BinaryError::UnsupportedVersion { version: 4 })
+        Err(BinaryError::UnsupportedVersion { version: 5 })
     );
+    // Version 4 is a compact table, for spider_table::keys::decode.
+    b[8] = 4;
+    assert_eq!(decode(&b), Err(BinaryError::CompactTable));
     let mut b = good.clone();
     b[10] = 95;
     assert_eq!(decode(&b), Err(BinaryError::BadHeaderSize { size: 95 }));
@@ -274,14 +277,11 @@ fn a_turn_makes_version_3_and_only_version_3_carries_one() {
             field: "frame record size"
         })
     ));
-    // Version 4 is not read.
+    // Version 4 (a compact table) is not read as a table of every frame.
     let mut b = v3.clone();
     b[8] = 4;
     reseal(&mut b);
-    assert!(matches!(
-        decode(&b),
-        Err(BinaryError::UnsupportedVersion { version: 4 })
-    ));
+    assert!(matches!(decode(&b), Err(BinaryError::CompactTable)));
     let mut out = vec![0; encoded_len(3, false)];
     assert_eq!(
         encode_into(&turning, &frames, None, &mut out),
