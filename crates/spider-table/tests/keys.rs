@@ -249,3 +249,131 @@ fn the_encoder_refuses_bad_tracks() {
     assert_eq!(view.frame(3).unwrap()[0], 1510);
     assert_eq!(view.frame(4), None);
 }
+
+/// A one-frame keys table (the smallest there is) and a longer one.
+fn keys_file(frames: usize) -> Vec<u8> {
+    let spans = [KeySpan {
+        gap: (frames - 1) as u8,
+        shape: Shape::Smooth,
+        delta: [40, -20, 0],
+        bow: [3, 0, -2],
+    }];
+    let tracks: [KeyTrack<'_>; 4] = std::array::from_fn(|_| KeyTrack {
+        first: [1500, 1400, 1600],
+        spans: if frames > 1 { &spans } else { &[] },
+    });
+    let h = EncodeHeader {
+        gait_id: 1,
+        name: "forward",
+        units: ValueUnit::PwmMicroseconds,
+        frame_period_us: 20_000,
+        stride_um: 100_000,
+        turn_urad: 0,
+        channels: std::array::from_fn(|j| j as u8),
+    };
+    let mut file = vec![0u8; keys::encoded_keys_len(&tracks)];
+    let len = keys::encode_keys_into(&h, frames, &tracks, &mut file).unwrap();
+    assert_eq!(len, file.len());
+    file
+}
+
+fn reseal(b: &mut [u8]) {
+    let n = b.len() - 4;
+    let crc = spider_table::crc32(&b[..n]);
+    b[n..].copy_from_slice(&crc.to_le_bytes());
+}
+
+/// The header of a version 4 table is checked field by field, and the
+/// blob against it.
+#[test]
+fn the_keys_loader_names_what_is_wrong() {
+    use spider_table::BinaryError;
+    let one = keys_file(1);
+    assert_eq!(one.len(), 96 + 18 + 4 * 6 + 4);
+    let view = keys::decode(&one).unwrap();
+    assert_eq!(view.header.version, 4);
+    assert_eq!(view.header.frame_record_size, 0);
+    assert_eq!(view.frame(0).unwrap()[..3], [1500, 1400, 1600]);
+    let good = keys_file(20);
+    let view = keys::decode(&good).unwrap();
+    assert_eq!(view.header.frame_count, 20);
+    assert_eq!(view.header.stride_um, 100_000);
+    assert_eq!(view.blob.keyframes(), 8);
+    assert_eq!(view.frame(19).unwrap()[..3], [1540, 1380, 1600]);
+    // Too short for a header, a blob header and a CRC: 117 bytes; 118
+    // bytes get as far as the length field.
+    assert_eq!(
+        keys::decode(&good[..117]),
+        Err(BinaryError::TooShort { len: 117 })
+    );
+    assert!(matches!(
+        keys::decode(&good[..118]),
+        Err(BinaryError::LengthMismatch { actual: 118, .. })
+    ));
+    let edit = |at: usize, v: u8, seal: bool| {
+        let mut b = good.clone();
+        b[at] = v;
+        if seal {
+            reseal(&mut b);
+        }
+        keys::decode(&b).map(|v| v.header)
+    };
+    assert_eq!(edit(0, b'X', true), Err(BinaryError::BadMagic));
+    assert_eq!(
+        edit(8, 3, true),
+        Err(BinaryError::UnsupportedVersion { version: 3 })
+    );
+    assert_eq!(
+        edit(10, 95, true),
+        Err(BinaryError::BadHeaderSize { size: 95 })
+    );
+    assert!(matches!(
+        edit(12, good[12] ^ 1, true),
+        Err(BinaryError::LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        edit(18, 11, true),
+        Err(BinaryError::PayloadMismatch { joints: 11, .. })
+    ));
+    assert!(matches!(
+        edit(20, 0, true),
+        Err(BinaryError::PayloadMismatch { frames: 0, .. })
+    ));
+    assert!(matches!(
+        edit(22, 1, true),
+        Err(BinaryError::PayloadMismatch { .. })
+    ));
+    assert!(matches!(
+        edit(50, 7, false),
+        Err(BinaryError::BadChecksum { .. })
+    ));
+    assert!(matches!(
+        edit(24, 2, true),
+        Err(BinaryError::BadField { offset: 25, .. })
+    ));
+    assert!(matches!(
+        edit(26, 16, true),
+        Err(BinaryError::BadField { offset: 26, .. })
+    ));
+    assert!(matches!(edit(33, 0, true).map(|h| h.frame_period_us), Ok(p) if p != 20_000));
+    // The blob's frame count or units against the header's.
+    assert!(matches!(edit(96, 21, true), Err(BinaryError::BadKeys(_))));
+    let mut b = good.clone();
+    b[20] = 21;
+    b[96] = 21;
+    reseal(&mut b);
+    assert!(
+        matches!(keys::decode(&b), Err(BinaryError::BadKeys(_))),
+        "spans end at frame 19"
+    );
+    let err = edit(96, 21, true).unwrap_err().to_string();
+    assert!(err.starts_with("invalid keyframes"), "{err}");
+    // The frame count must fit the blob's 16 bits.
+    let mut b = good.clone();
+    b[22] = 1;
+    reseal(&mut b);
+    assert!(matches!(
+        keys::decode(&b),
+        Err(BinaryError::PayloadMismatch { frames: 65556, .. })
+    ));
+}
