@@ -143,28 +143,46 @@ impl Board {
     pub fn load(path: &Path) -> Result<Board, FileError> {
         let text = crate::io::yaml::read(path, "board file")?;
         let board: Board = crate::io::yaml::parse(&text, path)?;
-        let bad = |message: String| FileError::invalid(path, (1, 1), message);
+        // The line of a field, for the message (1:1 if it is not found).
+        let at = |key: &str| -> (u64, u64) {
+            text.lines()
+                .position(|l| l.trim_start().starts_with(&format!("{key}:")))
+                .map_or((1, 1), |i| (i as u64 + 1, 1))
+        };
+        let bad = |key: &str, message: String| FileError::invalid(path, at(key), message);
         if board.name.is_empty() {
-            return Err(bad("name must not be empty".into()));
+            return Err(bad("name", "name must not be empty".into()));
         }
         if board.capacity_bytes == 0 {
-            return Err(bad("capacity_bytes must be above 0".into()));
+            return Err(bad(
+                "capacity_bytes",
+                "capacity_bytes must be above 0".into(),
+            ));
         }
         if board.reserve_bytes >= board.capacity_bytes {
-            return Err(bad(format!(
-                "reserve_bytes ({}) must be less than capacity_bytes ({})",
-                board.reserve_bytes, board.capacity_bytes
-            )));
+            return Err(bad(
+                "reserve_bytes",
+                format!(
+                    "reserve_bytes ({}) must be less than capacity_bytes ({})",
+                    board.reserve_bytes, board.capacity_bytes
+                ),
+            ));
         }
         for f in &board.formats {
             if !Format::EVERY.iter().any(|x| x.name() == f) {
-                return Err(bad(format!(
-                    "unknown format '{f}' in formats (expected csv, json, c, bin, keys-h or keys-bin)"
-                )));
+                return Err(bad(
+                    "formats",
+                    format!(
+                        "unknown format '{f}' in formats (expected csv, json, c, bin, keys-h or keys-bin)"
+                    ),
+                ));
             }
         }
         if board.formats.is_empty() {
-            return Err(bad("formats must name at least one format".into()));
+            return Err(bad(
+                "formats",
+                "formats must name at least one format".into(),
+            ));
         }
         Ok(board)
     }

@@ -140,15 +140,21 @@ static inline uint32_t spider_keys_weight(uint8_t shape, uint8_t t, uint8_t span
  *   w = spider_keys_weight(shape, t, span)
  *   v = from + round((to - from) * w / 65536) + round(bow * 4w(65536 - w) / 2^32)
  * each division rounding halves away from zero. */
-static inline int32_t spider_interpolate(uint8_t shape, int32_t from, int32_t to, int32_t bow,
-                                         uint8_t t, uint8_t span)
+static inline int32_t spider_interpolate_weighted_(uint32_t weight, int32_t from, int32_t to,
+                                                   int32_t bow)
 {
-    int64_t w = (int64_t)spider_keys_weight(shape, t, span);
+    int64_t w = (int64_t)weight;
     int64_t one = 65536;
     int64_t line = spider_keys_div_round_(((int64_t)to - (int64_t)from) * w, one);
     int64_t hump = 4 * w * (one - w);
     int64_t arc = spider_keys_div_round_((int64_t)bow * hump, one * one);
     return (int32_t)((int64_t)from + line + arc);
+}
+
+static inline int32_t spider_interpolate(uint8_t shape, int32_t from, int32_t to, int32_t bow,
+                                         uint8_t t, uint8_t span)
+{
+    return spider_interpolate_weighted_(spider_keys_weight(shape, t, span), from, to, bow);
 }
 
 /* Reads `count` bits (at most 31) of leg `leg`'s stream, most significant
@@ -310,6 +316,7 @@ static inline int32_t spider_keys_next(spider_keys_player *p, int32_t values[12]
     for (leg = 0; leg < 4; ++leg) {
         spider_keys_track *t = &p->leg[leg];
         uint8_t step;
+        uint32_t w;
         if (t->gap != 0u && f == (uint16_t)(t->from_frame + t->gap)) {
             for (j = 0; j < 3; ++j) {
                 t->from[j] += t->delta[j];
@@ -324,9 +331,11 @@ static inline int32_t spider_keys_next(spider_keys_player *p, int32_t values[12]
             }
         }
         step = (uint8_t)(f - t->from_frame);
+        /* One weight for the leg's three joints. */
+        w = spider_keys_weight(t->shape, step, t->gap);
         for (j = 0; j < 3; ++j) {
-            values[leg * 3u + j] = spider_interpolate(t->shape, t->from[j], t->from[j] + t->delta[j],
-                                                      t->bow[j], step, t->gap);
+            values[leg * 3u + j] =
+                spider_interpolate_weighted_(w, t->from[j], t->from[j] + t->delta[j], t->bow[j]);
         }
     }
     p->frame = (uint16_t)(f + 1u);
