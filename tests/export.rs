@@ -52,6 +52,7 @@ fn options(out: &Path, units: Units) -> ExportOptions {
         formats: Format::ALL.to_vec(),
         units,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
@@ -142,7 +143,7 @@ fn binary_frame_records_match_the_gait_table() {
     for g in shipped() {
         let table = gait::plan(&robot, &g.spec).unwrap();
         let enc = spider_kit::export::encode(&robot, &table, Units::PwmMicroseconds).unwrap();
-        let bytes = spider_kit::export::exporter(Format::Binary, b',')
+        let bytes = spider_kit::export::exporter(Format::Binary, b',', false)
             .serialize(&enc)
             .unwrap();
         let view = decode(&bytes).unwrap();

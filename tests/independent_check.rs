@@ -43,6 +43,7 @@ fn export_shipped(dir: &Path) -> Exported {
         formats: vec![Format::Json, Format::Binary],
         units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,

@@ -35,6 +35,7 @@ fn options(out: &Path, formats: Vec<Format>) -> ExportOptions {
         formats,
         units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,
@@ -384,4 +385,25 @@ fn a_damaged_keys_table_is_refused() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("compact keyframe table"), "{err}");
+}
+
+/// docs/controller.md shows the firmware loop as an excerpt of the tested
+/// Arduino player, so the two cannot drift apart.
+#[test]
+fn the_controller_doc_quotes_the_tested_arduino_player() {
+    let doc = std::fs::read_to_string(root().join("docs/controller.md")).unwrap();
+    let at = doc
+        .find("### The same loop in firmware (Arduino Uno)")
+        .expect("the section");
+    let start = doc[at..].find("```c\n").unwrap() + at + 5;
+    let end = doc[start..].find("\n```").unwrap() + start;
+    let excerpt = &doc[start..end];
+    assert!(excerpt.lines().count() > 20, "{excerpt}");
+    let source =
+        std::fs::read_to_string(root().join("examples/arduino/spider_player/spider_player.c"))
+            .unwrap();
+    assert!(
+        source.contains(excerpt),
+        "docs/controller.md quotes code that is not in spider_player.c"
+    );
 }

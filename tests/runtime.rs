@@ -58,6 +58,7 @@ fn export_into(dir: &Path, units: Units) {
         formats: vec![Format::Binary, Format::CHeader],
         units,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,

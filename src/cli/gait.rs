@@ -83,9 +83,14 @@ struct ExportArgs {
     /// Units of the CSV, C header and binary values (JSON always has degrees and pwm_us).
     #[arg(long, value_enum, default_value_t = ExportUnits::Pwm)]
     units: ExportUnits,
-    /// CSV delimiter.
+    /// CSV delimiter (tab writes NAME.tsv).
     #[arg(long, value_enum, default_value_t = Delimiter::Comma)]
     delimiter: Delimiter,
+    /// CSV form: labels (a header row, phase names) or numeric (no header
+    /// row, phase codes 1-5: a 2-D numeric array for LabVIEW's Read
+    /// Delimited Spreadsheet).
+    #[arg(long, value_enum, default_value_t = CsvForm::Labels)]
+    csv_form: CsvForm,
     /// Frames per swing for every gait (overrides the gait files; 3 to 1000).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(3..=1000))]
     frames_per_swing: Option<u32>,
@@ -188,6 +193,14 @@ enum ExportFormat {
     /// Compact keyframe table as a binary table (format version 4).
     #[value(name = "keys-bin")]
     KeysBin,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CsvForm {
+    /// A header row, phases by name.
+    Labels,
+    /// No header row, phases by code (1 sway, 2 lift, 3 carry, 4 place, 5 push).
+    Numeric,
 }
 
 /// `--max-error-mm`: a positive number of millimetres.
@@ -320,7 +333,7 @@ fn generate(robot: &Robot, a: &GenerateArgs, out: &mut String) -> Result<(), Cli
         TableFormat::Table => write_table_text(&table, out),
         TableFormat::Csv => {
             let enc = crate::export::encode(robot, &table, ValueUnit::CentiDegrees)?;
-            let bytes = crate::export::exporter(Format::Csv, b',').serialize(&enc)?;
+            let bytes = crate::export::exporter(Format::Csv, b',', false).serialize(&enc)?;
             out.push_str(&String::from_utf8_lossy(&bytes));
         }
         TableFormat::Json => {
@@ -449,6 +462,7 @@ impl ExportArgs {
                 Delimiter::Comma => b',',
                 Delimiter::Tab => b'\t',
             },
+            csv_numeric: self.csv_form == CsvForm::Numeric,
             frames_per_swing: self.frames_per_swing,
             force: self.force,
             budget_bytes: self.budget,

@@ -1,6 +1,7 @@
 //! CSV: one row per frame, `frame,time_ms,phase,leg,L11,…,L43`, in the
 //! chosen units; readable by LabVIEW's Read Delimited Spreadsheet and by
 //! spreadsheets. `leg` is the swinging leg's number, 0 when none swings.
+//! The numeric form has no header row and the phase as its code.
 
 use super::{EncodedTable, ExportError, Exporter, Format};
 use crate::robot::LegId;
@@ -10,6 +11,10 @@ use spider_table::ValueUnit;
 pub struct CsvExporter {
     /// Field delimiter.
     pub delimiter: u8,
+    /// The numeric form (`--csv-form numeric`): no header row, the phase
+    /// as its code (1 sway, 2 lift, 3 carry, 4 place, 5 push), so that
+    /// LabVIEW's Read Delimited Spreadsheet reads a 2-D numeric array.
+    pub numeric: bool,
 }
 
 /// An encoded value as exact decimal text: µs as integers, hundredths of a
@@ -49,12 +54,18 @@ impl Exporter for CsvExporter {
             gait: t.table.gait_name.clone(),
             message: e.to_string(),
         };
-        w.write_record(&header).map_err(io)?;
+        if !self.numeric {
+            w.write_record(&header).map_err(io)?;
+        }
         for (f, values) in t.table.frames.iter().zip(&t.values) {
             let mut row = vec![
                 f.index.to_string(),
                 format!("{:.3}", f.time_ms),
-                f.phase.name().to_string(),
+                if self.numeric {
+                    f.phase.code().to_string()
+                } else {
+                    f.phase.name().to_string()
+                },
                 f.swing_leg.map(|l| l.number()).unwrap_or(0).to_string(),
             ];
             row.extend(values.iter().map(|&v| value_text(t.units, v)));

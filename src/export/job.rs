@@ -31,8 +31,10 @@ pub struct ExportOptions {
     pub formats: Vec<Format>,
     /// Units of CSV, C header and binary values.
     pub units: ValueUnit,
-    /// CSV delimiter.
+    /// CSV delimiter (a tab writes `.tsv` files).
     pub delimiter: u8,
+    /// The CSV's numeric form: no header row, phases as codes.
+    pub csv_numeric: bool,
     /// Override of every gait's `frames.swing`.
     pub frames_per_swing: Option<u32>,
     /// Export gaits that fail their check, recording the failures.
@@ -469,7 +471,7 @@ fn serialise(
         } = quantisation(robot, &enc);
         let mut files = Vec::new();
         for &format in formats {
-            let ex = exporter(format, opts.delimiter);
+            let ex = exporter(format, opts.delimiter, opts.csv_numeric);
             let bytes = ex.serialize(&enc)?;
             let payload = ex.payload_bytes(&enc);
             if let (Some(budget), Format::Binary | Format::CHeader) = (opts.budget_bytes, format) {
@@ -482,7 +484,13 @@ fn serialise(
                     });
                 }
             }
-            let file = format!("{dir}{name}.{}", format.extension());
+            // Tab-separated values are named so (LabVIEW and spreadsheets
+            // open a .tsv as tab-separated).
+            let extension = match (format, opts.delimiter) {
+                (Format::Csv, b'\t') => "tsv",
+                _ => format.extension(),
+            };
+            let file = format!("{dir}{name}.{extension}");
             files.push(FileRecord {
                 path: file.clone(),
                 format: format.name(),

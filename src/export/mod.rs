@@ -351,10 +351,11 @@ pub trait Exporter {
     fn payload_bytes(&self, table: &EncodedTable<'_>) -> usize;
 }
 
-/// The exporter for a format.
-pub fn exporter(format: Format, delimiter: u8) -> Box<dyn Exporter> {
+/// The exporter for a format; `delimiter` and `numeric` are the CSV's
+/// (see [`csv::CsvExporter`]).
+pub fn exporter(format: Format, delimiter: u8, numeric: bool) -> Box<dyn Exporter> {
     match format {
-        Format::Csv => Box::new(csv::CsvExporter { delimiter }),
+        Format::Csv => Box::new(csv::CsvExporter { delimiter, numeric }),
         Format::Json => Box::new(json::JsonExporter),
         Format::CHeader => Box::new(c_header::CHeaderExporter),
         Format::Binary => Box::new(binary::BinaryExporter),

@@ -141,8 +141,9 @@ fn export_options_choose_gaits_formats_units_and_delimiter() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["left.bin", "left.csv", "manifest.json"]);
-    let csv = std::fs::read_to_string(dir.path().join("left.csv")).unwrap();
+    // Tab-separated values are named .tsv.
+    assert_eq!(names, ["left.bin", "left.tsv", "manifest.json"]);
+    let csv = std::fs::read_to_string(dir.path().join("left.tsv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert_eq!(
         header,
@@ -165,6 +166,133 @@ fn export_options_choose_gaits_formats_units_and_delimiter() {
     assert!(text.contains("valid spider-kit gait table"), "{text}");
     assert!(text.contains("gait        left (id 3)"), "{text}");
     assert!(text.contains("units       centideg"), "{text}");
+}
+
+/// `--csv-form numeric`: no header row and phase codes, every field a
+/// number (what LabVIEW's Read Delimited Spreadsheet reads into a 2-D
+/// array); the same integers as the labelled form.
+#[test]
+fn the_numeric_csv_form_is_all_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let export = |form: &str, out: &std::path::Path| {
+        let o = spider_gait()
+            .args([
+                "export",
+                "--no-plots",
+                "--no-transitions",
+                "--gaits",
+                "forward",
+            ])
+            .args(["--format", "csv", "--csv-form", form, "--out"])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        std::fs::read_to_string(out.join("forward.csv")).unwrap()
+    };
+    let numeric = export("numeric", &dir.path().join("n"));
+    let labels = export("labels", &dir.path().join("l"));
+    assert_eq!(numeric.lines().count() + 1, labels.lines().count());
+    for (n, l) in numeric.lines().zip(labels.lines().skip(1)) {
+        let n: Vec<&str> = n.split(',').collect();
+        let l: Vec<&str> = l.split(',').collect();
+        assert!(n.iter().all(|x| x.parse::<f64>().is_ok()), "{n:?}");
+        let code = ["sway", "lift", "carry", "place", "push"]
+            .iter()
+            .position(|p| *p == l[2])
+            .unwrap()
+            + 1;
+        assert_eq!(n[2], code.to_string());
+        assert_eq!((&n[..2], &n[3..]), (&l[..2], &l[3..]));
+    }
+}
+
+/// `--board`: a set that fits is written with its report; one that does
+/// not is refused with status 1, nothing written, and a line saying what
+/// would fit; an unknown board or a bad board file is a usage error.
+#[test]
+fn the_board_check_reports_and_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], out: &std::path::Path| {
+        spider_gait()
+            .args([
+                "export",
+                "--no-plots",
+                "--no-transitions",
+                "--gaits",
+                "forward",
+            ])
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let fits = dir.path().join("fits");
+    let o = run(&["--format", "keys-h", "--board", "uno"], &fits);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("board uno: keys-h tables 582 bytes of 15872 left for tables"),
+        "{text}"
+    );
+    assert!(fits.join("forward.keys.h").is_file() && fits.join("spider_keys.h").is_file());
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(fits.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["board"]["formats"][0]["bytes"], 582);
+    assert_eq!(manifest["gaits"][0]["keyframes"]["bytes"], 570);
+    // The six gaits' full tables do not fit an Uno; their compact ones do.
+    let full = dir.path().join("full");
+    let o = spider_gait()
+        .args([
+            "export",
+            "--no-plots",
+            "--no-transitions",
+            "--format",
+            "c,bin",
+        ])
+        .args(["--board", "uno", "--out"])
+        .arg(&full)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("board 'uno': the c tables need"), "{err}");
+    assert!(err.contains("the compact keyframe tables need"), "{err}");
+    assert!(err.contains("the bin tables need 69760 bytes"), "{err}");
+    assert!(err.ends_with("nothing was written\n"), "{err}");
+    assert!(!full.exists());
+    let o = run(&["--board", "arduino-zero"], &full);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(
+            "unknown board 'arduino-zero' (known: uno, nano, mega2560, esp32, rp2040, sbrio"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let board = crate::common::write(
+        dir.path(),
+        "tiny.yaml",
+        "name: tiny\ndescription: a test\ntable_memory: flash\ncapacity_bytes: 1000\nsram_bytes: 100\nreserve_bytes: 2000\nformats: [keys-h]\n",
+    );
+    let o = run(&["--board", board.to_str().unwrap()], &full);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(
+            "tiny.yaml:6:1: reserve_bytes (2000) must be less than capacity_bytes (1000)"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["--max-error-mm", "0"], &full);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("'0' is not a positive number of millimetres"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
