@@ -368,6 +368,12 @@ fn the_keys_loader_names_what_is_wrong() {
     );
     let err = edit(96, 21, true).unwrap_err().to_string();
     assert!(err.starts_with("invalid keyframes"), "{err}");
+    // 65535 frames is the most the blob can count: the header passes, the
+    // blob (20 frames) does not match it.
+    let mut b = good.clone();
+    b[20..24].copy_from_slice(&65535u32.to_le_bytes());
+    reseal(&mut b);
+    assert!(matches!(keys::decode(&b), Err(BinaryError::BadKeys(_))));
     // The frame count must fit the blob's 16 bits.
     let mut b = good.clone();
     b[22] = 1;
