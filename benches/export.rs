@@ -23,6 +23,7 @@ fn default_export(c: &mut Criterion) {
         formats: Format::ALL.to_vec(),
         units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,

@@ -26,6 +26,7 @@ fn runtime(c: &mut Criterion) {
         formats: vec![Format::Binary],
         units: ValueUnit::PwmMicroseconds,
         delimiter: b',',
+        csv_numeric: false,
         frames_per_swing: None,
         force: false,
         budget_bytes: None,

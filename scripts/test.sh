@@ -6,6 +6,9 @@
 # Needed outside Cargo:
 #   cc                           the C-header and controller-loop tests (gcc)
 #   avr-gcc, avr-libc, avr-nm    the AVR flash test (gcc-avr, avr-libc, binutils-avr)
+#   the Arduino AVR core, arduino-builder, simavr, arm-none-eabi-gcc
+#                                the Arduino player test (tests/arduino.rs);
+#                                scripts/arduino.sh installs them itself
 #   python3 with venv, mujoco    the MuJoCo cross-check of `spider-run physics`
 #                                (python3-venv from apt; mujoco from PyPI into
 #                                .venv-mujoco, pinned below)

@@ -2,6 +2,8 @@
 //! exactly, the interpolation rule's properties, and no input makes the
 //! parser or the player panic.
 
+#![allow(clippy::needless_range_loop)] // frames and legs index parallel arrays
+
 use proptest::prelude::*;
 use spider_table::keyframe::{Shape, WEIGHT_ONE, interpolate, weight};
 use spider_table::keys::{self, Blob, KeySpan, KeyTrack, blob_len, encode_blob_into};
