@@ -9,6 +9,9 @@
 //!   the validating loader [`decode`] that returns a borrowed
 //!   [`TableView`], and the encoder [`encode_into`] that writes into a
 //!   caller's buffer;
+//! - [`keyframe`] and [`keys`]: compact keyframe tables (format version 4
+//!   and the keys blob of the `.keys.h` headers): the interpolation rule,
+//!   the encoder, the validating parser and the frame-by-frame player;
 //! - [`ids`]: gait ids and table names (`forward` = 1, `A-to-B` =
 //!   256·a + b);
 //! - [`playable`]: what a controller needs of a table beyond a valid file
