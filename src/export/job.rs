@@ -461,9 +461,13 @@ fn serialise(
         let name = &table.gait_name;
         progress(&format!("{name}: encoding"));
         let mut enc = encode(robot, table, opts.units)?;
-        if formats.iter().any(|f| f.is_keys()) || opts.board.is_some() {
+        if formats.iter().any(|f| f.is_keys()) {
             progress(&format!("{name}: choosing keyframes"));
             enc.keys = Some(encode_keys(robot, &enc, opts.max_error_mm)?);
+        } else if opts.board.is_some() {
+            // Only for the board report's advice: no compact form, no advice.
+            progress(&format!("{name}: choosing keyframes for the board report"));
+            enc.keys = encode_keys(robot, &enc, opts.max_error_mm).ok();
         }
         let Quantisation {
             max_joint_error_deg,
