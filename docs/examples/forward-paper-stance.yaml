@@ -14,7 +14,7 @@ swing_order: [1, 3, 4, 2]
 # travel direction (the paper's front 3/4 / rear 3/4 rule) ...
 reach_fraction: 0.75
 # ... after keeping 30 mm from both ends of the segment: room for the body
-# sway and no servo parked at full stretch or at a joint limit.
+# sway, and no leg at full stretch.
 reach_clearance_mm: 30
 stance_height_mm: -110
 lift_height_mm: 40
