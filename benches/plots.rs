@@ -1,5 +1,7 @@
-//! Rendering every plot of the default export: the four shipped gaits, 16
-//! charts each in PNG and SVG at 1000×700, and one animated GIF each.
+//! Rendering every plot of the main job (`spider-gait export`): the six
+//! shipped gaits, 8 charts each in PNG and SVG at 1000×700, and one
+//! animated GIF each (640×320, one GIF frame per table frame). Issue 18's
+//! target: all of it under 1 s; each GIF under 500 KB (printed).
 //!
 //! Run: `cargo bench --bench plots`.
 
@@ -12,7 +14,7 @@ use spider_kit::{gait, robot};
 fn plots(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let robot = robot::load(&root.join("robots/spider.yaml")).expect("shipped robot");
-    let tables: Vec<_> = ["backward", "forward", "left", "right"]
+    let tables: Vec<_> = spider_table::ids::KNOWN_GAITS
         .iter()
         .map(|n| {
             let spec = gait::load(&root.join("gaits").join(format!("{n}.yaml"))).expect("gait");
@@ -24,11 +26,16 @@ fn plots(c: &mut Criterion) {
     group.sample_size(10);
     for (label, formats, animation) in [
         (
-            "charts png+svg (4 gaits x 8 charts x 2 formats)",
+            "main job: charts png+svg and gifs (6 gaits)",
+            vec![PlotFormat::Png, PlotFormat::Svg],
+            true,
+        ),
+        (
+            "charts png+svg (6 gaits x 8 charts x 2 formats)",
             vec![PlotFormat::Png, PlotFormat::Svg],
             false,
         ),
-        ("animated gif (4 gaits)", vec![], true),
+        ("animated gifs (6 gaits)", vec![], true),
     ] {
         let opts = PlotOptions {
             formats,
@@ -44,6 +51,20 @@ fn plots(c: &mut Criterion) {
         });
     }
     group.finish();
+    for t in &tables {
+        let gif = out.path().join(format!("{}.gif", t.gait_name));
+        let bytes = std::fs::metadata(&gif).map_or(0, |m| m.len());
+        println!(
+            "{}.gif: {} frames, {bytes} bytes{}",
+            t.gait_name,
+            t.frames.len(),
+            if bytes < 500_000 {
+                ""
+            } else {
+                " (over 500 KB)"
+            }
+        );
+    }
 }
 
 criterion_group!(benches, plots);

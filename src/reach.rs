@@ -233,6 +233,9 @@ pub struct WorkspaceMap {
     /// The region's edges where one joint sits at a limit, labelled like
     /// `q2 = -80°`.
     pub limit_curves: Vec<(String, Vec<(f64, f64)>)>,
+    /// How many tibia angles each femur angle has in `points` (the
+    /// grid's row length: `points[i * q3_samples + k]`).
+    pub q3_samples: usize,
     /// The femur joint (r, z).
     pub femur_joint: (f64, f64),
     /// L2 + L3 (mm).
@@ -285,6 +288,7 @@ pub fn workspace_map(robot: &Robot, leg: LegId, step_deg: f64) -> WorkspaceMap {
         ),
     ];
     WorkspaceMap {
+        q3_samples: span(2).count(),
         leg,
         points,
         limit_curves,

@@ -134,11 +134,11 @@ fn svgs_parse_and_name_the_joints_and_axes() {
             let doc = roxmltree::Document::parse(&svg)
                 .unwrap_or_else(|e| panic!("{g} leg{}: {e}", leg.number()));
             let words: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
-            for j in 1..=3 {
-                let name = leg.joint_name(j);
+            for (j, part) in (1..=3).zip(["coxa", "femur", "tibia"]) {
+                let key = format!("{} ({part})", leg.joint_name(j));
                 assert!(
-                    words.iter().any(|w| w.trim() == name),
-                    "{g} leg{}: legend {name}",
+                    words.iter().any(|w| w.trim() == key),
+                    "{g} leg{}: legend {key}",
                     leg.number()
                 );
             }
@@ -165,17 +165,104 @@ fn svgs_parse_and_name_the_joints_and_axes() {
             .filter_map(|n| n.text())
             .map(str::trim)
             .collect();
-        for leg in LegId::ALL {
-            for j in 1..=3 {
-                let name = leg.joint_name(j);
-                assert!(words.contains(&name.as_str()), "{g} 2x2: {name}");
-            }
+        // The paper's order (Figs. 7-10: Leg1 FR, Leg2 FL, Leg3 BL, Leg4
+        // BR), each panel naming its joints, one legend for the three.
+        let mut panels: Vec<&str> = words
+            .iter()
+            .copied()
+            .filter(|w| w.starts_with("Fig. "))
+            .collect();
+        // An element and its text node both carry the text.
+        panels.dedup();
+        assert_eq!(panels.len(), 4, "{g} 2x2: {panels:?}");
+        for (k, (panel, leg)) in panels.iter().zip(LegId::ALL).enumerate() {
+            let n = leg.number();
+            assert!(
+                panel.starts_with(&format!("Fig. {}: {leg}", 7 + k)),
+                "{g}: {panel}"
+            );
+            assert!(panel.ends_with(&format!("(L{n}1-L{n}3)")), "{g}: {panel}");
+        }
+        for key in ["Li1 (coxa)", "Li2 (femur)", "Li3 (tibia)"] {
+            assert!(words.contains(&key), "{g} 2x2: {key}");
         }
         for stem in ["margin", "feet-top", "swing-side"] {
             roxmltree::Document::parse(&text(stem)).unwrap_or_else(|e| panic!("{g}-{stem}: {e}"));
         }
-        assert!(text("margin").contains("stability margin (mm)"));
+        assert!(text("margin").contains("margin (mm)"));
+        assert!(text("margin").contains("near the minimum"));
         assert!(text("margin").contains("required minimum"));
+    }
+}
+
+/// The GIF's frames as whole RGB images, composed as a viewer does
+/// (each frame's rectangle over the last, transparent pixels kept).
+fn composed_gif_frames(path: &Path) -> (u32, u32, Vec<Vec<u8>>) {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::Indexed);
+    let mut d = options
+        .read_info(std::fs::File::open(path).unwrap())
+        .unwrap();
+    let (w, h) = (u32::from(d.width()), u32::from(d.height()));
+    let palette = d.global_palette().unwrap().to_vec();
+    let mut canvas = vec![255u8; (w * h * 3) as usize];
+    let mut out = Vec::new();
+    while let Some(f) = d.read_next_frame().unwrap() {
+        assert_eq!(f.dispose, gif::DisposalMethod::Keep);
+        for y in 0..usize::from(f.height) {
+            for x in 0..usize::from(f.width) {
+                let i = f.buffer[y * usize::from(f.width) + x];
+                if Some(i) == f.transparent {
+                    continue;
+                }
+                let at = ((usize::from(f.top) + y) * w as usize + usize::from(f.left) + x) * 3;
+                canvas[at..at + 3]
+                    .copy_from_slice(&palette[usize::from(i) * 3..usize::from(i) * 3 + 3]);
+            }
+        }
+        out.push(canvas.clone());
+    }
+    (w, h, out)
+}
+
+#[test]
+fn every_gif_frame_shows_its_table_frame_and_the_gifs_stay_under_500_kb() {
+    // Each GIF frame stores only what changed: composed, frame k must be
+    // the still of frame k (drawn whole), up to the palette's rounding
+    // (half a step of the 6-level colour cube).
+    let (dir, _) = &*PLOTS;
+    let table = &TABLES[1];
+    let gif_path = dir.path().join(format!("{}.gif", table.gait_name));
+    let (w, h, frames) = composed_gif_frames(&gif_path);
+    assert_eq!(frames.len(), table.frames.len());
+    assert_eq!((w, h), plot::animation_size(SIZE));
+    let n = table.frames.len();
+    for k in [0, 1, 99, n / 2, n - 1] {
+        let still = dir.path().join(format!("still-{k}.png"));
+        plot::animation_still(&ROBOT, table, k, &still, (w, h)).unwrap();
+        let (sw, sh, rgb, color) = decode_png(&still);
+        assert_eq!((sw, sh, color), (w, h, png::ColorType::Rgb));
+        let worst = rgb
+            .iter()
+            .zip(&frames[k])
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap();
+        assert!(
+            worst <= 26,
+            "frame {k}: a pixel is {worst} levels off its still"
+        );
+        if k > 0 {
+            assert_ne!(frames[k], frames[k - 1], "frame {k} shows a change");
+        }
+    }
+    // At the size the main job draws (1000x700 asked: 640x320).
+    let big = tempfile::tempdir().unwrap();
+    for table in TABLES.iter() {
+        let path = big.path().join("a.gif");
+        plot::gait_animation(&ROBOT, table, &path, plot::animation_size((1000, 700))).unwrap();
+        let bytes = std::fs::metadata(&path).unwrap().len();
+        assert!(bytes < 500_000, "{}.gif: {bytes} bytes", table.gait_name);
     }
 }
 

@@ -1,32 +1,48 @@
 //! The animated GIF of a cycle: the robot from above (legs, support
 //! polygon, centre of mass) and from the side, one GIF frame per table
-//! frame.
+//! frame, with axes in millimetres and a legend strip of its own.
+//!
+//! What does not move (axes, labels, the body, the ground, the legend) is
+//! drawn once; each frame draws only the moving parts over a copy of it.
+//! A GIF frame stores only the rectangle that changed since the frame
+//! before, with the unchanged pixels in it transparent, and the frames are
+//! drawn and compressed on every core: the bytes do not depend on how
+//! many there are.
+
+use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 
-use plotters::style::FontStyle;
-
-use super::chart::{DrawResult, LEG_COLORS, equal_aspect, err, range_of};
-use super::{PlotError, register_fonts};
+use super::chart::{
+    Chart, Chart2d, DrawResult, LEG_COLORS, equal_aspect, err, fitted_font, range_of, tick_label,
+};
+use super::{PlotError, PlotFormat, register_fonts};
 use crate::io::write_atomic;
-use crate::robot::Robot;
+use crate::robot::{LegId, Robot};
 use crate::table::{GaitTable, TableFrame};
 
 /// The animation is drawn at most 900 pixels wide, twice as wide as high,
 /// to keep the GIF small.
 pub fn animation_size((w, _): (u32, u32)) -> (u32, u32) {
-    let w = w.min(900);
+    let w = w.clamp(320, 640);
     (w, w / 2)
 }
+
+/// Height of the title strip and of the legend strip, pixels.
+const TITLE_PX: u32 = 30;
+const LEGEND_PX: u32 = 24;
+/// Panel captions, pixels.
+const CAPTION_PX: u32 = 18;
+/// The palette index left free for transparent pixels.
+const TRANSPARENT: u8 = 255;
 
 /// An animated GIF of the cycle, one GIF frame per table frame: the robot
 /// from above (body frame: legs, support polygon, CoM projection) and from
 /// the side.
 ///
 /// Frames are drawn into RGB buffers and mapped onto a fixed palette (a
-/// 6×6×6 colour cube and 40 greys) instead of a per-frame quantiser: fast,
+/// 6×6×6 colour cube and 39 greys) instead of a per-frame quantiser: fast,
 /// deterministic, and plenty for line drawings.
 pub fn gait_animation(
     robot: &Robot,
@@ -39,62 +55,188 @@ pub fn gait_animation(
         path: path.to_path_buf(),
         message,
     };
-    let (w, h) = size;
-    let (w16, h16) = (
-        u16::try_from(w).map_err(|_| draw_err("width above 65535".into()))?,
-        u16::try_from(h).map_err(|_| draw_err("height above 65535".into()))?,
-    );
-    let palette = gif_palette();
-    let mut bytes = Vec::new();
-    {
-        let mut encoder = gif::Encoder::new(&mut bytes, w16, h16, &palette)
-            .map_err(err)
-            .map_err(draw_err)?;
-        encoder
-            .set_repeat(gif::Repeat::Infinite)
-            .map_err(err)
-            .map_err(draw_err)?;
-        let delay_cs = (table.frame_period_ms / 10.0).round().clamp(2.0, 65535.0) as u16;
-        // Fixed axes for the whole cycle.
-        let all = table
-            .frames
-            .iter()
-            .flat_map(|f| f.skeleton_body_mm.iter().flatten().flatten());
-        let xs: Vec<f64> = all.clone().map(|p| p.x).collect();
-        let ys: Vec<f64> = all.clone().map(|p| p.y).collect();
-        let zs: Vec<f64> = all.map(|p| p.z).collect();
-        // The side view looks across the travel direction (across the
-        // body's x axis when turning in place).
-        let mut d = nalgebra::Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
-        if d.norm() == 0.0 {
-            d = nalgebra::Vector3::x();
-        }
-        let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
-        for f in &table.frames {
-            {
-                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-                root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;
-                draw_animation_frame(robot, table, f, &root, (&xs, &ys, &zs), &d)
-                    .map_err(draw_err)?;
-                root.present().map_err(|e| draw_err(e.to_string()))?;
-            }
-            let frame = gif::Frame {
-                width: w16,
-                height: h16,
-                delay: delay_cs,
-                buffer: std::borrow::Cow::Owned(rgb.chunks_exact(3).map(palette_index).collect()),
-                ..gif::Frame::default()
-            };
-            encoder.write_frame(&frame).map_err(err).map_err(draw_err)?;
-        }
-    }
+    let bytes = encode_gif(robot, table, size).map_err(draw_err)?;
     write_atomic(path, &bytes).map_err(|source| PlotError::Write {
         path: path.to_path_buf(),
         source,
     })
 }
 
-/// 216 colours of a 6×6×6 cube, then 40 greys: 256 RGB triples.
+/// Frame `index` of the animation as a PNG still, `size` pixels.
+pub fn animation_still(
+    robot: &Robot,
+    table: &GaitTable,
+    index: usize,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    register_fonts();
+    let draw_err = |message: String| PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    };
+    let f = table
+        .frames
+        .get(index)
+        .ok_or_else(|| draw_err(format!("no frame {index} in {} frames", table.frames.len())))?;
+    let scene = Scene::new(robot, table, size);
+    super::chart::save_as(&Still { scene, f }, path, PlotFormat::Png, size)
+}
+
+/// One frame of the animation as a chart.
+struct Still<'a> {
+    scene: Scene<'a>,
+    f: &'a TableFrame,
+}
+
+impl Chart for Still<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
+        self.scene.draw_static(area)?;
+        self.scene.draw_moving(area, self.f)
+    }
+}
+
+/// The whole GIF in memory.
+fn encode_gif(robot: &Robot, table: &GaitTable, size: (u32, u32)) -> Result<Vec<u8>, String> {
+    let (w, h) = size;
+    let w16 = u16::try_from(w).map_err(|_| "width above 65535".to_string())?;
+    let h16 = u16::try_from(h).map_err(|_| "height above 65535".to_string())?;
+    let scene = Scene::new(robot, table, size);
+    let background = scene.background()?;
+    let delay_cs = (table.frame_period_ms / 10.0).round().clamp(2.0, 65535.0) as u16;
+    let n = table.frames.len();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .clamp(1, 8)
+        .min(n.max(1));
+    let chunk = n.div_ceil(threads.max(1)).max(1);
+    // Each worker draws its frames (and the one before its first, to know
+    // what changed) and compresses them.
+    let parts: Vec<Result<Vec<gif::Frame<'static>>, String>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..n)
+            .step_by(chunk)
+            .map(|first| {
+                let (scene, background) = (&scene, &background);
+                s.spawn(move || {
+                    let last = (first + chunk).min(n);
+                    let mut rgb = background.clone();
+                    let mut render = |k: usize| -> Result<Vec<u8>, String> {
+                        rgb.copy_from_slice(background);
+                        scene.draw_frame(&mut rgb, &scene.table.frames[k])?;
+                        Ok(rgb.clone())
+                    };
+                    let mut before = if first == 0 {
+                        None
+                    } else {
+                        Some(render(first - 1)?)
+                    };
+                    let mut frames = Vec::with_capacity(last - first);
+                    for k in first..last {
+                        let now = render(k)?;
+                        let mut frame = changed_part(before.as_deref(), &now, (w16, h16));
+                        frame.delay = delay_cs;
+                        frame.make_lzw_pre_encoded();
+                        frames.push(frame);
+                        before = Some(now);
+                    }
+                    Ok(frames)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a drawing thread failed".to_string()))
+            })
+            .collect()
+    });
+    let mut bytes = Vec::new();
+    {
+        let palette = gif_palette();
+        let mut encoder = gif::Encoder::new(&mut bytes, w16, h16, &palette).map_err(err)?;
+        encoder.set_repeat(gif::Repeat::Infinite).map_err(err)?;
+        for part in parts {
+            for frame in part? {
+                encoder.write_lzw_pre_encoded_frame(&frame).map_err(err)?;
+            }
+        }
+    }
+    Ok(bytes)
+}
+
+/// The GIF frame that turns `before` into `now` (RGB, whole image): the
+/// bounding rectangle of the pixels that changed, mapped onto the palette,
+/// unchanged ones transparent; the whole image for the first frame.
+fn changed_part(before: Option<&[u8]>, now: &[u8], (w, h): (u16, u16)) -> gif::Frame<'static> {
+    let (wu, hu) = (usize::from(w), usize::from(h));
+    let Some(before) = before else {
+        return gif::Frame {
+            width: w,
+            height: h,
+            dispose: gif::DisposalMethod::Keep,
+            buffer: std::borrow::Cow::Owned(now.chunks_exact(3).map(palette_index).collect()),
+            ..gif::Frame::default()
+        };
+    };
+    let row_bytes = 3 * wu;
+    let (mut x0, mut y0, mut x1, mut y1) = (wu, hu, 0, 0);
+    for y in 0..hu {
+        let at = y * row_bytes;
+        let (a, b) = (&before[at..at + row_bytes], &now[at..at + row_bytes]);
+        if a == b {
+            continue;
+        }
+        let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0) / 3;
+        let last = (row_bytes
+            - 1
+            - a.iter()
+                .rev()
+                .zip(b.iter().rev())
+                .position(|(p, q)| p != q)
+                .unwrap_or(0))
+            / 3;
+        x0 = x0.min(first);
+        x1 = x1.max(last + 1);
+        y0 = y0.min(y);
+        y1 = y + 1;
+    }
+    if x1 <= x0 {
+        // Nothing changed: one transparent pixel keeps the frame's delay.
+        (x0, y0, x1, y1) = (0, 0, 1, 1);
+    }
+    let mut buffer = Vec::with_capacity((x1 - x0) * (y1 - y0));
+    for y in y0..y1 {
+        let (from, to) = (y * row_bytes + 3 * x0, y * row_bytes + 3 * x1);
+        buffer.extend(
+            before[from..to]
+                .chunks_exact(3)
+                .zip(now[from..to].chunks_exact(3))
+                .map(|(p, q)| {
+                    if p == q {
+                        TRANSPARENT
+                    } else {
+                        palette_index(q)
+                    }
+                }),
+        );
+    }
+    // The rectangle lies inside a w×h image, so its sides fit in u16.
+    let side = |v: usize| u16::try_from(v).unwrap_or(u16::MAX);
+    gif::Frame {
+        left: side(x0),
+        top: side(y0),
+        width: side(x1 - x0),
+        height: side(y1 - y0),
+        dispose: gif::DisposalMethod::Keep,
+        transparent: Some(TRANSPARENT),
+        buffer: std::borrow::Cow::Owned(buffer),
+        ..gif::Frame::default()
+    }
+}
+
+/// 216 colours of a 6×6×6 cube, then 39 greys, then the transparent
+/// entry: 256 RGB triples.
 fn gif_palette() -> Vec<u8> {
     let mut p = Vec::with_capacity(256 * 3);
     for r in 0..6u8 {
@@ -104,10 +246,11 @@ fn gif_palette() -> Vec<u8> {
             }
         }
     }
-    for k in 0..40u32 {
-        let v = (k * 255 / 39) as u8;
+    for k in 0..39u32 {
+        let v = (k * 255 / 38) as u8;
         p.extend_from_slice(&[v, v, v]);
     }
+    p.extend_from_slice(&[255, 255, 255]);
     p
 }
 
@@ -117,198 +260,446 @@ fn palette_index(px: &[u8]) -> u8 {
     let (r, g, b) = (px[0], px[1], px[2]);
     if r.abs_diff(g) < 8 && g.abs_diff(b) < 8 && r.abs_diff(b) < 8 {
         let v = (u32::from(r) + u32::from(g) + u32::from(b)) / 3;
-        return 216 + ((v * 39 + 127) / 255) as u8;
+        return 216 + ((v * 38 + 127) / 255) as u8;
     }
     let q = |c: u8| (u32::from(c) + 25) / 51;
     (q(r) * 36 + q(g) * 6 + q(b)) as u8
 }
 
-fn draw_animation_frame<DB: DrawingBackend>(
-    robot: &Robot,
-    table: &GaitTable,
-    f: &TableFrame,
-    root: &DrawingArea<DB, Shift>,
-    (xs, ys, zs): (&[f64], &[f64], &[f64]),
-    d: &nalgebra::Vector3<f64>,
-) -> DrawResult {
-    let (title, body) = root.split_vertically(36);
-    let leg = f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default();
-    title
-        .titled(
-            &format!(
-                "{}: frame {}/{}  {}{}  margin {:.1} mm",
-                table.gait_name,
-                f.index,
-                table.frames.len(),
-                f.phase.name(),
-                leg,
-                f.stability_margin_mm
-            ),
-            ("sans-serif", 20).into_font().style(FontStyle::Bold),
-        )
-        .map_err(err)?;
-    let (top, side) = body.split_horizontally(body.dim_in_pixel().0 * 11 / 20);
-    draw_from_above(robot, f, &top, (xs, ys))?;
-    draw_from_the_side(robot, table, f, &side, zs, d)?;
-    Ok(())
+/// The fixed layout of the animation: the two views' axes for the whole
+/// cycle, and where everything goes.
+struct Scene<'a> {
+    robot: &'a Robot,
+    table: &'a GaitTable,
+    size: (u32, u32),
+    /// Top view ranges (body frame x forward, y left), mm.
+    top: ((f64, f64), (f64, f64)),
+    /// Side view ranges (along the walking direction, height), mm.
+    side: ((f64, f64), (f64, f64)),
+    /// The walking direction in the body frame (unit, horizontal).
+    along: nalgebra::Vector3<f64>,
 }
 
-/// The robot from above (body frame): body, support polygon, legs, feet
-/// (filled in stance), centre of mass; axes fixed by `xs`, `ys`.
-fn draw_from_above<DB: DrawingBackend>(
-    robot: &Robot,
-    f: &TableFrame,
-    top: &DrawingArea<DB, Shift>,
-    (xs, ys): (&[f64], &[f64]),
-) -> DrawResult {
-    let (x, y) = equal_aspect(
-        range_of(xs.iter().copied(), 0.06, 50.0),
-        range_of(ys.iter().copied(), 0.06, 50.0),
-        (
-            top.dim_in_pixel().0.saturating_sub(70),
-            top.dim_in_pixel().1.saturating_sub(60),
-        ),
-    );
-    let mut chart = ChartBuilder::on(top)
-        .caption("from above (body frame)", ("sans-serif", 15))
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 11))
-        .disable_mesh()
-        .draw()
-        .map_err(err)?;
-    let b = &robot.body;
-    let (hl, hw) = (b.length_mm / 2.0, b.width_mm / 2.0);
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            vec![(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)],
-            BLACK.mix(0.08).filled(),
-        )))
-        .map_err(err)?;
-    let support: Vec<(f64, f64)> = {
+/// The label areas of both views, pixels.
+const X_LABEL_PX: u32 = 34;
+const Y_LABEL_PX: u32 = 50;
+
+impl<'a> Scene<'a> {
+    fn new(robot: &'a Robot, table: &'a GaitTable, size: (u32, u32)) -> Scene<'a> {
+        // The side view looks across the travel direction (across the
+        // body's x axis when turning in place).
+        let mut along = nalgebra::Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
+        if along.norm() == 0.0 {
+            along = nalgebra::Vector3::x();
+        }
+        let along = along.normalize();
+        let points = || {
+            table
+                .frames
+                .iter()
+                .flat_map(|f| f.skeleton_body_mm.iter().flatten().flatten())
+        };
+        let (hl, hw) = (robot.body.length_mm / 2.0, robot.body.width_mm / 2.0);
+        let (top_px, side_px) = Self::plot_px(size);
+        let top = equal_aspect(
+            range_of(points().map(|p| p.x).chain([-hl, hl]), 0.05, 50.0),
+            range_of(points().map(|p| p.y).chain([-hw, hw]), 0.05, 50.0),
+            top_px,
+        );
+        let side = equal_aspect(
+            range_of(
+                points().map(|p| p.coords.dot(&along)).chain([-hl, hl]),
+                0.05,
+                50.0,
+            ),
+            range_of(
+                points().map(|p| p.z).chain([0.0, table.stance_height_mm]),
+                0.12,
+                50.0,
+            ),
+            side_px,
+        );
+        Scene {
+            robot,
+            table,
+            size,
+            top,
+            side,
+            along,
+        }
+    }
+
+    /// The plotting areas (inside the axes) of the two views, pixels.
+    fn plot_px((w, h): (u32, u32)) -> ((u32, u32), (u32, u32)) {
+        let body_h = h.saturating_sub(TITLE_PX + LEGEND_PX + CAPTION_PX);
+        let top_w = w * 11 / 20;
+        let inner = |w: u32| {
+            (
+                w.saturating_sub(Y_LABEL_PX + 16),
+                body_h.saturating_sub(X_LABEL_PX + 8),
+            )
+        };
+        (inner(top_w), inner(w - top_w))
+    }
+
+    /// The areas: title strip, top view, side view (each with its caption
+    /// strip), legend strip.
+    #[allow(clippy::type_complexity)]
+    fn areas<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+    ) -> (
+        DrawingArea<DB, Shift>,
+        (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>),
+        (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>),
+        DrawingArea<DB, Shift>,
+    ) {
+        let (w, h) = root.dim_in_pixel();
+        let (title, rest) = root.split_vertically(TITLE_PX);
+        let (body, legend) = rest.split_vertically(h.saturating_sub(TITLE_PX + LEGEND_PX));
+        let (top, side) = body.split_horizontally(w * 11 / 20);
+        let (top_caption, top) = top.split_vertically(CAPTION_PX);
+        let (side_caption, side) = side.split_vertically(CAPTION_PX);
+        (title, (top_caption, top), (side_caption, side), legend)
+    }
+
+    /// A chart over `area` with `ranges`, laid out the same in the
+    /// background and in every frame.
+    fn chart<'b, DB: DrawingBackend>(
+        area: &'b DrawingArea<DB, Shift>,
+        (x, y): ((f64, f64), (f64, f64)),
+    ) -> Result<Chart2d<'b, DB>, String> {
+        ChartBuilder::on(area)
+            .margin_left(4)
+            .margin_right(12)
+            .margin_bottom(4)
+            .margin_top(4)
+            .x_label_area_size(X_LABEL_PX)
+            .y_label_area_size(Y_LABEL_PX)
+            .build_cartesian_2d(x.0..x.1, y.0..y.1)
+            .map_err(err)
+    }
+
+    /// Everything that does not move, as an RGB buffer.
+    fn background(&self) -> Result<Vec<u8>, String> {
+        let (w, h) = self.size;
+        let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
+        let root = BitMapBackend::with_buffer(&mut rgb, self.size).into_drawing_area();
+        self.draw_static(&root)?;
+        root.present().map_err(err)?;
+        drop(root);
+        Ok(rgb)
+    }
+
+    /// Everything that does not move.
+    fn draw_static<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        {
+            let (title, (top_caption, top), (side_caption, side), legend) = Self::areas(root);
+            let t = self.table;
+            let text = format!(
+                "Gait '{}': one cycle, {} frames of {} ms ({:.1} s)",
+                t.gait_name,
+                t.frames.len(),
+                t.frame_period_ms,
+                t.cycle_time_ms / 1000.0
+            );
+            let font = fitted_font(&title, &text, 18, true);
+            title.titled(&text, font).map_err(err)?;
+            for (area, text) in [
+                (&top_caption, "from above (body frame)"),
+                (
+                    &side_caption,
+                    "from the side (across the walking direction)",
+                ),
+            ] {
+                let font = fitted_font(area, text, 14, false);
+                area.titled(text, font).map_err(err)?;
+            }
+            let mut chart = Self::chart(&top, self.top)?;
+            Self::mesh(&mut chart, ("x forward (mm)", "y left (mm)"))?;
+            let b = &self.robot.body;
+            let (hl, hw) = (b.length_mm / 2.0, b.width_mm / 2.0);
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    vec![(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)],
+                    BLACK.mix(0.10).filled(),
+                )))
+                .map_err(err)?;
+            let mut chart = Self::chart(&side, self.side)?;
+            Self::mesh(
+                &mut chart,
+                ("along the walking direction (mm)", "z up (mm)"),
+            )?;
+            let ground = self.table.stance_height_mm;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(self.side.0.0, ground), (self.side.0.1, ground)],
+                    BLACK.mix(0.6).stroke_width(1),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    "ground",
+                    (
+                        self.side.0.0 + 0.02 * (self.side.0.1 - self.side.0.0),
+                        ground - 0.02 * (self.side.1.1 - self.side.1.0),
+                    ),
+                    ("sans-serif", 11).into_font().color(&BLACK.mix(0.7)),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(-hl, 0.0), (hl, 0.0)],
+                    BLACK.mix(0.5).stroke_width(5),
+                )))
+                .map_err(err)?;
+            draw_legend(&legend)?;
+        }
+        Ok(())
+    }
+
+    fn mesh<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, (x, y): (&str, &str)) -> DrawResult {
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x)
+            .y_desc(y)
+            .x_labels(6)
+            .y_labels(5)
+            .axis_desc_style(("sans-serif", 12))
+            .x_label_formatter(&tick_label)
+            .y_label_formatter(&tick_label)
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(err)
+    }
+
+    /// The moving parts of frame `f`, drawn over `rgb` (the background).
+    fn draw_frame(&self, rgb: &mut [u8], f: &TableFrame) -> DrawResult {
+        let root = BitMapBackend::with_buffer(rgb, self.size).into_drawing_area();
+        self.draw_moving(&root, f)?;
+        root.present().map_err(err)
+    }
+
+    /// The moving parts of frame `f`.
+    fn draw_moving<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        f: &TableFrame,
+    ) -> DrawResult {
+        let (_, (_, top), (_, side), _) = Self::areas(root);
+        self.draw_from_above(&top, f)?;
+        self.draw_from_the_side(&side, f)
+    }
+
+    /// The robot from above (body frame): support polygon, legs (coxa and
+    /// femur thick, tibia thin, knee as a ring, so a leg whose projection
+    /// folds back on itself still reads), feet (filled in stance), centre
+    /// of mass.
+    fn draw_from_above<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        f: &TableFrame,
+    ) -> DrawResult {
+        let mut chart = Self::chart(area, self.top)?;
         let pts: Vec<nalgebra::Point2<f64>> = (0..4)
             .filter(|&i| f.stance[i])
             .map(|i| f.feet_body_mm[i].xy())
             .collect();
-        crate::gait::stability::support_polygon(&pts)
+        let support: Vec<(f64, f64)> = crate::gait::stability::support_polygon(&pts)
             .iter()
             .map(|p| (p.x, p.y))
-            .collect()
-    };
-    if support.len() >= 3 {
+            .collect();
+        if support.len() >= 3 {
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    support.clone(),
+                    SUPPORT.mix(0.18).filled(),
+                )))
+                .map_err(err)?;
+            let mut ring = support.clone();
+            ring.push(support[0]);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    ring,
+                    SUPPORT.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+        for (i, skeleton) in f.skeleton_body_mm.iter().enumerate() {
+            let Some(s) = skeleton else { continue };
+            draw_leg(&mut chart, s.map(|p| (p.x, p.y)), i, f.stance[i], (3, 2))?;
+        }
+        let com = self.robot.body.com_body_mm;
         chart
-            .draw_series(std::iter::once(Polygon::new(
-                support.clone(),
-                GREEN.mix(0.18).filled(),
+            .draw_series(std::iter::once(Cross::new(
+                (com.x, com.y),
+                7,
+                BLACK.stroke_width(2),
             )))
             .map_err(err)?;
-        let mut ring = support.clone();
-        ring.push(support[0]);
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                ring,
-                GREEN.stroke_width(2),
-            )))
-            .map_err(err)?;
+        Ok(())
     }
-    for (i, skeleton) in f.skeleton_body_mm.iter().enumerate() {
-        let Some(s) = skeleton else { continue };
-        let color = LEG_COLORS[i];
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                s.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
-                color.stroke_width(3),
-            )))
-            .map_err(err)?;
-        let foot = (s[3].x, s[3].y);
-        let style = if f.stance[i] {
-            color.filled()
-        } else {
-            color.stroke_width(2)
-        };
-        chart
-            .draw_series(std::iter::once(Circle::new(foot, 6, style)))
-            .map_err(err)?;
+
+    /// The robot from the side: along the walking direction against
+    /// height.
+    fn draw_from_the_side<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        f: &TableFrame,
+    ) -> DrawResult {
+        let mut chart = Self::chart(area, self.side)?;
+        // What this frame is, in the free space above the body.
+        let leg = f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default();
+        let lines = [
+            format!(
+                "frame {} of {}, t = {:.2} s",
+                f.index,
+                self.table.frames.len(),
+                f.time_ms / 1000.0
+            ),
+            format!("{}{}", f.phase.name(), leg),
+            format!("stability margin {:.1} mm", f.stability_margin_mm),
+        ];
+        let corner = (self.side.0.0, self.side.1.1);
+        for (k, line) in lines.into_iter().enumerate() {
+            chart
+                .plotting_area()
+                .draw(
+                    &(EmptyElement::at(corner)
+                        + Text::new(line, (6, 4 + 15 * k as i32), ("sans-serif", 13).into_font())),
+                )
+                .map_err(err)?;
+        }
+        let along = |p: &nalgebra::Point3<f64>| p.coords.dot(&self.along);
+        // Far legs first, so the near ones are drawn over them.
+        let across = nalgebra::Vector3::z().cross(&self.along);
+        let mut order: Vec<usize> = (0..4).collect();
+        order.sort_by(|&a, &b| {
+            let depth = |i: usize| f.skeleton_body_mm[i].map_or(0.0, |s| s[0].coords.dot(&across));
+            depth(b).total_cmp(&depth(a)).then(a.cmp(&b))
+        });
+        for i in order {
+            let Some(s) = &f.skeleton_body_mm[i] else {
+                continue;
+            };
+            draw_leg(
+                &mut chart,
+                s.map(|p| (along(&p), p.z)),
+                i,
+                f.stance[i],
+                (2, 1),
+            )?;
+        }
+        Ok(())
     }
-    let com = robot.body.com_body_mm;
+}
+
+/// The support polygon's colour.
+const SUPPORT: RGBColor = RGBColor(230, 150, 0);
+
+/// One leg from hip to foot (projected points), in its colour.
+fn draw_leg<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    s: [(f64, f64); 4],
+    leg: usize,
+    stance: bool,
+    (thick, thin): (u32, u32),
+) -> DrawResult {
+    let color = LEG_COLORS[leg];
     chart
-        .draw_series(std::iter::once(Cross::new(
-            (com.x, com.y),
-            7,
-            BLACK.stroke_width(2),
+        .draw_series(std::iter::once(PathElement::new(
+            vec![s[0], s[1], s[2]],
+            color.stroke_width(thick),
         )))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![s[2], s[3]],
+            color.stroke_width(thin),
+        )))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Circle::new(s[2], 3, WHITE.filled())))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Circle::new(s[2], 3, color.stroke_width(1))))
+        .map_err(err)?;
+    let style = if stance {
+        color.filled()
+    } else {
+        WHITE.filled()
+    };
+    chart
+        .draw_series(std::iter::once(Circle::new(s[3], 5, style)))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Circle::new(s[3], 5, color.stroke_width(2))))
         .map_err(err)?;
     Ok(())
 }
 
-/// The robot from the side: along the walking direction `d` against
-/// height, with the ground line; heights fixed by `zs`.
-fn draw_from_the_side<DB: DrawingBackend>(
-    robot: &Robot,
-    table: &GaitTable,
-    f: &TableFrame,
-    side: &DrawingArea<DB, Shift>,
-    zs: &[f64],
-    d: &nalgebra::Vector3<f64>,
-) -> DrawResult {
-    let b = &robot.body;
-    let hl = b.length_mm / 2.0;
-    let along = |p: &nalgebra::Point3<f64>| p.coords.dot(d);
-    let all_along: Vec<f64> = table
-        .frames
+/// The legend strip: the legs' colours, stance and swing feet, knee,
+/// support polygon, centre of mass.
+fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawResult {
+    let (w, h) = area.dim_in_pixel();
+    let y = (h / 2) as i32;
+    let font = ("sans-serif", 12).into_font();
+    let mut items: Vec<(String, u32)> = LegId::ALL.iter().map(|l| (l.to_string(), 0)).collect();
+    items.push(("stance foot".into(), 1));
+    items.push(("swing foot".into(), 2));
+    items.push(("knee".into(), 3));
+    items.push(("support polygon".into(), 4));
+    items.push(("centre of mass".into(), 5));
+    let widths: Vec<u32> = items
         .iter()
-        .flat_map(|fr| fr.skeleton_body_mm.iter().flatten().flatten().map(along))
+        .map(|(t, _)| {
+            area.estimate_text_size(t, &font.clone().into())
+                .map_or(60, |s| s.0)
+                + 30
+        })
         .collect();
-    let (sx, sz) = equal_aspect(
-        range_of(all_along.iter().copied(), 0.06, 50.0),
-        range_of(zs.iter().copied().chain([0.0]), 0.15, 50.0),
-        (
-            side.dim_in_pixel().0.saturating_sub(70),
-            side.dim_in_pixel().1.saturating_sub(60),
-        ),
-    );
-    let mut chart = ChartBuilder::on(side)
-        .caption(
-            "from the side (along the walking direction)",
-            ("sans-serif", 15),
-        )
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(44)
-        .build_cartesian_2d(sx.0..sx.1, sz.0..sz.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 11))
-        .disable_mesh()
-        .draw()
-        .map_err(err)?;
-    let ground = table.stance_height_mm;
-    chart
-        .draw_series(LineSeries::new(
-            vec![(sx.0, ground), (sx.1, ground)],
-            BLACK.mix(0.6),
-        ))
-        .map_err(err)?;
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![(-hl, 0.0), (hl, 0.0)],
-            BLACK.stroke_width(5),
-        )))
-        .map_err(err)?;
-    for (i, skeleton) in f.skeleton_body_mm.iter().enumerate() {
-        let Some(s) = skeleton else { continue };
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                s.iter().map(|p| (along(p), p.z)).collect::<Vec<_>>(),
-                LEG_COLORS[i].stroke_width(3),
-            )))
+    let total: u32 = widths.iter().sum();
+    let room = w.saturating_sub(16);
+    let scale = if total > room {
+        f64::from(room) / f64::from(total)
+    } else {
+        1.0
+    };
+    let font = ("sans-serif", (12.0 * scale).floor().max(7.0) as u32).into_font();
+    let drawn = (f64::from(total) * scale) as u32;
+    let mut x = (w.saturating_sub(drawn) / 2) as i32;
+    for (k, ((text, kind), width)) in items.iter().zip(&widths).enumerate() {
+        let mark = (x + 10, y);
+        match kind {
+            0 => area
+                .draw(&PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    LEG_COLORS[k].stroke_width(4),
+                ))
+                .map_err(err)?,
+            1 => area
+                .draw(&Circle::new(mark, 5, BLACK.mix(0.7).filled()))
+                .map_err(err)?,
+            2 | 3 => area
+                .draw(&Circle::new(
+                    mark,
+                    if *kind == 2 { 5 } else { 3 },
+                    BLACK.mix(0.7).stroke_width(2),
+                ))
+                .map_err(err)?,
+            4 => area
+                .draw(&Rectangle::new(
+                    [(x + 2, y - 6), (x + 18, y + 6)],
+                    SUPPORT.mix(0.35).filled(),
+                ))
+                .map_err(err)?,
+            _ => area
+                .draw(&Cross::new(mark, 5, BLACK.stroke_width(2)))
+                .map_err(err)?,
+        }
+        area.draw(&Text::new(text.clone(), (x + 24, y - 6), font.clone()))
             .map_err(err)?;
+        x += (f64::from(*width) * scale) as i32;
     }
     Ok(())
 }

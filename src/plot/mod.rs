@@ -26,7 +26,7 @@ pub mod sim;
 pub mod swing;
 pub mod workspace;
 
-pub use animation::{animation_size, gait_animation};
+pub use animation::{animation_size, animation_still, gait_animation};
 pub use sim::sim_plots;
 pub use workspace::workspace_plot;
 
@@ -139,6 +139,21 @@ pub fn gait_plots(
         source,
     })?;
     let name = &table.gait_name;
+    let report = crate::gait::check(robot, table);
+    let failure = (!report.passed()).then(|| {
+        let first = report.issues.first().map_or(String::new(), |i| {
+            let at = i
+                .frame
+                .map(|f| format!(" at frame {f}"))
+                .unwrap_or_default();
+            format!("; first: {}{at}", i.kind.name())
+        });
+        format!(
+            "THIS GAIT FAILS ITS CHECKS ({} issues{first}: spider-gait check)",
+            report.issues.len()
+        )
+    });
+    let failure = failure.as_deref();
     let mut files = Vec::new();
     for leg in LegId::ALL {
         let chart = joints::JointChart {
@@ -152,28 +167,43 @@ pub fn gait_plots(
             ),
         };
         files.extend(chart::save(
-            &chart,
+            &chart::Marked {
+                chart: &chart,
+                failure,
+            },
             &dir.join(format!("{name}-leg{}", leg.number())),
             opts,
         )?);
     }
     files.extend(chart::save(
-        &joints::JointGrid { table },
+        &chart::Marked {
+            chart: &joints::JointGrid { table },
+            failure,
+        },
         &dir.join(format!("{name}-joints")),
         opts,
     )?);
     files.extend(chart::save(
-        &margin::MarginChart { table },
+        &chart::Marked {
+            chart: &margin::MarginChart { table },
+            failure,
+        },
         &dir.join(format!("{name}-margin")),
         opts,
     )?);
     files.extend(chart::save(
-        &feet::FeetTopChart { robot, table },
+        &chart::Marked {
+            chart: &feet::FeetTopChart { robot, table },
+            failure,
+        },
         &dir.join(format!("{name}-feet-top")),
         opts,
     )?);
     files.extend(chart::save(
-        &swing::SwingSideChart { table },
+        &chart::Marked {
+            chart: &swing::SwingSideChart { table },
+            failure,
+        },
         &dir.join(format!("{name}-swing-side")),
         opts,
     )?);

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{Chart, Chart2d, DrawResult, cartesian, equal_aspect, err, legend, save};
+use super::chart::{
+    Chart, Chart2d, DrawResult, Key, Swatch, cartesian, equal_aspect, err, legend_below, save,
+};
 use super::{PlotError, PlotOptions};
 use crate::runtime::sim::{SimReport, World};
 use crate::runtime::{Event, Gait, TableId};
@@ -58,6 +60,7 @@ impl Chart for SimChart<'_> {
             let pad = ((hi - lo) * 0.05).max(200.0);
             (lo - pad, hi + pad)
         };
+        let area = &legend_below(area, &sim_keys(w, r), 13)?;
         let (pw, ph) = area.dim_in_pixel();
         let (x, y) = equal_aspect(
             lo_hi(&xs),
@@ -75,7 +78,7 @@ impl Chart for SimChart<'_> {
         draw_footprints(&mut chart, w, r)?;
         draw_path(&mut chart, r)?;
         draw_gait_changes(&mut chart, r)?;
-        legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
+
         Ok(())
     }
 }
@@ -89,11 +92,7 @@ fn draw_areas<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, w: &World) -> Dra
                 rect(g),
                 GREEN.mix(0.15).filled(),
             )))
-            .map_err(err)?
-            .label("goal")
-            .legend(|(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREEN.mix(0.3).filled())
-            });
+            .map_err(err)?;
     }
     if !w.smoke.is_empty() {
         chart
@@ -102,14 +101,7 @@ fn draw_areas<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, w: &World) -> Dra
                     Rectangle::new(rect(&a.rect), RGBColor(255, 160, 60).mix(0.2).filled())
                 }),
             )
-            .map_err(err)?
-            .label("smoke")
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 5), (x + 20, y + 5)],
-                    RGBColor(255, 160, 60).mix(0.4).filled(),
-                )
-            });
+            .map_err(err)?;
     }
     chart
         .draw_series(
@@ -117,9 +109,7 @@ fn draw_areas<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, w: &World) -> Dra
                 .iter()
                 .map(|a| Rectangle::new(rect(&a.rect), BLACK.mix(0.45).filled())),
         )
-        .map_err(err)?
-        .label("obstacle")
-        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.45).filled()));
+        .map_err(err)?;
     Ok(())
 }
 
@@ -153,9 +143,7 @@ fn draw_footprints<DB: DrawingBackend>(
             hull(w.start_mm, w.heading_rad),
             BLACK.mix(0.5),
         ))
-        .map_err(err)?
-        .label("footprint (start, end)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
+        .map_err(err)?;
     chart
         .draw_series(LineSeries::new(hull(end.0, end.1), BLACK.mix(0.8)))
         .map_err(err)?;
@@ -182,29 +170,71 @@ fn draw_path<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimReport) -> 
             v.push(point);
         }
     }
-    for (color, points) in runs {
+    // Each stretch of a gait numbered at its start, so paths that run over
+    // each other (a dead end walked out backwards) can be followed.
+    let mut number = 0;
+    for (k, (color, points)) in runs.iter().enumerate() {
         chart
-            .draw_series(LineSeries::new(points, color.stroke_width(3)))
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                color.stroke_width(3),
+            ))
             .map_err(err)?;
-    }
-    for g in Gait::ALL {
-        if r.gaits_used.contains(&g) {
-            let c = gait_color(g);
-            chart
-                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                .map_err(err)?
-                .label(g.name())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
-                });
+        let label_at = if k == 0 {
+            points.first()
+        } else {
+            points.get(1)
+        };
+        if *color != TRANSITION {
+            if let Some(&at) = label_at {
+                number += 1;
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(at)
+                            + Circle::new((0, 0), 8, WHITE.filled())
+                            + Circle::new((0, 0), 8, color.stroke_width(2))
+                            + Text::new(
+                                number.to_string(),
+                                (-4 * number.to_string().len() as i32 + 1, -6),
+                                ("sans-serif", 11).into_font(),
+                            ),
+                    ))
+                    .map_err(err)?;
+            }
         }
     }
-    chart
-        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-        .map_err(err)?
-        .label("transition")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], TRANSITION.stroke_width(3)));
     Ok(())
+}
+
+/// The legend of a simulation's picture.
+fn sim_keys(w: &World, r: &SimReport) -> Vec<Key> {
+    let mut keys = Vec::new();
+    if w.goal.is_some() {
+        keys.push(Key::new("goal", Swatch::Area(GREEN.mix(0.3))));
+    }
+    if !w.smoke.is_empty() {
+        keys.push(Key::new(
+            "smoke",
+            Swatch::Area(RGBColor(255, 160, 60).mix(0.4)),
+        ));
+    }
+    keys.push(Key::new("obstacle", Swatch::Area(BLACK.mix(0.45))));
+    keys.push(Key::new(
+        "footprint (start, end)",
+        Swatch::Line(RGBColor(128, 128, 128), 1),
+    ));
+    for g in Gait::ALL {
+        if r.gaits_used.contains(&g) {
+            keys.push(Key::new(g.name(), Swatch::Line(gait_color(g), 3)));
+        }
+    }
+    keys.push(Key::new("transition", Swatch::Line(TRANSITION, 3)));
+    keys.push(Key::new("gait change", Swatch::Dot(BLACK, true)));
+    keys.push(Key::new(
+        "n: n-th stretch of one gait",
+        Swatch::Dot(BLACK, false),
+    ));
+    keys
 }
 
 /// A dot where each gait change began.
@@ -226,9 +256,7 @@ fn draw_gait_changes<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimRep
         .collect();
     chart
         .draw_series(changes.iter().map(|&p| Circle::new(p, 5, BLACK.filled())))
-        .map_err(err)?
-        .label("gait change")
-        .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
+        .map_err(err)?;
     Ok(())
 }
 

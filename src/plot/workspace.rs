@@ -5,9 +5,16 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-use super::chart::{Chart, DrawResult, cartesian, equal_aspect, err, legend, range_of, save_as};
+use super::chart::{
+    Chart, DrawResult, Key, Swatch, cartesian, equal_aspect, err, legend_below, range_of, save_as,
+};
 use super::{PlotError, PlotFormat};
 use crate::reach::WorkspaceMap;
+
+/// The reachable region's fill.
+const REGION: RGBAColor = RGBAColor(185, 205, 245, 1.0);
+/// The colours of the four limit edges.
+const LIMIT_COLORS: [RGBColor; 4] = [RED, MAGENTA, GREEN, RGBColor(230, 140, 0)];
 
 /// The reach map of a leg.
 struct WorkspaceChart<'a> {
@@ -18,6 +25,21 @@ impl Chart for WorkspaceChart<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let m = self.map;
         let (fx, fz) = m.femur_joint;
+        let mut keys = vec![
+            Key::new("reachable inside the joint limits", Swatch::Area(REGION)),
+            Key::new(
+                format!(
+                    "L2 + L3 = {:.0} mm and |L2 - L3| = {:.0} mm",
+                    m.max_reach_mm, m.min_reach_mm
+                ),
+                Swatch::Line(RGBColor(128, 128, 128), 1),
+            ),
+        ];
+        for ((label, _), color) in m.limit_curves.iter().zip(LIMIT_COLORS) {
+            keys.push(Key::new(format!("limit {label}"), Swatch::Line(color, 2)));
+        }
+        keys.push(Key::new("femur joint", Swatch::Dot(BLACK, true)));
+        let area = &legend_below(area, &keys, 13)?;
         let xs =
             m.points
                 .iter()
@@ -46,15 +68,23 @@ impl Chart for WorkspaceChart<'_> {
                 "z: up, leg frame (mm)",
             ),
         )?;
+        // The region as the grid's cells, filled: no sample dots.
+        let cols = m.q3_samples.max(1);
+        let rows = m.points.len() / cols;
+        let cell = |i: usize, k: usize| {
+            let p = &m.points;
+            vec![
+                p[i * cols + k],
+                p[i * cols + k + 1],
+                p[(i + 1) * cols + k + 1],
+                p[(i + 1) * cols + k],
+            ]
+        };
         chart
-            .draw_series(
-                m.points
-                    .iter()
-                    .map(|p| Circle::new(*p, 1, BLUE.mix(0.25).filled())),
-            )
-            .map_err(err)?
-            .label("reachable inside the joint limits")
-            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLUE.mix(0.4).filled()));
+            .draw_series((0..rows.saturating_sub(1)).flat_map(|i| {
+                (0..cols - 1).map(move |k| Polygon::new(cell(i, k), REGION.filled()))
+            }))
+            .map_err(err)?;
         let circle = |r: f64| -> Vec<(f64, f64)> {
             (0..=180)
                 .map(|k| {
@@ -65,34 +95,21 @@ impl Chart for WorkspaceChart<'_> {
         };
         chart
             .draw_series(LineSeries::new(circle(m.max_reach_mm), BLACK.mix(0.5)))
-            .map_err(err)?
-            .label(format!(
-                "L2 + L3 = {:.0} mm and |L2 - L3| = {:.0} mm",
-                m.max_reach_mm, m.min_reach_mm
-            ))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.5)));
+            .map_err(err)?;
         chart
             .draw_series(LineSeries::new(circle(m.min_reach_mm), BLACK.mix(0.5)))
             .map_err(err)?;
-        let limit_colors = [RED, MAGENTA, GREEN, RGBColor(230, 140, 0)];
-        for ((label, points), color) in m.limit_curves.iter().zip(limit_colors) {
+        for ((_, points), color) in m.limit_curves.iter().zip(LIMIT_COLORS) {
             chart
                 .draw_series(LineSeries::new(
                     points.iter().copied(),
                     color.stroke_width(2),
                 ))
-                .map_err(err)?
-                .label(format!("limit {label}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .map_err(err)?;
         }
         chart
             .draw_series(std::iter::once(Circle::new((fx, fz), 5, BLACK.filled())))
-            .map_err(err)?
-            .label("femur joint")
-            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
-        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+            .map_err(err)?;
         Ok(())
     }
 }

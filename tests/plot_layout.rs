@@ -1,0 +1,268 @@
+//! The layout of every chart at the sizes a report uses (a one-column
+//! figure, 800×560, and a slide, 1280×720): every title, label and legend
+//! entry lies inside the image, no two texts overlap, and no text covers a
+//! plotted curve. Read from the SVG: each `<text>` is measured with the
+//! bundled font (the metrics plotters lays it out with), each curve is a
+//! `<polyline>` of more than two points.
+//!
+//! The animation's layout is checked on its PNG stills the same way is not
+//! possible (no text positions in a bitmap): its legend is a strip of its
+//! own, outside both views, by construction (src/plot/animation.rs).
+
+use std::path::{Path, PathBuf};
+
+use plotters::style::{FontDesc, FontFamily, FontStyle};
+use spider_kit::gait;
+use spider_kit::plot::{self, PlotFormat, PlotOptions};
+use spider_kit::robot::{self, LegId};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The sizes a report uses: a one-column paper figure and a slide.
+const SIZES: [(u32, u32); 2] = [(800, 560), (1280, 720)];
+
+/// A text's box in pixels: left, top, right, bottom.
+#[derive(Debug, Clone, Copy)]
+struct Box2 {
+    l: f64,
+    t: f64,
+    r: f64,
+    b: f64,
+}
+
+impl Box2 {
+    fn overlaps(&self, o: &Box2) -> bool {
+        self.l < o.r && o.l < self.r && self.t < o.b && o.t < self.b
+    }
+    fn contains(&self, (x, y): (f64, f64)) -> bool {
+        x > self.l && x < self.r && y > self.t && y < self.b
+    }
+}
+
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let at = tag.find(&key)? + key.len();
+    let end = tag[at..].find('"')?;
+    Some(tag[at..at + end].to_string())
+}
+
+/// Every `<text>` of an SVG as (content, box).
+fn texts(svg: &str) -> Vec<(String, Box2)> {
+    plot::register_fonts();
+    let mut out = Vec::new();
+    let mut rest = svg;
+    while let Some(at) = rest.find("<text ") {
+        let tag_end = at + rest[at..].find('>').unwrap();
+        let tag = &rest[at..tag_end];
+        let close = tag_end + rest[tag_end..].find("</text>").unwrap();
+        let content = rest[tag_end + 1..close]
+            .trim()
+            .replace("&apos;", "'")
+            .replace("&amp;", "&")
+            .replace("&lt;", "<")
+            .replace("&gt;", ">")
+            .replace("&quot;", "\"")
+            .replace("&#39;", "'");
+        rest = &rest[close..];
+        let num = |n: &str| attr(tag, n).and_then(|v| v.parse::<f64>().ok());
+        let (x, y) = (num("x").unwrap(), num("y").unwrap());
+        // plotters writes the font size divided by 1.24.
+        let px = num("font-size").unwrap() * 1.24;
+        let bold = attr(tag, "font-weight").as_deref() == Some("bold");
+        let style = if bold {
+            FontStyle::Bold
+        } else {
+            FontStyle::Normal
+        };
+        let (w, _) = FontDesc::new(FontFamily::SansSerif, px, style)
+            .box_size(&content)
+            .unwrap();
+        let (w, h) = (f64::from(w), px * 0.95);
+        let anchor = attr(tag, "text-anchor").unwrap_or_else(|| "start".into());
+        let rotated = attr(tag, "transform").is_some_and(|t| t.contains("rotate"));
+        let (l, r) = match anchor.as_str() {
+            "middle" => (x - w / 2.0, x + w / 2.0),
+            "end" => (x - w, x),
+            _ => (x, x + w),
+        };
+        // dy 0.76em puts the top of the text at y; a rotated axis title
+        // runs up the page around (x, y).
+        let bx = if rotated {
+            Box2 {
+                l: x,
+                t: y - (r - l) / 2.0,
+                r: x + h,
+                b: y + (r - l) / 2.0,
+            }
+        } else {
+            Box2 {
+                l,
+                t: y,
+                r,
+                b: y + h,
+            }
+        };
+        out.push((content, bx));
+    }
+    out
+}
+
+/// The vertices of every curve (a polyline of more than two points).
+fn curves(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    svg.split("<polyline ")
+        .skip(1)
+        .filter_map(|s| {
+            let tag = &s[..s.find('>').unwrap()];
+            let pts: Vec<(f64, f64)> = attr(&format!(" {tag}"), "points")?
+                .split_whitespace()
+                .filter_map(|p| {
+                    let (a, b) = p.split_once(',')?;
+                    Some((a.parse().ok()?, b.parse().ok()?))
+                })
+                .collect();
+            (pts.len() > 2).then_some(pts)
+        })
+        .collect()
+}
+
+/// Whether the segment a→b passes through `bx` (sampled every pixel).
+fn crosses(bx: &Box2, a: (f64, f64), b: (f64, f64)) -> bool {
+    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+    (0..=n).any(|k| {
+        let t = k as f64 / n as f64;
+        bx.contains((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t))
+    })
+}
+
+/// The layout faults of one SVG of `size`.
+fn faults(svg: &str, (w, h): (u32, u32)) -> Vec<String> {
+    let texts = texts(svg);
+    let curves = curves(svg);
+    let mut out = Vec::new();
+    for (i, (text, bx)) in texts.iter().enumerate() {
+        if bx.l < -0.5 || bx.t < -0.5 || bx.r > f64::from(w) + 0.5 || bx.b > f64::from(h) + 0.5 {
+            out.push(format!("'{text}' {bx:?} leaves the {w}x{h} image"));
+        }
+        for (other, ob) in &texts[i + 1..] {
+            // Shrunk by a pixel: touching is fine, covering is not.
+            let shrunk = Box2 {
+                l: bx.l + 1.0,
+                t: bx.t + 1.0,
+                r: bx.r - 1.0,
+                b: bx.b - 1.0,
+            };
+            if shrunk.overlaps(ob) && !text.trim().is_empty() && !other.trim().is_empty() {
+                out.push(format!("'{text}' {bx:?} overlaps '{other}' {ob:?}"));
+            }
+        }
+        for c in &curves {
+            if c.windows(2).any(|s| crosses(bx, s[0], s[1])) {
+                out.push(format!("'{text}' {bx:?} covers a curve"));
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Every chart of the gaits below, drawn as SVG at `size` into a folder.
+fn draw_all(size: (u32, u32)) -> (tempfile::TempDir, Vec<PathBuf>) {
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = PlotOptions {
+        formats: vec![PlotFormat::Svg],
+        size,
+        animation: false,
+    };
+    let mut files = Vec::new();
+    // A straight gait, a turn, a sideways one, and the paper's plain
+    // sequence (which fails its checks and is marked so).
+    for gait in [
+        "gaits/forward.yaml",
+        "gaits/turn-left.yaml",
+        "gaits/left.yaml",
+        "docs/examples/paper-plain-forward.yaml",
+    ] {
+        let spec = gait::load(&root().join(gait)).unwrap();
+        let table = gait::plan(&robot, &spec).unwrap();
+        files.extend(plot::gait_plots(&robot, &table, dir.path(), &opts).unwrap());
+    }
+    for leg in [LegId::FrontRight, LegId::BackLeft] {
+        let map = spider_kit::reach::workspace_map(&robot, leg, 2.0);
+        let path = dir.path().join(format!("reach-leg{}.svg", leg.number()));
+        plot::workspace_plot(&map, &path, size).unwrap();
+        files.push(path);
+    }
+    (dir, files)
+}
+
+#[test]
+fn every_chart_keeps_its_text_inside_and_off_the_data_at_report_sizes() {
+    let mut all = Vec::new();
+    for size in SIZES {
+        let (_dir, files) = draw_all(size);
+        assert!(files.len() >= 4 * 8 + 2, "{} charts", files.len());
+        for f in &files {
+            let svg = std::fs::read_to_string(f).unwrap();
+            assert!(!texts(&svg).is_empty(), "{} has no text", f.display());
+            for fault in faults(&svg, size) {
+                all.push(format!(
+                    "{} at {}x{}: {fault}",
+                    f.file_name().unwrap().to_string_lossy(),
+                    size.0,
+                    size.1
+                ));
+            }
+        }
+    }
+    assert!(
+        all.is_empty(),
+        "{} layout faults:\n{}",
+        all.len(),
+        all.join("\n")
+    );
+}
+
+#[test]
+fn the_layout_check_finds_text_off_the_image_on_a_curve_or_on_another_text() {
+    // The check itself, on hand-made SVG: each fault is found.
+    let text = |x: u32, y: u32, s: &str| {
+        format!(
+            "<text x=\"{x}\" y=\"{y}\" dy=\"0.76em\" text-anchor=\"start\" font-family=\"sans-serif\" font-size=\"12\">{s}</text>"
+        )
+    };
+    let size = (200, 100);
+    let clean = text(10, 10, "inside");
+    assert!(
+        faults(&clean, size).is_empty(),
+        "{:?}",
+        faults(&clean, size)
+    );
+    let off = text(180, 10, "far too long to fit");
+    assert!(faults(&off, size)[0].contains("leaves"));
+    let two = format!("{}{}", text(10, 10, "first"), text(14, 12, "second"));
+    assert!(faults(&two, size)[0].contains("overlaps"));
+    let on_curve = format!(
+        "{}<polyline fill=\"none\" points=\"0,15 50,15 100,15 \"/>",
+        text(10, 10, "label")
+    );
+    assert!(faults(&on_curve, size)[0].contains("covers a curve"));
+}
+
+#[test]
+fn a_chart_of_a_failing_gait_says_so_and_a_passing_one_does_not() {
+    let (dir, _) = draw_all(SIZES[0]);
+    for (stem, fails) in [("paper-plain-forward", true), ("forward", false)] {
+        for chart in ["leg1", "joints", "margin", "feet-top", "swing-side"] {
+            let svg =
+                std::fs::read_to_string(dir.path().join(format!("{stem}-{chart}.svg"))).unwrap();
+            assert_eq!(
+                svg.contains("THIS GAIT FAILS ITS CHECKS"),
+                fails,
+                "{stem}-{chart}"
+            );
+        }
+    }
+}
