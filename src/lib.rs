@@ -62,6 +62,9 @@ pub mod export;
 #[cfg(feature = "plot")]
 pub mod plot;
 
+#[cfg(feature = "plot")]
+pub mod report;
+
 pub mod runtime;
 
 #[cfg(feature = "calibrate")]

@@ -65,8 +65,26 @@ enum Command {
         after_help = "Examples:\n  spider-gait tune forward                       # writes out/forward-tuned.yaml\n  spider-gait tune gaits/left.yaml --out my-left.yaml --top 6"
     )]
     Tune(super::tune::TuneArgs),
+    /// Write one self-contained HTML page about gaits (default: all in gaits/): robot, checks, charts, a 3-D view, table sizes, board fit.
+    #[command(
+        after_help = "Examples:\n  spider-gait report                        # every gait in gaits/ into out/report.html\n  spider-gait report forward left --out /tmp/two.html\n  spider-gait report docs/examples/paper-plain-forward.yaml --no-transitions   # a gait that fails, and why"
+    )]
+    Report(ReportArgs),
     #[command(flatten)]
     Shell(ShellCommand),
+}
+
+#[derive(Debug, clap::Args)]
+struct ReportArgs {
+    /// Gait files or names (default: every *.yaml in gaits/).
+    gaits: Vec<String>,
+    /// The page to write (its folder must exist).
+    #[arg(long, value_name = "FILE", default_value = "out/report.html")]
+    out: PathBuf,
+    /// Do not plan the transitions between the gaits (their sizes and
+    /// board fit are then left out).
+    #[arg(long)]
+    no_transitions: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -109,9 +127,12 @@ struct ExportArgs {
     /// nothing, if they do not.
     #[arg(long, value_name = "BOARD|FILE", value_parser = parse_board)]
     board: Option<crate::export::board::Board>,
-    /// Do not draw the plots into OUT/plots/.
+    /// Do not draw the plots into OUT/plots/ (nor write OUT/report.html).
     #[arg(long)]
     no_plots: bool,
+    /// Do not write the report page OUT/report.html (docs/report.md).
+    #[arg(long)]
+    no_report: bool,
     /// Do not write the transition tables (OUT/transitions/A-to-B.*) that a
     /// controller plays to switch from gait A to gait B.
     #[arg(long)]
@@ -307,6 +328,11 @@ pub fn run(cli: &Cli) -> Result<Exit, CliError> {
         }
         Command::Check(a) => check(&robot, a, &mut out)?,
         Command::Tune(a) => super::tune::run(&robot, a, &mut out)?,
+        Command::Report(a) => {
+            let exit = report(&robot, &cli.robot.robot, a, &mut out)?;
+            print_summary(&out)?;
+            return Ok(exit);
+        }
         Command::Plot(a) => {
             let exit = plot(&robot, a, &mut out)?;
             print_summary(&out)?;
@@ -502,8 +528,184 @@ fn export(
             "drew {count} plots into {}/ (--no-plots to skip)",
             dir.display()
         );
+        if !a.no_report {
+            export_report(robot, robot_file, a, &exported, out)?;
+        }
     }
     Ok(if failed { Exit::Failure } else { Exit::Success })
+}
+
+/// The report file of the main job.
+pub const REPORT_FILE: &str = "report.html";
+
+/// `export`'s OUT/report.html: the exported gaits and transitions, sized
+/// in the export's own encoding.
+fn export_report(
+    robot: &Robot,
+    robot_file: &RobotSource,
+    a: &ExportArgs,
+    exported: &crate::export::Exported,
+    out: &mut String,
+) -> Result<(), CliError> {
+    let path = a.out.join(REPORT_FILE);
+    console::info(&format!("writing {}", path.display()));
+    let checks: Vec<CheckReport> = exported
+        .gaits
+        .iter()
+        .map(|t| gait::check(robot, t))
+        .collect();
+    let m = &exported.manifest;
+    let opts = a.options();
+    let input = crate::report::ReportInput {
+        robot,
+        robot_file: &robot_file.path.display().to_string(),
+        gaits: exported
+            .gaits
+            .iter()
+            .zip(&checks)
+            .zip(&m.gaits)
+            .map(|((table, check), record)| crate::report::GaitInput {
+                source: &record.source,
+                table,
+                check,
+            })
+            .collect(),
+        transitions: exported
+            .transitions
+            .iter()
+            .zip(&m.transitions)
+            .map(|(table, record)| crate::report::TransitionInput {
+                table,
+                passed: record.check.passed,
+            })
+            .collect(),
+        encoding: crate::report::Encoding {
+            units: opts.units,
+            delimiter: opts.delimiter,
+            csv_numeric: opts.csv_numeric,
+            max_error_mm: opts.max_error_mm,
+        },
+        physics_dirs: vec![a.out.clone(), a.out.join("physics")],
+    };
+    let report = crate::report::build(&input).map_err(report_error)?;
+    crate::report::write(&path, &report).map_err(report_error)?;
+    let _ = writeln!(
+        out,
+        "wrote the report {} (--no-report to skip)",
+        path.display()
+    );
+    Ok(())
+}
+
+/// The exit status of a report error: a chart or a file that cannot be
+/// made is an output error (3).
+fn report_error(e: crate::report::ReportError) -> CliError {
+    CliError::output(e.to_string())
+}
+
+/// `report`: plan and check the gaits (and the transitions between them),
+/// then write the page. A gait that fails its check is shown failing, and
+/// the status is 1, as `check` gives.
+fn report(
+    robot: &Robot,
+    robot_file: &Path,
+    a: &ReportArgs,
+    out: &mut String,
+) -> Result<Exit, CliError> {
+    let names = if a.gaits.is_empty() {
+        shipped_gaits()?
+    } else {
+        a.gaits.clone()
+    };
+    let spinner = console::spinner();
+    let mut planned: Vec<(String, GaitSpec, GaitTable, CheckReport)> = Vec::new();
+    for name in &names {
+        let (path, spec) = load_gait(name)?;
+        if planned.iter().any(|p| p.1.name == spec.name) {
+            return Err(CliError::usage(format!(
+                "two gaits are named '{}'; gait names must be unique in one report",
+                spec.name
+            )));
+        }
+        spinner.set_message(format!("{}: planning", spec.name));
+        let table = plan(robot, &spec, &PlanArgs { no_sway: false })?;
+        let check = gait::check(robot, &table);
+        planned.push((path.display().to_string(), spec, table, check));
+    }
+    let mut transitions: Vec<(GaitTable, bool)> = Vec::new();
+    if !a.no_transitions {
+        for from in &planned {
+            for to in &planned {
+                if from.1.name == to.1.name {
+                    continue;
+                }
+                spinner.set_message(format!("{}-to-{}: planning", from.1.name, to.1.name));
+                let t = gait::plan_transition(robot, &from.2, &to.2, &to.1)?;
+                let passed = gait::check_transition(robot, &from.2, &t, &to.2).passed();
+                transitions.push((t, passed));
+            }
+        }
+    }
+    spinner.set_message("writing the report".to_string());
+    let dir = match a.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let input = crate::report::ReportInput {
+        robot,
+        robot_file: &robot_file.display().to_string(),
+        gaits: planned
+            .iter()
+            .map(|(source, _, table, check)| crate::report::GaitInput {
+                source,
+                table,
+                check,
+            })
+            .collect(),
+        transitions: transitions
+            .iter()
+            .map(|(table, passed)| crate::report::TransitionInput {
+                table,
+                passed: *passed,
+            })
+            .collect(),
+        encoding: crate::report::Encoding::default(),
+        physics_dirs: vec![dir.clone(), dir.join("physics")],
+    };
+    let built = crate::report::build(&input);
+    spinner.finish_and_clear();
+    let report = built.map_err(report_error)?;
+    crate::report::write(&a.out, &report).map_err(report_error)?;
+    let failing: Vec<&str> = report
+        .gaits
+        .iter()
+        .filter(|g| !g.summary.passed())
+        .map(|g| g.summary.name.as_str())
+        .collect();
+    let _ = writeln!(
+        out,
+        "wrote the report {}: {} gaits{}, {} tables sized",
+        a.out.display(),
+        report.gaits.len(),
+        match report.transitions.0 {
+            0 => String::new(),
+            n => format!(" and {n} transitions"),
+        },
+        report.sizes.len()
+    );
+    for g in report.gaits.iter().filter(|g| !g.summary.passed()) {
+        let _ = writeln!(
+            out,
+            "  {}: FAILS {} checks (listed in the report)",
+            g.summary.name,
+            g.summary.failures.len()
+        );
+    }
+    Ok(if failing.is_empty() {
+        Exit::Success
+    } else {
+        Exit::Failure
+    })
 }
 
 /// One table's compact form: keyframes, bytes, played error.

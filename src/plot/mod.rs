@@ -17,6 +17,7 @@ mod chart;
 
 pub mod animation;
 pub mod feet;
+pub mod inline;
 pub mod joints;
 pub mod margin;
 #[cfg(feature = "physics")]
