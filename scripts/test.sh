@@ -12,6 +12,9 @@
 #   python3 with venv, mujoco    the MuJoCo cross-check of `spider-run physics`
 #                                (python3-venv from apt; mujoco from PyPI into
 #                                .venv-mujoco, pinned below)
+#   chromium                     the report's browser test (tests/report.rs);
+#                                scripts/browser.sh installs it (not with
+#                                SPIDER_BROWSER=skip, which skips that test)
 # On Debian and Ubuntu they are installed with apt-get (as root, or through
 # sudo); elsewhere install them yourself and run this again.
 set -euo pipefail
@@ -55,6 +58,11 @@ if ! "$venv/bin/python" -c "import mujoco, sys; sys.exit(mujoco.__version__ != '
   rm -rf "$venv"
   python3 -m venv "$venv"
   "$venv/bin/pip" install -q "mujoco==$MUJOCO_VERSION"
+fi
+
+# Headless Chromium for the report's browser test (docs/report.md).
+if [ "${SPIDER_BROWSER:-}" != skip ]; then
+  scripts/browser.sh >/dev/null
 fi
 
 exec cargo test --locked "$@"

@@ -133,10 +133,17 @@ fn the_page_names_every_gait_and_carries_its_charts_and_view_data() {
     // The 2×2 joint figure and the margin chart of every gait, inline.
     assert_eq!(page.matches("<svg ").count(), 2 * gaits.len());
     assert_eq!(page.matches("</svg>").count(), 2 * gaits.len());
-    assert_eq!(
-        page.matches("Gait &#39;").count() + page.matches("Gait '").count(),
-        2 * gaits.len()
-    );
+    for g in &gaits {
+        for title in [
+            "joint angles over the walking sequence",
+            "static stability margin per frame",
+        ] {
+            assert!(
+                page.contains(&format!("Gait &apos;{g}&apos;: {title}")),
+                "no chart '{title}' of {g}"
+            );
+        }
+    }
     // The canvas and its controls.
     for id in [
         "view-canvas",

@@ -425,7 +425,7 @@ fn sizes_section(report: &Report, out: &mut String) {
     let e = &report.encoding;
     let _ = writeln!(
         out,
-        "<section id=\"sizes\"><h2>Table sizes per export format</h2>\n<p>Bytes of each file <code>spider-gait export</code> writes for these tables ({} units, CSV {}{}; compact keyframe tables within {} mm), encoded in memory by the same exporters; the payload is the table data a controller holds. Nothing here was written to disk.</p>",
+        "<section id=\"sizes\"><h2>Table sizes per export format</h2>\n<p>Bytes of each file <code>spider-gait export</code> writes for these tables (values in {}, CSV {}{}; compact keyframe tables within {} mm), encoded in memory by the same exporters; the payload is the table data a controller holds. Nothing here was written to disk.</p>",
         e.units.name(),
         if e.delimiter == b'\t' {
             "tab-separated"
