@@ -191,8 +191,9 @@ fn the_page_names_every_gait_and_carries_its_charts_and_view_data() {
                 // The foot is the table's foot in the world frame (0.1 mm
                 // rounding), so a stance foot stands on the ground.
                 let foot = points[3].as_array().unwrap();
-                for k in 0..3 {
-                    let v = foot[k].as_f64().unwrap();
+                assert_eq!(foot.len(), 3);
+                for (k, v) in foot.iter().enumerate() {
+                    let v = v.as_f64().unwrap();
                     let want = t.feet_world_mm[i][k];
                     assert!(
                         (v - want).abs() <= 0.051,

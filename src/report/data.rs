@@ -90,7 +90,7 @@ impl RobotSummary {
                         max_speed_deg_s: l.max_speed_deg_s,
                         stall_torque_nm: l.dynamics.map(|d| d.stall_torque_nm),
                         max_load_fraction: l.dynamics.map(|d| d.max_load_fraction),
-                        pulse_us: l.servo.clone().map(|s| [s.min_us, s.max_us]),
+                        pulse_us: l.servo.map(|s| [s.min_us, s.max_us]),
                     }
                 })
                 .collect(),
