@@ -331,6 +331,59 @@ fn an_unwritable_path_is_one_line_status_3_and_writes_nothing() {
     }
 }
 
+#[test]
+fn physics_results_in_the_folder_are_summarised_and_a_broken_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let physics = dir.path().join("physics");
+    std::fs::create_dir(&physics).unwrap();
+    // A time series in the columns of `spider-run physics --out`: forward's
+    // cycle is 6.30 s; the body steps 100 mm forward half-way, rolls 2°.
+    let mut csv = String::from(
+        "t_s,body_x_mm,body_y_mm,body_z_mm,roll_deg,pitch_deg,yaw_deg,clearance_leg1_mm,torque_L11_nm,torque_L23_nm\n",
+    );
+    for k in 0..630 {
+        let t = f64::from(k) * 0.01;
+        let x = if t < 3.0 { 0.0 } else { 100.0 };
+        let roll = if k == 300 { -2.0 } else { 0.5 };
+        csv.push_str(&format!(
+            "{t:.3},{x:.3},0.000,158.000,{roll:.3},0.250,0.100,0.000,0.1000,-0.9000\n"
+        ));
+    }
+    std::fs::write(physics.join("forward-physics.csv"), csv).unwrap();
+    std::fs::write(
+        physics.join("left-physics.csv"),
+        "t_s,body_x_mm\n0.0,zero\n",
+    )
+    .unwrap();
+    let path = dir.path().join("report.html");
+    let out = spider_gait(&[
+        "report",
+        "forward",
+        "left",
+        "--no-transitions",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let page = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        page.contains("physics/forward-physics.csv</code>"),
+        "forward's physics missing"
+    );
+    assert!(
+        page.contains("630 samples over 6.30 s, 1 whole cycles; the body advanced 100.0 mm per cycle along the gait's direction (0.965 of the planned stride of 103.6 mm)"),
+        "forward's physics summary"
+    );
+    assert!(page.contains("largest roll 2.00 °, pitch 0.25 °; lowest body 158.0 mm; largest joint torque 0.90 N·m (L23)"));
+    assert!(
+        page.contains(
+            "physics/left-physics.csv cannot be read</span>: no column &#39;body_y_mm&#39;"
+        ),
+        "left's broken file"
+    );
+    assert_eq!(page.matches("Not run: no <code>").count(), 0);
+}
+
 /// Every file under `dir` but the plots and the report, with its bytes.
 fn tables(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut out = Vec::new();

@@ -684,9 +684,10 @@ fn report(
         .collect();
     let _ = writeln!(
         out,
-        "wrote the report {}: {} gaits{}, {} tables sized",
+        "wrote the report {}: {} gait{}{}, {} tables sized",
         a.out.display(),
         report.gaits.len(),
+        if report.gaits.len() == 1 { "" } else { "s" },
         match report.transitions.0 {
             0 => String::new(),
             n => format!(" and {n} transitions"),

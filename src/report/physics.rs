@@ -15,7 +15,8 @@ pub struct PhysicsSummary {
     pub file: PathBuf,
     /// Samples in it.
     pub samples: usize,
-    /// Played time (s), from the first to the last sample.
+    /// Played time (s): from the first sample to one sample period after
+    /// the last.
     pub played_s: f64,
     /// Whole cycles of the gait in the played time.
     pub cycles: usize,
@@ -117,7 +118,9 @@ fn summarise(file: &Path, table: &GaitTable) -> Result<PhysicsSummary, String> {
     let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
         return Err("no samples".to_string());
     };
-    let played_s = last[0] - first[0];
+    // Each sample stands for the time until the next one.
+    let step_s = rows.get(1).map_or(0.0, |second| second[0] - first[0]);
+    let played_s = last[0] - first[0] + step_s;
     let cycle_s = table.cycle_time_ms / 1000.0;
     let cycles = if cycle_s > 0.0 {
         (played_s / cycle_s + 1e-6).floor() as usize
