@@ -516,7 +516,7 @@ fn run_chromium(browser: &Path, page: &Path, hash: &str, extra: &[String]) -> (S
 /// with its `data-count`) and the result of its self-test.
 fn page_state(dom: &str) -> (usize, String, Option<String>) {
     let tag = dom
-        .find("<pre id=\"page-errors\"")
+        .find("<pre id=\"page-errors\" data-count=\"")
         .expect("the DOM has #page-errors");
     let rest = &dom[tag..];
     let count_at = rest.find("data-count=\"").unwrap() + 12;
@@ -524,10 +524,12 @@ fn page_state(dom: &str) -> (usize, String, Option<String>) {
         .parse()
         .unwrap();
     let body = &rest[rest.find('>').unwrap() + 1..rest.find("</pre>").unwrap()];
-    let selftest = dom.find("<pre id=\"page-selftest\"").map(|at| {
-        let r = &dom[at..];
-        r[..r.find("</pre>").unwrap()].to_string()
-    });
+    let selftest = dom
+        .find("<pre id=\"page-selftest\" data-result=")
+        .map(|at| {
+            let r = &dom[at..];
+            r[..r.find("</pre>").unwrap()].to_string()
+        });
     (count, body.to_string(), selftest)
 }
 

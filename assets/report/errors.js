@@ -1,5 +1,5 @@
 // Records every error of the page (uncaught exceptions, rejected promises,
-// console.error and console.warn) into <pre id="page-errors">, so that a
+// console.error and console.warn) into the element #page-errors, so that a
 // reader sees them and a headless browser's --dump-dom reports them
 // (tests/report.rs). Runs first, before anything else on the page.
 (function () {

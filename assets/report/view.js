@@ -6,7 +6,7 @@
 // The address's hash #frame=N[&gait=NAME] opens frame N of that gait,
 // paused (for screenshots); #...&selftest=1 also drives the slider and the
 // play button through their own event handlers and writes what happened
-// into <pre id="page-selftest"> (tests/report.rs reads it).
+// into the element #page-selftest (tests/report.rs reads it).
 (function () {
   'use strict';
   var gaits = JSON.parse(document.getElementById('view-data').textContent);
