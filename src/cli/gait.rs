@@ -684,7 +684,7 @@ fn report(
         .collect();
     let _ = writeln!(
         out,
-        "wrote the report {}: {} gait{}{}, {} tables sized",
+        "wrote the report {}: {} gait{}{}, {} table{} sized",
         a.out.display(),
         report.gaits.len(),
         if report.gaits.len() == 1 { "" } else { "s" },
@@ -692,7 +692,8 @@ fn report(
             0 => String::new(),
             n => format!(" and {n} transitions"),
         },
-        report.sizes.len()
+        report.sizes.len(),
+        if report.sizes.len() == 1 { "" } else { "s" }
     );
     for g in report.gaits.iter().filter(|g| !g.summary.passed()) {
         let _ = writeln!(

@@ -36,7 +36,7 @@ pub struct RobotSummary {
 /// One leg of the robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LegSummary {
-    /// `Leg1 (FR)`.
+    /// `Leg1 (FR)` (the leg's display name).
     pub label: String,
     /// Hip mount in the body frame: x, y, z (mm) and yaw (°).
     pub mount: [f64; 4],
@@ -76,7 +76,7 @@ impl RobotSummary {
                 .map(|&id| {
                     let l = robot.leg(id);
                     LegSummary {
-                        label: format!("{id} ({})", id.short_name()),
+                        label: id.to_string(),
                         mount: [
                             l.mount.x_mm,
                             l.mount.y_mm,

@@ -128,7 +128,7 @@ fn header(report: &Report, title: &str, out: &mut String) {
         .collect();
     let _ = writeln!(
         out,
-        "<header><h1>{}</h1>\n<p>Made by spider-kit {} (<code>spider-gait report</code>) from the robot file <code>{}</code> and the gaits {}. Every figure on this page comes from the same tables that <code>spider-gait export</code> writes and checks.</p>\n<nav><a href=\"#view\">3-D view</a> · <a href=\"#summary\">summary</a> · <a href=\"#robot\">robot</a> · {} · <a href=\"#sizes\">table sizes</a> · <a href=\"#boards\">boards</a></nav></header>",
+        "<header><h1>{}</h1>\n<p>Made by spider-kit {} (<code>spider-gait report</code>) from the robot file <code>{}</code> and the gaits {}. Every figure on this page but the physics results comes from the tables as <code>spider-gait export</code> plans, checks and writes them.</p>\n<nav><a href=\"#view\">3-D view</a> · <a href=\"#summary\">summary</a> · <a href=\"#robot\">robot</a> · {} · <a href=\"#sizes\">table sizes</a> · <a href=\"#boards\">boards</a></nav></header>",
         escape(title),
         env!("CARGO_PKG_VERSION"),
         escape(&report.robot.file),
