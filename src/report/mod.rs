@@ -154,13 +154,13 @@ pub fn build(input: &ReportInput<'_>) -> Result<Report, ReportError> {
             physics: physics::find(&input.physics_dirs, g.table),
         });
     }
-    let sizes: Vec<data::TableSizes> = input
+    let tables: Vec<(&GaitTable, bool)> = input
         .gaits
         .iter()
         .map(|g| (g.table, false))
         .chain(input.transitions.iter().map(|t| (t.table, true)))
-        .map(|(t, transition)| data::TableSizes::of(robot, t, transition, &input.encoding))
         .collect();
+    let sizes = sizes_of(robot, &tables, &input.encoding);
     let views: Vec<view::ViewGait> = input
         .gaits
         .iter()
@@ -179,6 +179,44 @@ pub fn build(input: &ReportInput<'_>) -> Result<Report, ReportError> {
         sizes,
         view_json,
         physics_dirs: input.physics_dirs.clone(),
+    })
+}
+
+/// The sizes of `tables` in every format, in their order. The compact
+/// tables' keyframe search is most of the work, so the tables are shared
+/// out over the machine's cores; each is encoded alone, so the result does
+/// not depend on how.
+fn sizes_of(
+    robot: &Robot,
+    tables: &[(&GaitTable, bool)],
+    encoding: &Encoding,
+) -> Vec<data::TableSizes> {
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8)
+        .min(tables.len().max(1));
+    let chunk = tables.len().div_ceil(workers).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = tables
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|&(t, transition)| {
+                            data::TableSizes::of(robot, t, transition, encoding)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| match h.join() {
+                Ok(part) => part,
+                // A worker that panicked: let the panic go on in this thread.
+                Err(panic) => std::panic::resume_unwind(panic),
+            })
+            .collect()
     })
 }
 
