@@ -76,8 +76,9 @@ impl Chart for SimChart<'_> {
         let mut chart = cartesian(area, &title, x, y, ("world x (mm)", "world y (mm)"))?;
         draw_areas(&mut chart, w)?;
         draw_footprints(&mut chart, w, r)?;
-        draw_path(&mut chart, r)?;
+        let starts = draw_path(&mut chart, r)?;
         draw_gait_changes(&mut chart, r)?;
+        draw_stretch_numbers(&mut chart, &starts)?;
 
         Ok(())
     }
@@ -151,8 +152,12 @@ fn draw_footprints<DB: DrawingBackend>(
 }
 
 /// The body path, one polyline per stretch of one table, coloured by gait
-/// (transitions grey), with a legend entry per gait used.
-fn draw_path<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimReport) -> DrawResult {
+/// (transitions grey); returns where the long stretches start.
+#[allow(clippy::type_complexity)]
+fn draw_path<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    r: &SimReport,
+) -> Result<Vec<((f64, f64), RGBColor)>, String> {
     let mut runs: Vec<(RGBColor, Vec<(f64, f64)>)> = Vec::new();
     let mut last: Option<TableId> = None;
     for p in &r.path {
@@ -170,38 +175,51 @@ fn draw_path<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimReport) -> 
             v.push(point);
         }
     }
-    // Each stretch of a gait numbered at its start, so paths that run over
-    // each other (a dead end walked out backwards) can be followed.
-    let mut number = 0;
-    for (k, (color, points)) in runs.iter().enumerate() {
+    for (color, points) in &runs {
         chart
             .draw_series(LineSeries::new(
                 points.iter().copied(),
                 color.stroke_width(3),
             ))
             .map_err(err)?;
-        let label_at = if k == 0 {
-            points.first()
-        } else {
-            points.get(1)
-        };
-        if *color != TRANSITION {
-            if let Some(&at) = label_at {
-                number += 1;
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at(at)
-                            + Circle::new((0, 0), 8, WHITE.filled())
-                            + Circle::new((0, 0), 8, color.stroke_width(2))
-                            + Text::new(
-                                number.to_string(),
-                                (-4 * number.to_string().len() as i32 + 1, -6),
-                                ("sans-serif", 11).into_font(),
-                            ),
-                    ))
-                    .map_err(err)?;
-            }
-        }
+    }
+    // Where each stretch of one gait (not a transition) at least 100 mm
+    // long starts, with its colour.
+    Ok(runs
+        .iter()
+        .filter(|(color, points)| {
+            *color != TRANSITION
+                && points
+                    .windows(2)
+                    .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+                    .sum::<f64>()
+                    >= 100.0
+        })
+        .filter_map(|(color, points)| points.first().map(|&p| (p, *color)))
+        .collect())
+}
+
+/// Each long stretch numbered at its start, in the order walked, so paths
+/// that run over each other (a dead end walked out backwards) can be
+/// followed.
+fn draw_stretch_numbers<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    starts: &[((f64, f64), RGBColor)],
+) -> DrawResult {
+    for (k, &(at, color)) in starts.iter().enumerate() {
+        let label = (k + 1).to_string();
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(at)
+                    + Circle::new((0, 0), 8, WHITE.filled())
+                    + Circle::new((0, 0), 8, color.stroke_width(2))
+                    + Text::new(
+                        label.clone(),
+                        (-3 * label.len() as i32, -6),
+                        ("sans-serif", 11).into_font(),
+                    ),
+            ))
+            .map_err(err)?;
     }
     Ok(())
 }
@@ -231,7 +249,7 @@ fn sim_keys(w: &World, r: &SimReport) -> Vec<Key> {
     keys.push(Key::new("transition", Swatch::Line(TRANSITION, 3)));
     keys.push(Key::new("gait change", Swatch::Dot(BLACK, true)));
     keys.push(Key::new(
-        "n: n-th stretch of one gait",
+        "n: the n-th stretch of one gait, 100 mm or longer, starts",
         Swatch::Dot(BLACK, false),
     ));
     keys
@@ -255,7 +273,7 @@ fn draw_gait_changes<DB: DrawingBackend>(chart: &mut Chart2d<'_, DB>, r: &SimRep
         })
         .collect();
     chart
-        .draw_series(changes.iter().map(|&p| Circle::new(p, 5, BLACK.filled())))
+        .draw_series(changes.iter().map(|&p| Circle::new(p, 3, BLACK.filled())))
         .map_err(err)?;
     Ok(())
 }
