@@ -244,6 +244,59 @@ pub struct WorkspaceMap {
     pub min_reach_mm: f64,
 }
 
+/// Where a gait's stance lies on a leg's reach map: the stance height in
+/// the leg frame, and the horizontal distances from the coxa axis that the
+/// leg's reach segment and the part of it in use (the ¾ rule) cover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StanceOnMap {
+    /// The gait's name.
+    pub gait: String,
+    /// The stance height as the leg-frame z (mm).
+    pub z_mm: f64,
+    /// Smallest and largest distance from the coxa axis over the reach
+    /// segment (mm).
+    pub segment_r_mm: (f64, f64),
+    /// The same over the part in use (mm).
+    pub used_r_mm: (f64, f64),
+}
+
+/// The stance of `table` on the reach map of `leg` (`None` when the table
+/// has no reach record for that leg).
+pub fn stance_on_map(
+    robot: &Robot,
+    leg: LegId,
+    table: &crate::table::GaitTable,
+) -> Option<StanceOnMap> {
+    let l = robot.leg(leg);
+    let r = table.reach.iter().find(|r| r.leg == leg)?;
+    // Distances from the coxa axis along each straight part, sampled (a
+    // turning gait's arcs are close to their chords at these sizes).
+    let span = |a: &nalgebra::Point3<f64>, b: &nalgebra::Point3<f64>| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..=64 {
+            let p = a + (b - a) * (f64::from(k) / 64.0);
+            let q = l.leg_from_body_point(&p);
+            let d = q.x.hypot(q.y);
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        (lo, hi)
+    };
+    let z_mm = l
+        .leg_from_body_point(&nalgebra::Point3::new(
+            r.used_start_mm.x,
+            r.used_start_mm.y,
+            table.stance_height_mm,
+        ))
+        .z;
+    Some(StanceOnMap {
+        gait: table.gait_name.clone(),
+        z_mm,
+        segment_r_mm: span(&r.segment_start_mm, &r.segment_end_mm),
+        used_r_mm: span(&r.used_start_mm, &r.used_end_mm),
+    })
+}
+
 /// Samples the reachable region of `leg` in its vertical plane: femur and
 /// tibia angles over their limits in steps of `step_deg`, coxa along its
 /// plane (θ1 = 0).

@@ -370,10 +370,10 @@ fn the_reach_map_shows_the_region_and_the_limits() {
     }
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("reach.png");
-    plot::workspace_plot(&map, &png, SIZE).unwrap();
+    plot::workspace_plot(&map, None, &png, SIZE).unwrap();
     assert_eq!(decode_png(&png).0, SIZE.0);
     let svg = dir.path().join("reach.svg");
-    plot::workspace_plot(&map, &svg, SIZE).unwrap();
+    plot::workspace_plot(&map, None, &svg, SIZE).unwrap();
     let text = std::fs::read_to_string(&svg).unwrap();
     roxmltree::Document::parse(&text).unwrap();
     assert!(text.contains("limit q3 = 80"));

@@ -98,6 +98,10 @@ struct WorkspaceArgs {
     /// Sampling step of the femur and tibia angles (degrees).
     #[arg(long, value_name = "DEG", default_value_t = 1.0)]
     step: f64,
+    /// Mark this gait's stance height and the part of the leg's reach it
+    /// uses on the map (a gait file or a name in gaits/).
+    #[arg(long, value_name = "GAIT")]
+    gait: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -719,7 +723,15 @@ fn workspace(robot: &Robot, a: &WorkspaceArgs, out: &mut String) -> Result<Exit,
         tidy(z_hi, 1)
     );
     if let Some(path) = &a.plot {
-        crate::plot::workspace_plot(&map, path, a.size)?;
+        let stance = match &a.gait {
+            Some(g) => {
+                let (_, spec) = super::gait::load_gait(g)?;
+                let table = crate::gait::plan(robot, &spec)?;
+                crate::reach::stance_on_map(robot, a.leg, &table)
+            }
+            None => None,
+        };
+        crate::plot::workspace_plot(&map, stance.as_ref(), path, a.size)?;
         let _ = writeln!(out, "wrote {}", path.display());
     }
     Ok(Exit::Success)

@@ -9,16 +9,19 @@ use super::chart::{
     Chart, DrawResult, Key, Swatch, cartesian, equal_aspect, err, legend_below, range_of, save_as,
 };
 use super::{PlotError, PlotFormat};
-use crate::reach::WorkspaceMap;
+use crate::reach::{StanceOnMap, WorkspaceMap};
 
 /// The reachable region's fill.
 const REGION: RGBAColor = RGBAColor(185, 205, 245, 1.0);
+/// The stance's colour.
+const STANCE: RGBColor = RGBColor(20, 20, 120);
 /// The colours of the four limit edges.
 const LIMIT_COLORS: [RGBColor; 4] = [RED, MAGENTA, GREEN, RGBColor(230, 140, 0)];
 
 /// The reach map of a leg.
 struct WorkspaceChart<'a> {
     map: &'a WorkspaceMap,
+    stance: Option<&'a StanceOnMap>,
 }
 
 impl Chart for WorkspaceChart<'_> {
@@ -39,6 +42,17 @@ impl Chart for WorkspaceChart<'_> {
             keys.push(Key::new(format!("limit {label}"), Swatch::Line(color, 2)));
         }
         keys.push(Key::new("femur joint", Swatch::Dot(BLACK, true)));
+        if let Some(st) = self.stance {
+            keys.push(Key::new(
+                format!("stance height of '{}' (z = {:.0} mm)", st.gait, st.z_mm),
+                Swatch::Dashed(BLACK, 1),
+            ));
+            keys.push(Key::new("reach segment at it", Swatch::Line(STANCE, 2)));
+            keys.push(Key::new(
+                "part in use (the 3/4 rule)",
+                Swatch::Area(STANCE.mix(0.45)),
+            ));
+        }
         let area = &legend_below(area, &keys, 13)?;
         let xs =
             m.points
@@ -110,15 +124,44 @@ impl Chart for WorkspaceChart<'_> {
         chart
             .draw_series(std::iter::once(Circle::new((fx, fz), 5, BLACK.filled())))
             .map_err(err)?;
+        if let Some(st) = self.stance {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(x.0, st.z_mm), (x.1, st.z_mm)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(st.used_r_mm.0, st.z_mm), (st.used_r_mm.1, st.z_mm)],
+                    STANCE.mix(0.45).stroke_width(12),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(st.segment_r_mm.0, st.z_mm), (st.segment_r_mm.1, st.z_mm)],
+                    STANCE.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
         Ok(())
     }
 }
 
-/// The reach map of one leg into `path` (`.png` or `.svg` by extension).
-pub fn workspace_plot(map: &WorkspaceMap, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+/// The reach map of one leg into `path` (`.png` or `.svg` by extension),
+/// with a gait's stance height and the part of the reach it uses when
+/// given.
+pub fn workspace_plot(
+    map: &WorkspaceMap,
+    stance: Option<&StanceOnMap>,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
     let format = match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => PlotFormat::Svg,
         _ => PlotFormat::Png,
     };
-    save_as(&WorkspaceChart { map }, path, format, size)
+    save_as(&WorkspaceChart { map, stance }, path, format, size)
 }

@@ -367,6 +367,53 @@ fn workspace_summarises_and_draws_the_reach_map() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(stdout(&out).starts_with("Leg4 (BR): "), "{}", stdout(&out));
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // With a gait: its stance height and the part of the reach it uses.
+    let svg = dir.path().join("reach.svg");
+    let out = spider_ik()
+        .args([
+            "workspace",
+            "--leg",
+            "BR",
+            "--step",
+            "2",
+            "--gait",
+            "forward",
+            "--plot",
+        ])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("stance height of &apos;forward&apos; (z = -150 mm)"),
+        "{text}"
+    );
+    assert!(text.contains("part in use (the 3/4 rule)"));
+    let unknown = spider_ik()
+        .args([
+            "workspace",
+            "--leg",
+            "BR",
+            "--gait",
+            "no-such-gait",
+            "--plot",
+        ])
+        .arg(dir.path().join("never.svg"))
+        .output()
+        .unwrap();
+    assert_eq!(unknown.status.code(), Some(2), "{}", stderr(&unknown));
+    assert!(
+        stderr(&unknown).contains("no-such-gait"),
+        "{}",
+        stderr(&unknown)
+    );
+    assert!(
+        stderr(&unknown).lines().count() == 1,
+        "{}",
+        stderr(&unknown)
+    );
+    assert!(!dir.path().join("never.svg").exists());
     let bad = spider_ik()
         .args(["workspace", "--leg", "1", "--step", "0"])
         .output()
