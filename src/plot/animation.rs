@@ -70,15 +70,10 @@ pub fn animation_still(
     path: &Path,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
-    register_fonts();
-    let draw_err = |message: String| PlotError::Draw {
+    let f = table.frames.get(index).ok_or_else(|| PlotError::Draw {
         path: path.to_path_buf(),
-        message,
-    };
-    let f = table
-        .frames
-        .get(index)
-        .ok_or_else(|| draw_err(format!("no frame {index} in {} frames", table.frames.len())))?;
+        message: format!("no frame {index} in {} frames", table.frames.len()),
+    })?;
     let scene = Scene::new(robot, table, size);
     super::chart::save_as(&Still { scene, f }, path, PlotFormat::Png, size)
 }

@@ -179,6 +179,19 @@ pub(super) fn save(
     Ok(written)
 }
 
+/// `chart` drawn as an SVG document of `size` pixels, in memory.
+pub(super) fn svg_string(chart: &impl Chart, size: (u32, u32)) -> Result<String, String> {
+    register_fonts();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        chart.draw(&root)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
 /// Draws `chart` into `path` in `format`, `size` pixels, atomically.
 pub(super) fn save_as(
     chart: &impl Chart,
@@ -197,13 +210,7 @@ pub(super) fn save_as(
     };
     match format {
         PlotFormat::Svg => {
-            let mut svg = String::new();
-            {
-                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-                root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;
-                chart.draw(&root).map_err(draw_err)?;
-                root.present().map_err(|e| draw_err(e.to_string()))?;
-            }
+            let svg = svg_string(chart, size).map_err(draw_err)?;
             write_atomic(path, svg.as_bytes()).map_err(write_err)
         }
         PlotFormat::Png => {

@@ -8,10 +8,8 @@
 //! `xmlns` (HTML parsers put an inline `<svg>` in the SVG namespace
 //! themselves), so that the page holds no URL at all.
 
-use plotters::prelude::*;
-
-use super::chart::{Chart, leg_title};
-use super::{joints, margin, register_fonts};
+use super::chart::{Chart, leg_title, svg_string};
+use super::{joints, margin};
 use crate::robot::LegId;
 use crate::table::GaitTable;
 
@@ -54,15 +52,7 @@ pub fn chart_svg(
 }
 
 fn render(chart: &impl Chart, size: (u32, u32)) -> Result<String, String> {
-    register_fonts();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        chart.draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(for_inline(&svg, size))
+    Ok(for_inline(&svg_string(chart, size)?, size))
 }
 
 /// The `<svg …>` start tag without its size and namespace.
