@@ -6,11 +6,14 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
-use spider_kit::gait::{self, GaitSpec, PushStyle};
+use nalgebra::{Point2, Vector3};
+use spider_kit::gait::stability::stability_margin;
+use spider_kit::gait::turn::world_from_body;
+use spider_kit::gait::{self, GaitSpec, IssueKind, PushStyle};
 use spider_kit::kinematics::foot_leg;
 use spider_kit::robot::{self, LegId, Robot};
 use spider_kit::table::{GaitTable, Phase};
+use spider_kit::units::rad_to_deg;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1452,4 +1455,269 @@ fn tune_ranks_a_turning_gait_by_its_turning_rate() {
     // turn-left as shipped: 30 deg per 5.5 s cycle.
     assert!((given.turn_deg_s - 30.0 / 5.5).abs() < 1e-9, "{given:?}");
     assert_eq!(given.speed_mm_s, 0.0);
+}
+
+// Every limit of the checks is inclusive: a value exactly at its limit
+// passes, and the next value above it (one unit in the last place) fails
+// at the frame that reaches it. Each test sets the limit to the table's own
+// peak, recomputed here in the checker's order (pairs of frames k, k + 1,
+// the last with the first; legs 1–4; joints 1–3; the first peak wins).
+
+/// The forward gait's table and the robot it was planned for; it passes.
+fn limit_table() -> (Robot, GaitTable) {
+    let robot = shipped_robot();
+    let table = plan_file(&robot, "gaits/forward.yaml");
+    assert!(gait::check(&robot, &table).passed());
+    (robot, table)
+}
+
+/// The frames of `kind` that `gait::check` flags, with their legs.
+fn flagged(
+    robot: &Robot,
+    table: &GaitTable,
+    kind: IssueKind,
+) -> Vec<(Option<usize>, Option<LegId>)> {
+    gait::check(robot, table)
+        .issues
+        .iter()
+        .filter(|i| i.kind == kind)
+        .map(|i| (i.frame, i.leg))
+        .collect()
+}
+
+/// The joint angles of leg `i` in frame `k` of `table`, wrapping.
+fn q_of(table: &GaitTable, k: usize, i: usize) -> [f64; 3] {
+    let n = table.frames.len();
+    table.frames[k % n].joints_rad[i].expect("every angle is known")
+}
+
+/// The largest of `value(k, i, j)` for every frame k (the second frame of
+/// its pair), leg index i and joint index j, in the checker's order, the
+/// first one on a tie: (value, frame, leg, joint number).
+fn peak(
+    table: &GaitTable,
+    value: impl Fn(usize, usize, usize) -> f64,
+) -> (f64, usize, LegId, usize) {
+    let n = table.frames.len();
+    let mut best = (0.0, 0, LegId::FrontRight, 1);
+    for k in 0..n {
+        for leg in LegId::ALL {
+            for j in 0..3 {
+                let v = value(k, leg.index(), j);
+                if v > best.0 {
+                    best = (v, (k + 1) % n, leg, j + 1);
+                }
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn a_joint_exactly_at_its_speed_limit_passes() {
+    let (mut robot, table) = limit_table();
+    let period_s = table.frame_period_ms / 1000.0;
+    let want = peak(&table, |k, i, j| {
+        rad_to_deg((q_of(&table, k + 1, i)[j] - q_of(&table, k, i)[j]).abs()) / period_s
+    });
+    assert_eq!(gait::check(&robot, &table).max_joint_speed, want);
+    assert!(want.0 > 100.0, "{want:?}");
+    // A tie: the same joint of a later leg copying the peak's joint in
+    // every frame reaches the same peak; the first one is reported.
+    let later = LegId::ALL[(want.2.index() + 1) % 4];
+    let mut tied = table.clone();
+    for f in &mut tied.frames {
+        let q = f.joints_rad[want.2.index()].unwrap()[want.3 - 1];
+        f.joints_rad[later.index()].as_mut().unwrap()[want.3 - 1] = q;
+    }
+    let first = if later.index() > want.2.index() {
+        want
+    } else {
+        (want.0, want.1, later, want.3)
+    };
+    assert_eq!(gait::check(&robot, &tied).max_joint_speed, first);
+    for limit in [want.0, want.0.next_down()] {
+        for leg in &mut robot.legs {
+            leg.max_speed_deg_s = [limit; 3];
+        }
+        let found = flagged(&robot, &table, IssueKind::JointSpeed);
+        if limit == want.0 {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
+        }
+    }
+}
+
+#[test]
+fn a_joint_exactly_at_its_acceleration_limit_passes() {
+    let (mut robot, table) = limit_table();
+    let period_s = table.frame_period_ms / 1000.0;
+    let want = peak(&table, |k, i, j| {
+        let (a, b, c) = (
+            q_of(&table, k, i),
+            q_of(&table, k + 1, i),
+            q_of(&table, k + 2, i),
+        );
+        rad_to_deg(((c[j] - b[j]) - (b[j] - a[j])).abs()) / (period_s * period_s)
+    });
+    assert_eq!(gait::check(&robot, &table).max_joint_accel, want);
+    for limit in [want.0, want.0.next_down()] {
+        for leg in &mut robot.legs {
+            for d in &mut leg.dynamics {
+                d.max_accel_deg_s2 = limit;
+            }
+        }
+        let found = flagged(&robot, &table, IssueKind::JointAccel);
+        if limit == want.0 {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
+        }
+    }
+}
+
+#[test]
+fn a_joint_step_exactly_at_the_gaits_maximum_passes() {
+    let (robot, mut table) = limit_table();
+    let want = peak(&table, |k, i, j| {
+        rad_to_deg((q_of(&table, k + 1, i)[j] - q_of(&table, k, i)[j]).abs())
+    });
+    assert!(want.0 < table.max_joint_step_deg, "{want:?}");
+    for limit in [want.0, want.0.next_down()] {
+        table.max_joint_step_deg = limit;
+        let found = flagged(&robot, &table, IssueKind::JointStep);
+        if limit == want.0 {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
+        }
+    }
+}
+
+#[test]
+fn a_margin_exactly_at_the_required_one_passes() {
+    let (robot, mut table) = limit_table();
+    // The margins as the check recomputes them: the stance feet's polygon
+    // and the centre of mass in the world.
+    let (margin, frame) = table
+        .frames
+        .iter()
+        .map(|f| {
+            let support: Vec<Point2<f64>> = (0..4)
+                .filter(|&i| f.stance[i])
+                .map(|i| f.feet_world_mm[i].xy())
+                .collect();
+            let com = world_from_body(&f.body_world_mm, f.body_yaw_rad, &robot.body.com_body_mm);
+            (stability_margin(&support, &com.xy()), f.index)
+        })
+        .fold((f64::INFINITY, 0), |m, x| if x.0 < m.0 { x } else { m });
+    // README: "min stability margin 15.3 mm at frame 74".
+    assert!(
+        (margin - 15.3).abs() < 0.05 && frame == 74,
+        "{margin} at {frame}"
+    );
+    for required in [margin, margin.next_up()] {
+        table.required_margin_mm = required;
+        let found = flagged(&robot, &table, IssueKind::Margin);
+        if required == margin {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert_eq!(found.first().map(|f| f.0), Some(Some(frame)), "{found:?}");
+        }
+    }
+    // The zero-moment point's margin, against the same required margin.
+    let (zmp, zmp_frame) = gait::check(&robot, &table).min_zmp_margin;
+    for required in [zmp, zmp.next_up()] {
+        table.required_margin_mm = required;
+        let found = flagged(&robot, &table, IssueKind::Zmp);
+        if required == zmp {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert_eq!(
+                found.first().map(|f| f.0),
+                Some(Some(zmp_frame)),
+                "{found:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_servo_load_exactly_at_its_allowance_passes() {
+    let (mut robot, table) = limit_table();
+    let peak = gait::check(&robot, &table)
+        .max_servo_load
+        .expect("the gait stands");
+    for fraction in [peak.fraction, peak.fraction.next_down()] {
+        for leg in &mut robot.legs {
+            for d in &mut leg.dynamics {
+                d.max_load_fraction = fraction;
+            }
+        }
+        let found = flagged(&robot, &table, IssueKind::ServoLoad);
+        if fraction == peak.fraction {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert!(
+                found.contains(&(Some(peak.frame), Some(peak.leg))),
+                "{found:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_stance_foot_that_moves_exactly_the_tolerance_does_not_slip() {
+    let (robot, mut table) = limit_table();
+    // Leg4 (index 3) in a frame where it stands before and after.
+    let n = table.frames.len();
+    let k = (1..n - 1)
+        .find(|&k| (k - 1..=k + 1).all(|m| table.frames[m].stance[3]))
+        .unwrap();
+    let foot = |t: &GaitTable, m: usize| t.frames[m].feet_world_mm[3];
+    assert_eq!(
+        foot(&table, k - 1),
+        foot(&table, k),
+        "a stance foot stays put to the bit"
+    );
+    assert_eq!(foot(&table, k + 1), foot(&table, k));
+    assert_eq!(foot(&table, k).z, 0.0);
+    let tol = gait::check::POSITION_TOLERANCE_MM;
+    for z in [tol, tol.next_up()] {
+        table.frames[k].feet_world_mm[3].z = z;
+        let found = flagged(&robot, &table, IssueKind::Slip);
+        if z == tol {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            let leg4 = Some(LegId::BackRight);
+            assert_eq!(found, vec![(Some(k), leg4), (Some(k + 1), leg4)]);
+        }
+    }
+}
+
+#[test]
+fn a_landing_exactly_the_tolerance_off_the_stride_passes() {
+    let (robot, mut table) = limit_table();
+    // Leg3 (index 2): where it stands before its swing, and its last swing
+    // frame, moved to one stride on plus z.
+    let swing: Vec<usize> = (0..table.frames.len())
+        .filter(|&k| !table.frames[k].stance[2])
+        .collect();
+    let (first, last) = (swing[0], *swing.last().unwrap());
+    assert!(first > 0);
+    let before = table.frames[first - 1].feet_world_mm[2];
+    assert_eq!(before.z, 0.0);
+    let tol = gait::check::POSITION_TOLERANCE_MM;
+    for z in [tol, tol.next_up()] {
+        let mut landing = table.point_cycles_on(&before, 1.0);
+        landing.z = z;
+        table.frames[last].feet_world_mm[2] = landing;
+        let found = flagged(&robot, &table, IssueKind::Stride);
+        if z == tol {
+            assert!(found.is_empty(), "{found:?}");
+        } else {
+            assert_eq!(found, vec![(Some(last), Some(LegId::BackLeft))]);
+        }
+    }
 }

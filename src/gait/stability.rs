@@ -151,6 +151,15 @@ mod tests {
     }
 
     #[test]
+    fn incentre_of_a_triangle_away_from_the_origin() {
+        // The right triangle below moved by (2, 1) and its vertices turned
+        // round: every vertex weighs by the length of the side facing it.
+        let (c, r) = incentre(&[p(2.0, 4.0), p(2.0, 1.0), p(6.0, 1.0)]);
+        assert_relative_eq!(r, 1.0, epsilon = 1e-12);
+        assert_relative_eq!(c, p(3.0, 2.0), epsilon = 1e-12);
+    }
+
+    #[test]
     fn incentre_of_a_right_triangle() {
         // Legs 3 and 4, hypotenuse 5: inradius (3 + 4 − 5) / 2 = 1 at (1, 1).
         let (c, r) = incentre(&[p(0.0, 0.0), p(4.0, 0.0), p(0.0, 3.0)]);
