@@ -267,6 +267,34 @@ fn every_gif_frame_shows_its_table_frame_and_the_gifs_stay_under_500_kb() {
 }
 
 #[test]
+fn the_gif_of_a_failing_gait_says_so_in_red_and_a_passing_one_does_not() {
+    // The paper's plain sequence tips (it fails its margin check): its
+    // GIF's title strip is the red band in every frame; forward's is white.
+    let spec = gait::load(&root().join("docs/examples/paper-plain-forward.yaml")).unwrap();
+    let plain = gait::plan(&ROBOT, &spec).unwrap();
+    assert!(!gait::check(&ROBOT, &plain).passed());
+    let dir = tempfile::tempdir().unwrap();
+    for (table, fails) in [(&plain, true), (&TABLES[1], false)] {
+        let path = dir.path().join(format!("{}.gif", table.gait_name));
+        plot::gait_animation(&ROBOT, table, &path, (640, 320)).unwrap();
+        let (w, _, frames) = composed_gif_frames(&path);
+        for (k, rgb) in frames.iter().enumerate().step_by(37) {
+            // The title strip (the top 30 rows): red pixels, or none.
+            let red = rgb[..(w * 30 * 3) as usize]
+                .chunks_exact(3)
+                .filter(|p| p[0] > 150 && p[1] < 60 && p[2] < 60)
+                .count();
+            let share = red as f64 / f64::from(w * 30);
+            if fails {
+                assert!(share > 0.7, "{} frame {k}: {share:.2} red", table.gait_name);
+            } else {
+                assert_eq!(red, 0, "{} frame {k}", table.gait_name);
+            }
+        }
+    }
+}
+
+#[test]
 fn the_gif_has_one_frame_per_table_frame() {
     let (dir, _) = &*PLOTS;
     for table in TABLES.iter() {

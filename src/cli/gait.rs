@@ -520,8 +520,8 @@ fn export(
             ..crate::plot::PlotOptions::default()
         };
         let mut count = 0;
-        for table in &exported.gaits {
-            count += crate::plot::gait_plots(robot, table, &dir, &opts)?.len();
+        for (table, report) in exported.gaits.iter().zip(&exported.checks) {
+            count += crate::plot::checked_gait_plots(robot, table, report, &dir, &opts)?.len();
         }
         let _ = writeln!(
             out,
@@ -549,11 +549,7 @@ fn export_report(
 ) -> Result<(), CliError> {
     let path = a.out.join(REPORT_FILE);
     console::info(&format!("writing {}", path.display()));
-    let checks: Vec<CheckReport> = exported
-        .gaits
-        .iter()
-        .map(|t| gait::check(robot, t))
-        .collect();
+    let checks = &exported.checks;
     let m = &exported.manifest;
     let opts = a.options();
     let input = crate::report::ReportInput {
@@ -562,7 +558,7 @@ fn export_report(
         gaits: exported
             .gaits
             .iter()
-            .zip(&checks)
+            .zip(checks)
             .zip(&m.gaits)
             .map(|((table, check), record)| crate::report::GaitInput {
                 source: &record.source,

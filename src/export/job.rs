@@ -262,6 +262,9 @@ pub struct Exported {
     pub gaits: Vec<GaitTable>,
     /// The transition tables, in manifest order.
     pub transitions: Vec<GaitTable>,
+    /// What `gait::check` said of each gait table, in the order of `gaits`
+    /// (a report with issues only when the export was forced).
+    pub checks: Vec<CheckReport>,
 }
 
 /// A table planned and checked, with where it came from.
@@ -365,10 +368,12 @@ pub fn export(
     manifest.support_files = support_files;
     manifest.board = board;
     write_set(&pending, &manifest, &opts.out_dir, progress)?;
+    let (gaits, checks) = planned.into_iter().map(|p| (p.table, p.report)).unzip();
     Ok(Exported {
         manifest,
-        gaits: planned.into_iter().map(|p| p.table).collect(),
+        gaits,
         transitions: transitions.into_iter().map(|p| p.table).collect(),
+        checks,
     })
 }
 

@@ -310,6 +310,50 @@ mod tests {
     }
 
     #[test]
+    fn feet_far_from_the_centre_of_mass_share_by_their_lever_arms() {
+        // Feet 1.5 m and more from the CoM (the lever arms are scaled to
+        // metres, and must not wrap): the force on each of three feet is
+        // the weight times the CoM's barycentric coordinate for it.
+        let tri = [p(0.0, 0.0), p(3000.0, 0.0), p(0.0, 2000.0), p(0.0, 0.0)];
+        let c = Point2::new(1500.0, 500.0);
+        let f = foot_forces_n(&tri, &[true, true, true, false], &c, 40.0).expect("stands");
+        // λ2 = x / 3000 = 0.5, λ3 = y / 2000 = 0.25, λ1 = 0.25.
+        assert_relative_eq!(f[0], 10.0, epsilon = 1e-9);
+        assert_relative_eq!(f[1], 20.0, epsilon = 1e-9);
+        assert_relative_eq!(f[2], 10.0, epsilon = 1e-9);
+        // Four feet of a 3 m by 2 m rectangle, the CoM in the middle.
+        let rect = [
+            p(1500.0, -1000.0),
+            p(1500.0, 1000.0),
+            p(-1500.0, 1000.0),
+            p(-1500.0, -1000.0),
+        ];
+        let f = foot_forces_n(&rect, &[true; 4], &Point2::new(750.0, 0.0), 40.0).expect("stands");
+        // Minimum norm: 10 ± 5 N (x = 750 is a quarter of the length).
+        assert_relative_eq!(f[0], 15.0, epsilon = 1e-9);
+        assert_relative_eq!(f[1], 15.0, epsilon = 1e-9);
+        assert_relative_eq!(f[2], 5.0, epsilon = 1e-9);
+        assert_relative_eq!(f[3], 5.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn a_pull_of_rounding_size_is_not_a_tip() {
+        // The CoM just outside the triangle's edge opposite foot 1, so that
+        // foot 1's barycentric coordinate is −5·10⁻¹⁰: a force of −5·10⁻⁹ N
+        // on a 10 N robot, inside the 10⁻⁹-of-the-weight rounding allowance
+        // (−10⁻⁸ N); ten times further out it is a tip.
+        let tri = [p(0.0, 0.0), p(1000.0, 0.0), p(0.0, 1000.0), p(0.0, 0.0)];
+        let stance = [true, true, true, false];
+        let at = |lambda1: f64| Point2::new(500.0 * (1.0 - lambda1), 500.0 * (1.0 - lambda1));
+        let f = foot_forces_n(&tri, &stance, &at(-5e-10), 10.0).expect("rounding, not a pull");
+        assert!(f[0] < 0.0 && f[0] > -1e-8, "{}", f[0]);
+        assert!(matches!(
+            foot_forces_n(&tri, &stance, &at(-5e-9), 10.0),
+            Err(StaticsError::Tips { foot: 1, .. })
+        ));
+    }
+
+    #[test]
     fn too_few_or_collinear_feet_cannot_stand() {
         let feet = [p(100.0, 0.0), p(0.0, 0.0), p(-100.0, 0.0), p(0.0, 90.0)];
         assert_eq!(

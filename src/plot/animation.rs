@@ -18,7 +18,6 @@ use super::chart::{
     Chart, Chart2d, DrawResult, LEG_COLORS, equal_aspect, err, fitted_font, range_of, tick_label,
 };
 use super::{PlotError, PlotFormat, register_fonts};
-use crate::io::write_atomic;
 use crate::robot::{LegId, Robot};
 use crate::table::{GaitTable, TableFrame};
 
@@ -44,9 +43,25 @@ const TRANSPARENT: u8 = 255;
 /// Frames are drawn into RGB buffers and mapped onto a fixed palette (a
 /// 6×6×6 colour cube and 39 greys) instead of a per-frame quantiser: fast,
 /// deterministic, and plenty for line drawings.
+///
+/// A gait that fails its checks ([`crate::gait::check`]) has the red line
+/// of the charts in place of its title.
 pub fn gait_animation(
     robot: &Robot,
     table: &GaitTable,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    let failure = super::failure_line(&crate::gait::check(robot, table));
+    marked_gait_animation(robot, table, failure.as_deref(), path, size)
+}
+
+/// [`gait_animation`] with the failure line already known (`None`: the
+/// gait passes).
+pub(super) fn marked_gait_animation(
+    robot: &Robot,
+    table: &GaitTable,
+    failure: Option<&str>,
     path: &Path,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
@@ -55,8 +70,8 @@ pub fn gait_animation(
         path: path.to_path_buf(),
         message,
     };
-    let bytes = encode_gif(robot, table, size).map_err(draw_err)?;
-    write_atomic(path, &bytes).map_err(|source| PlotError::Write {
+    let bytes = encode_gif(robot, table, failure, size).map_err(draw_err)?;
+    super::chart::write_plot(path, &bytes).map_err(|source| PlotError::Write {
         path: path.to_path_buf(),
         source,
     })
@@ -74,7 +89,8 @@ pub fn animation_still(
         path: path.to_path_buf(),
         message: format!("no frame {index} in {} frames", table.frames.len()),
     })?;
-    let scene = Scene::new(robot, table, size);
+    let failure = super::failure_line(&crate::gait::check(robot, table));
+    let scene = Scene::new(robot, table, failure.as_deref(), size);
     super::chart::save_as(&Still { scene, f }, path, PlotFormat::Png, size)
 }
 
@@ -92,11 +108,16 @@ impl Chart for Still<'_> {
 }
 
 /// The whole GIF in memory.
-fn encode_gif(robot: &Robot, table: &GaitTable, size: (u32, u32)) -> Result<Vec<u8>, String> {
+fn encode_gif(
+    robot: &Robot,
+    table: &GaitTable,
+    failure: Option<&str>,
+    size: (u32, u32),
+) -> Result<Vec<u8>, String> {
     let (w, h) = size;
     let w16 = u16::try_from(w).map_err(|_| "width above 65535".to_string())?;
     let h16 = u16::try_from(h).map_err(|_| "height above 65535".to_string())?;
-    let scene = Scene::new(robot, table, size);
+    let scene = Scene::new(robot, table, failure, size);
     let background = scene.background()?;
     let delay_cs = (table.frame_period_ms / 10.0).round().clamp(2.0, 65535.0) as u16;
     let n = table.frames.len();
@@ -266,6 +287,9 @@ fn palette_index(px: &[u8]) -> u8 {
 struct Scene<'a> {
     robot: &'a Robot,
     table: &'a GaitTable,
+    /// The failure line of a gait that fails its checks, drawn in place
+    /// of the title on red.
+    failure: Option<&'a str>,
     size: (u32, u32),
     /// Top view ranges (body frame x forward, y left), mm.
     top: ((f64, f64), (f64, f64)),
@@ -280,7 +304,12 @@ const X_LABEL_PX: u32 = 34;
 const Y_LABEL_PX: u32 = 50;
 
 impl<'a> Scene<'a> {
-    fn new(robot: &'a Robot, table: &'a GaitTable, size: (u32, u32)) -> Scene<'a> {
+    fn new(
+        robot: &'a Robot,
+        table: &'a GaitTable,
+        failure: Option<&'a str>,
+        size: (u32, u32),
+    ) -> Scene<'a> {
         // The side view looks across the travel direction (across the
         // body's x axis when turning in place).
         let mut along = nalgebra::Vector3::new(table.direction_body.x, table.direction_body.y, 0.0);
@@ -317,6 +346,7 @@ impl<'a> Scene<'a> {
         Scene {
             robot,
             table,
+            failure,
             size,
             top,
             side,
@@ -397,8 +427,14 @@ impl<'a> Scene<'a> {
                 t.frame_period_ms,
                 t.cycle_time_ms / 1000.0
             );
-            let font = fitted_font(&title, &text, 18, true);
-            title.titled(&text, font).map_err(err)?;
+            if let Some(failure) = self.failure {
+                title.fill(&RGBColor(190, 20, 20)).map_err(err)?;
+                let font = fitted_font(&title, failure, 14, true).color(&WHITE);
+                title.titled(failure, font).map_err(err)?;
+            } else {
+                let font = fitted_font(&title, &text, 18, true);
+                title.titled(&text, font).map_err(err)?;
+            }
             for (area, text) in [
                 (&top_caption, "from above (body frame)"),
                 (

@@ -36,6 +36,7 @@ use std::sync::Once;
 
 use plotters::style::{FontStyle, register_font};
 
+use crate::gait::CheckReport;
 use crate::robot::{LegId, Robot};
 use crate::table::GaitTable;
 
@@ -111,6 +112,24 @@ pub enum PlotError {
     },
 }
 
+/// The red band's line for a gait that fails its checks, `None` when it
+/// passes.
+fn failure_line(report: &CheckReport) -> Option<String> {
+    (!report.passed()).then(|| {
+        let first = report.issues.first().map_or(String::new(), |i| {
+            let at = i
+                .frame
+                .map(|f| format!(" at frame {f}"))
+                .unwrap_or_default();
+            format!("; first: {}{at}", i.kind.name())
+        });
+        format!(
+            "THIS GAIT FAILS ITS CHECKS ({} issues{first}: spider-gait check)",
+            report.issues.len()
+        )
+    })
+}
+
 static FONTS: Once = Once::new();
 
 /// Registers the bundled font as the sans-serif family (once).
@@ -129,9 +148,24 @@ pub fn register_fonts() {
 /// Every chart of one gait into `dir` (and the GIF when asked):
 /// `{gait}-leg{i}` (i = 1..4), `{gait}-joints` (2×2), `{gait}-margin`,
 /// `{gait}-feet-top`, `{gait}-swing-side`, `{gait}.gif`.
+/// A gait that fails its checks has a red band on every chart; see
+/// [`checked_gait_plots`] to pass the check's report in.
 pub fn gait_plots(
     robot: &Robot,
     table: &GaitTable,
+    dir: &Path,
+    opts: &PlotOptions,
+) -> Result<Vec<PathBuf>, PlotError> {
+    checked_gait_plots(robot, table, &crate::gait::check(robot, table), dir, opts)
+}
+
+/// [`gait_plots`] for a table already checked: `report` is what
+/// [`crate::gait::check`] said of `table` (the export has it), and decides
+/// the failure band.
+pub fn checked_gait_plots(
+    robot: &Robot,
+    table: &GaitTable,
+    report: &CheckReport,
     dir: &Path,
     opts: &PlotOptions,
 ) -> Result<Vec<PathBuf>, PlotError> {
@@ -140,20 +174,7 @@ pub fn gait_plots(
         source,
     })?;
     let name = &table.gait_name;
-    let report = crate::gait::check(robot, table);
-    let failure = (!report.passed()).then(|| {
-        let first = report.issues.first().map_or(String::new(), |i| {
-            let at = i
-                .frame
-                .map(|f| format!(" at frame {f}"))
-                .unwrap_or_default();
-            format!("; first: {}{at}", i.kind.name())
-        });
-        format!(
-            "THIS GAIT FAILS ITS CHECKS ({} issues{first}: spider-gait check)",
-            report.issues.len()
-        )
-    });
+    let failure = failure_line(report);
     let failure = failure.as_deref();
     let mut files = Vec::new();
     for leg in LegId::ALL {
@@ -210,7 +231,7 @@ pub fn gait_plots(
     )?);
     if opts.animation {
         let path = dir.join(format!("{name}.gif"));
-        gait_animation(robot, table, &path, animation_size(opts.size))?;
+        animation::marked_gait_animation(robot, table, failure, &path, animation_size(opts.size))?;
         files.push(path);
     }
     Ok(files)
