@@ -135,25 +135,27 @@ fn encode_gif(
                 let (scene, background) = (&scene, &background);
                 s.spawn(move || {
                     let last = (first + chunk).min(n);
-                    let mut rgb = background.clone();
-                    let mut render = |k: usize| -> Result<Vec<u8>, String> {
+                    // Two buffers, swapped after each frame: the frame
+                    // before and the one being drawn.
+                    let render = |rgb: &mut [u8], k: usize| -> Result<(), String> {
                         rgb.copy_from_slice(background);
-                        scene.draw_frame(&mut rgb, &scene.table.frames[k])?;
-                        Ok(rgb.clone())
+                        scene.draw_frame(rgb, &scene.table.frames[k])
                     };
-                    let mut before = if first == 0 {
-                        None
-                    } else {
-                        Some(render(first - 1)?)
-                    };
+                    let (mut before, mut now) = (background.clone(), background.clone());
+                    let mut have_before = first > 0;
+                    if have_before {
+                        render(&mut before, first - 1)?;
+                    }
                     let mut frames = Vec::with_capacity(last - first);
                     for k in first..last {
-                        let now = render(k)?;
-                        let mut frame = changed_part(before.as_deref(), &now, (w16, h16));
+                        render(&mut now, k)?;
+                        let before_rgb = have_before.then_some(before.as_slice());
+                        let mut frame = changed_part(before_rgb, &now, (w16, h16));
                         frame.delay = delay_cs;
                         frame.make_lzw_pre_encoded();
                         frames.push(frame);
-                        before = Some(now);
+                        std::mem::swap(&mut before, &mut now);
+                        have_before = true;
                     }
                     Ok(frames)
                 })
