@@ -39,6 +39,7 @@ group_args() {
     gait)
       echo "--file src/geometry.rs --file src/gait/plan.rs --file src/gait/check.rs" \
         "--file src/gait/stability.rs --file src/gait/sway.rs --file src/gait/transition.rs" \
+        "--file src/gait/statics.rs --file src/gait/zmp.rs --file src/gait/sag.rs --file src/gait/turn.rs" \
         "-- --lib --test gait --test independent_check --test runtime" ;;
     export)
       echo "--file src/table/mod.rs --file src/export/*.rs" \

@@ -337,6 +337,24 @@ mod tests {
     }
 
     #[test]
+    fn moving_the_bodys_mass_moves_the_centre_of_mass_by_the_bodys_share() {
+        // The body carries what the links and feet do not: 1 − 4·(3·3 % +
+        // 0.5 %) = 62 % of the mass. Moving the file's com_mm by 100 mm
+        // moves the pose's centre of mass by 62 mm.
+        let share = 1.0 - 4.0 * (3.0 * LINK_MASS_FRACTION + FOOT_MASS_FRACTION);
+        assert_relative_eq!(share, 0.62, epsilon = 1e-12);
+        let mut robot = shipped();
+        let q = [[0.2, 0.3, -0.8]; 4];
+        let before = centre_of_mass_body_mm(&robot, &q);
+        robot.body.com_body_mm.x += 100.0;
+        robot.body.com_body_mm.y -= 50.0;
+        let after = centre_of_mass_body_mm(&robot, &q);
+        assert_relative_eq!(after.x - before.x, 100.0 * share, epsilon = 1e-9);
+        assert_relative_eq!(after.y - before.y, -50.0 * share, epsilon = 1e-9);
+        assert_relative_eq!(after.z, before.z, epsilon = 1e-9);
+    }
+
+    #[test]
     fn a_pull_of_rounding_size_is_not_a_tip() {
         // The CoM just outside the triangle's edge opposite foot 1, so that
         // foot 1's barycentric coordinate is −5·10⁻¹⁰: a force of −5·10⁻⁹ N
