@@ -119,6 +119,7 @@ fn encode_gif(
     let h16 = u16::try_from(h).map_err(|_| "height above 65535".to_string())?;
     let scene = Scene::new(robot, table, failure, size);
     let background = scene.background()?;
+    let regions = scene.moving_regions()?;
     let delay_cs = (table.frame_period_ms / 10.0).round().clamp(2.0, 65535.0) as u16;
     let n = table.frames.len();
     let threads = std::thread::available_parallelism()
@@ -132,13 +133,17 @@ fn encode_gif(
         let workers: Vec<_> = (0..n)
             .step_by(chunk)
             .map(|first| {
-                let (scene, background) = (&scene, &background);
+                let (scene, background, regions) = (&scene, &background, &regions);
                 s.spawn(move || {
                     let last = (first + chunk).min(n);
                     // Two buffers, swapped after each frame: the frame
                     // before and the one being drawn.
                     let render = |rgb: &mut [u8], k: usize| -> Result<(), String> {
-                        rgb.copy_from_slice(background);
+                        for r in regions {
+                            for (from, to) in r.rows(w as usize) {
+                                rgb[from..to].copy_from_slice(&background[from..to]);
+                            }
+                        }
                         scene.draw_frame(rgb, &scene.table.frames[k])
                     };
                     let (mut before, mut now) = (background.clone(), background.clone());
@@ -150,7 +155,7 @@ fn encode_gif(
                     for k in first..last {
                         render(&mut now, k)?;
                         let before_rgb = have_before.then_some(before.as_slice());
-                        let mut frame = changed_part(before_rgb, &now, (w16, h16));
+                        let mut frame = changed_part(before_rgb, &now, regions, (w16, h16));
                         frame.delay = delay_cs;
                         frame.make_lzw_pre_encoded();
                         frames.push(frame);
@@ -183,10 +188,31 @@ fn encode_gif(
     Ok(bytes)
 }
 
-/// The GIF frame that turns `before` into `now` (RGB, whole image): the
-/// bounding rectangle of the pixels that changed, mapped onto the palette,
-/// unchanged ones transparent; the whole image for the first frame.
-fn changed_part(before: Option<&[u8]>, now: &[u8], (w, h): (u16, u16)) -> gif::Frame<'static> {
+/// A rectangle of the image (pixels, ends excluded) that frames draw
+/// into; nothing outside the regions changes from frame to frame.
+#[derive(Debug, Clone, Copy)]
+struct Region {
+    x: (usize, usize),
+    y: (usize, usize),
+}
+
+impl Region {
+    /// Byte ranges of the region's rows in an RGB image `w` pixels wide.
+    fn rows(&self, w: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (self.y.0..self.y.1).map(move |y| (3 * (y * w + self.x.0), 3 * (y * w + self.x.1)))
+    }
+}
+
+/// The GIF frame that turns `before` into `now` (RGB, whole image, equal
+/// outside `regions`): the bounding rectangle of the pixels that changed,
+/// mapped onto the palette, unchanged ones transparent; the whole image
+/// for the first frame.
+fn changed_part(
+    before: Option<&[u8]>,
+    now: &[u8],
+    regions: &[Region],
+    (w, h): (u16, u16),
+) -> gif::Frame<'static> {
     let (wu, hu) = (usize::from(w), usize::from(h));
     let Some(before) = before else {
         return gif::Frame {
@@ -199,25 +225,24 @@ fn changed_part(before: Option<&[u8]>, now: &[u8], (w, h): (u16, u16)) -> gif::F
     };
     let row_bytes = 3 * wu;
     let (mut x0, mut y0, mut x1, mut y1) = (wu, hu, 0, 0);
-    for y in 0..hu {
-        let at = y * row_bytes;
-        let (a, b) = (&before[at..at + row_bytes], &now[at..at + row_bytes]);
-        if a == b {
-            continue;
-        }
-        let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0) / 3;
-        let last = (row_bytes
-            - 1
-            - a.iter()
+    for r in regions {
+        for (y, (from, to)) in (r.y.0..).zip(r.rows(wu)) {
+            let (a, b) = (&before[from..to], &now[from..to]);
+            if a == b {
+                continue;
+            }
+            let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0);
+            let last = a
+                .iter()
                 .rev()
                 .zip(b.iter().rev())
                 .position(|(p, q)| p != q)
-                .unwrap_or(0))
-            / 3;
-        x0 = x0.min(first);
-        x1 = x1.max(last + 1);
-        y0 = y0.min(y);
-        y1 = y + 1;
+                .unwrap_or(0);
+            x0 = x0.min(r.x.0 + first / 3);
+            x1 = x1.max(r.x.0 + (to - from - 1 - last) / 3 + 1);
+            y0 = y0.min(y);
+            y1 = y1.max(y + 1);
+        }
     }
     if x1 <= x0 {
         // Nothing changed: one transparent pixel keeps the frame's delay.
@@ -404,6 +429,29 @@ impl<'a> Scene<'a> {
             .y_label_area_size(Y_LABEL_PX)
             .build_cartesian_2d(x.0..x.1, y.0..y.1)
             .map_err(err)
+    }
+
+    /// Where the moving parts are drawn: the plotting areas of both views
+    /// (every moving element is drawn on them, inside the ranges fixed for
+    /// the whole cycle), each grown by a few pixels for line widths and
+    /// markers, within the image.
+    fn moving_regions(&self) -> Result<Vec<Region>, String> {
+        const GROW_PX: i32 = 12;
+        let (w, h) = self.size;
+        let mut scratch = vec![255u8; (w as usize) * (h as usize) * 3];
+        let root = BitMapBackend::with_buffer(&mut scratch, self.size).into_drawing_area();
+        let (_, (_, top), (_, side), _) = Self::areas(&root);
+        let mut regions = Vec::new();
+        for (area, ranges) in [(&top, self.top), (&side, self.side)] {
+            let chart = Self::chart(area, ranges)?;
+            let (xs, ys) = chart.plotting_area().get_pixel_range();
+            let clamp = |v: i32, hi: u32| v.clamp(0, hi as i32) as usize;
+            regions.push(Region {
+                x: (clamp(xs.start - GROW_PX, w), clamp(xs.end + GROW_PX, w)),
+                y: (clamp(ys.start - GROW_PX, h), clamp(ys.end + GROW_PX, h)),
+            });
+        }
+        Ok(regions)
     }
 
     /// Everything that does not move, as an RGB buffer.
