@@ -1472,17 +1472,25 @@ fn limit_table() -> (Robot, GaitTable) {
 }
 
 /// The frames of `kind` that `gait::check` flags, with their legs.
-fn flagged(
-    robot: &Robot,
-    table: &GaitTable,
-    kind: IssueKind,
-) -> Vec<(Option<usize>, Option<LegId>)> {
+fn flagged(robot: &Robot, table: &GaitTable, kind: IssueKind) -> Flags {
     gait::check(robot, table)
         .issues
         .iter()
         .filter(|i| i.kind == kind)
         .map(|i| (i.frame, i.leg))
         .collect()
+}
+
+/// The frames (and legs) a check flags.
+type Flags = Vec<(Option<usize>, Option<LegId>)>;
+
+/// `flags_with(limit)` sets a limit and returns what its check flags: with
+/// the limit `at` the table's own peak it must flag nothing; returned is
+/// what it flags with the limit `past` it, for the caller to check.
+fn flags_past_the_limit(at: f64, past: f64, mut flags_with: impl FnMut(f64) -> Flags) -> Flags {
+    let found = flags_with(at);
+    assert!(found.is_empty(), "with the limit at {at}: {found:?}");
+    flags_with(past)
 }
 
 /// The joint angles of leg `i` in frame `k` of `table`, wrapping.
@@ -1536,17 +1544,13 @@ fn a_joint_exactly_at_its_speed_limit_passes() {
         (want.0, want.1, later, want.3)
     };
     assert_eq!(gait::check(&robot, &tied).max_joint_speed, first);
-    for limit in [want.0, want.0.next_down()] {
+    let past = flags_past_the_limit(want.0, want.0.next_down(), |limit| {
         for leg in &mut robot.legs {
             leg.max_speed_deg_s = [limit; 3];
         }
-        let found = flagged(&robot, &table, IssueKind::JointSpeed);
-        if limit == want.0 {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
-        }
-    }
+        flagged(&robot, &table, IssueKind::JointSpeed)
+    });
+    assert!(past.contains(&(Some(want.1), Some(want.2))), "{past:?}");
 }
 
 #[test]
@@ -1562,19 +1566,15 @@ fn a_joint_exactly_at_its_acceleration_limit_passes() {
         rad_to_deg(((c[j] - b[j]) - (b[j] - a[j])).abs()) / (period_s * period_s)
     });
     assert_eq!(gait::check(&robot, &table).max_joint_accel, want);
-    for limit in [want.0, want.0.next_down()] {
+    let past = flags_past_the_limit(want.0, want.0.next_down(), |limit| {
         for leg in &mut robot.legs {
             for d in &mut leg.dynamics {
                 d.max_accel_deg_s2 = limit;
             }
         }
-        let found = flagged(&robot, &table, IssueKind::JointAccel);
-        if limit == want.0 {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
-        }
-    }
+        flagged(&robot, &table, IssueKind::JointAccel)
+    });
+    assert!(past.contains(&(Some(want.1), Some(want.2))), "{past:?}");
 }
 
 #[test]
@@ -1584,15 +1584,11 @@ fn a_joint_step_exactly_at_the_gaits_maximum_passes() {
         rad_to_deg((q_of(&table, k + 1, i)[j] - q_of(&table, k, i)[j]).abs())
     });
     assert!(want.0 < table.max_joint_step_deg, "{want:?}");
-    for limit in [want.0, want.0.next_down()] {
+    let past = flags_past_the_limit(want.0, want.0.next_down(), |limit| {
         table.max_joint_step_deg = limit;
-        let found = flagged(&robot, &table, IssueKind::JointStep);
-        if limit == want.0 {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert!(found.contains(&(Some(want.1), Some(want.2))), "{found:?}");
-        }
-    }
+        flagged(&robot, &table, IssueKind::JointStep)
+    });
+    assert!(past.contains(&(Some(want.1), Some(want.2))), "{past:?}");
 }
 
 #[test]
@@ -1617,30 +1613,18 @@ fn a_margin_exactly_at_the_required_one_passes() {
         (margin - 15.3).abs() < 0.05 && frame == 74,
         "{margin} at {frame}"
     );
-    for required in [margin, margin.next_up()] {
+    let past = flags_past_the_limit(margin, margin.next_up(), |required| {
         table.required_margin_mm = required;
-        let found = flagged(&robot, &table, IssueKind::Margin);
-        if required == margin {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert_eq!(found.first().map(|f| f.0), Some(Some(frame)), "{found:?}");
-        }
-    }
+        flagged(&robot, &table, IssueKind::Margin)
+    });
+    assert_eq!(past.first().map(|f| f.0), Some(Some(frame)), "{past:?}");
     // The zero-moment point's margin, against the same required margin.
     let (zmp, zmp_frame) = gait::check(&robot, &table).min_zmp_margin;
-    for required in [zmp, zmp.next_up()] {
+    let past = flags_past_the_limit(zmp, zmp.next_up(), |required| {
         table.required_margin_mm = required;
-        let found = flagged(&robot, &table, IssueKind::Zmp);
-        if required == zmp {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert_eq!(
-                found.first().map(|f| f.0),
-                Some(Some(zmp_frame)),
-                "{found:?}"
-            );
-        }
-    }
+        flagged(&robot, &table, IssueKind::Zmp)
+    });
+    assert_eq!(past.first().map(|f| f.0), Some(Some(zmp_frame)), "{past:?}");
 }
 
 #[test]
@@ -1649,22 +1633,18 @@ fn a_servo_load_exactly_at_its_allowance_passes() {
     let peak = gait::check(&robot, &table)
         .max_servo_load
         .expect("the gait stands");
-    for fraction in [peak.fraction, peak.fraction.next_down()] {
+    let past = flags_past_the_limit(peak.fraction, peak.fraction.next_down(), |fraction| {
         for leg in &mut robot.legs {
             for d in &mut leg.dynamics {
                 d.max_load_fraction = fraction;
             }
         }
-        let found = flagged(&robot, &table, IssueKind::ServoLoad);
-        if fraction == peak.fraction {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert!(
-                found.contains(&(Some(peak.frame), Some(peak.leg))),
-                "{found:?}"
-            );
-        }
-    }
+        flagged(&robot, &table, IssueKind::ServoLoad)
+    });
+    assert!(
+        past.contains(&(Some(peak.frame), Some(peak.leg))),
+        "{past:?}"
+    );
 }
 
 #[test]
@@ -1684,16 +1664,12 @@ fn a_stance_foot_that_moves_exactly_the_tolerance_does_not_slip() {
     assert_eq!(foot(&table, k + 1), foot(&table, k));
     assert_eq!(foot(&table, k).z, 0.0);
     let tol = gait::check::POSITION_TOLERANCE_MM;
-    for z in [tol, tol.next_up()] {
+    let past = flags_past_the_limit(tol, tol.next_up(), |z| {
         table.frames[k].feet_world_mm[3].z = z;
-        let found = flagged(&robot, &table, IssueKind::Slip);
-        if z == tol {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            let leg4 = Some(LegId::BackRight);
-            assert_eq!(found, vec![(Some(k), leg4), (Some(k + 1), leg4)]);
-        }
-    }
+        flagged(&robot, &table, IssueKind::Slip)
+    });
+    let leg4 = Some(LegId::BackRight);
+    assert_eq!(past, vec![(Some(k), leg4), (Some(k + 1), leg4)]);
 }
 
 #[test]
@@ -1709,15 +1685,11 @@ fn a_landing_exactly_the_tolerance_off_the_stride_passes() {
     let before = table.frames[first - 1].feet_world_mm[2];
     assert_eq!(before.z, 0.0);
     let tol = gait::check::POSITION_TOLERANCE_MM;
-    for z in [tol, tol.next_up()] {
+    let past = flags_past_the_limit(tol, tol.next_up(), |z| {
         let mut landing = table.point_cycles_on(&before, 1.0);
         landing.z = z;
         table.frames[last].feet_world_mm[2] = landing;
-        let found = flagged(&robot, &table, IssueKind::Stride);
-        if z == tol {
-            assert!(found.is_empty(), "{found:?}");
-        } else {
-            assert_eq!(found, vec![(Some(last), Some(LegId::BackLeft))]);
-        }
-    }
+        flagged(&robot, &table, IssueKind::Stride)
+    });
+    assert_eq!(past, vec![(Some(last), Some(LegId::BackLeft))]);
 }

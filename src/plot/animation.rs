@@ -15,7 +15,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::chart::{
-    Chart, Chart2d, DrawResult, LEG_COLORS, equal_aspect, err, fitted_font, range_of, tick_label,
+    Chart, Chart2d, DrawResult, LEG_COLORS, equal_aspect, err, failure_band, fitted_font, range_of,
+    tick_label,
 };
 use super::{PlotError, PlotFormat, register_fonts};
 use crate::robot::{LegId, Robot};
@@ -478,9 +479,7 @@ impl<'a> Scene<'a> {
                 t.cycle_time_ms / 1000.0
             );
             if let Some(failure) = self.failure {
-                title.fill(&RGBColor(190, 20, 20)).map_err(err)?;
-                let font = fitted_font(&title, failure, 14, true).color(&WHITE);
-                title.titled(failure, font).map_err(err)?;
+                failure_band(&title, failure)?;
             } else {
                 let font = fitted_font(&title, &text, 18, true);
                 title.titled(&text, font).map_err(err)?;

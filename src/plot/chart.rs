@@ -233,7 +233,7 @@ pub(super) fn png_bytes(chart: &impl Chart, (w, h): (u32, u32)) -> Result<Vec<u8
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         chart.draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(err)?;
     }
     let mut out = Vec::new();
     let mut encoder = png::Encoder::new(&mut out, w, h);
@@ -241,9 +241,9 @@ pub(super) fn png_bytes(chart: &impl Chart, (w, h): (u32, u32)) -> Result<Vec<u8
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(png::Compression::Fast);
     encoder.set_filter(png::FilterType::Paeth);
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    writer.write_image_data(&rgb).map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())?;
+    let mut writer = encoder.write_header().map_err(err)?;
+    writer.write_image_data(&rgb).map_err(err)?;
+    writer.finish().map_err(err)?;
     Ok(out)
 }
 
@@ -424,9 +424,18 @@ impl<C: Chart> Chart for Marked<'_, C> {
             return self.chart.draw(area);
         };
         let (band, rest) = area.split_vertically(24);
-        band.fill(&RGBColor(190, 20, 20)).map_err(err)?;
-        let font = fitted_font(&band, text, 14, true).color(&WHITE);
-        band.titled(text, font).map_err(err)?;
+        failure_band(&band, text)?;
         self.chart.draw(&rest)
     }
+}
+
+/// `area` filled red with `text` (a failing gait's line) in white on it.
+pub(super) fn failure_band<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+) -> DrawResult {
+    area.fill(&RGBColor(190, 20, 20)).map_err(err)?;
+    let font = fitted_font(area, text, 14, true).color(&WHITE);
+    area.titled(text, font).map_err(err)?;
+    Ok(())
 }
