@@ -479,6 +479,61 @@ fn the_dead_end_policy_steps_left_right_back_and_stops() {
     assert_eq!(last_temperature, 400_000.0);
 }
 
+#[test]
+fn blocked_again_after_every_avoidance_step_stops_and_nothing_plays_after_the_stop() {
+    // The trace proptest found in CI (stop 29): blocked, clear, blocked
+    // briefly, clear, blocked for good. The second block skips the steps
+    // already taken (left, right) and backs off; the third stops the robot
+    // within one forward cycle, and no frame plays after the stop.
+    let segments: [(u64, &str); 6] = [
+        (3, ""),
+        (28, "5"),
+        (28, "400"),
+        (3, "5"),
+        (28, "400"),
+        (16, "5"),
+    ];
+    let mut csv = String::from("time_ms,distance_cm,smoke,temperature_c\n");
+    let mut t = 0;
+    for (secs, d) in segments {
+        for _ in 0..secs * 4 {
+            csv.push_str(&format!("{t},{d},0,21.5\n"));
+            t += 250;
+        }
+    }
+    let r = replay(&csv, Policy::fixed_order());
+    let changes = gait_changes(&r.events);
+    let path: Vec<(&str, &str)> = changes.iter().map(|c| (c.1, c.2)).collect();
+    assert_eq!(
+        path,
+        vec![
+            ("forward", "left"),
+            ("left", "right"),
+            ("right", "forward"),
+            ("forward", "backward"),
+            ("backward", "forward"),
+        ]
+    );
+    let stop_ms = r
+        .events
+        .iter()
+        .find_map(|e| match e {
+            Event::Stop { time_ms, .. } => Some(*time_ms),
+            _ => None,
+        })
+        .expect("the robot stops");
+    // Blocked for good from 90 s, while the transition back to forward
+    // plays: the stop comes at the end of the first forward cycle after it.
+    let cycle_ms = forward_cycle_us() as f64 / 1000.0;
+    let back_to_forward = changes.last().unwrap().0;
+    assert!(stop_ms > 90_000.0 && stop_ms - back_to_forward <= 2.0 * cycle_ms);
+    let played = verify_stream(&r.pwm, &r.events);
+    assert!(
+        played.iter().all(|p| (p.0 as f64) / 1000.0 < stop_ms),
+        "a frame played after the stop at {stop_ms} ms"
+    );
+}
+
 /// Sensor readings around the policy's 30 cm threshold (and no echo).
 const DISTANCES: [&str; 9] = ["", "5", "25", "29.9", "30", "30.1", "31", "100", "400"];
 
@@ -522,11 +577,16 @@ proptest! {
                 _ => None,
             })
             .collect();
+        let stopped_us = r.events.iter().find_map(|e| match e {
+            Event::Stop { time_ms, .. } => Some((time_ms * 1000.0).round() as u64),
+            _ => None,
+        });
         // A blocked reading while the forward gait plays is followed by a
-        // switch (or a stop) within one cycle.
+        // switch (or a stop) within one cycle. After a stop nothing plays:
+        // the last frame played is not the gait in effect.
         for (rt, d, _) in &rows {
             let t_b = rt * 1000;
-            if !blocked(d) || t_b + cycle > end {
+            if !blocked(d) || t_b + cycle > end || stopped_us.is_some_and(|s| s <= t_b) {
                 continue;
             }
             let Some(now) = played.iter().rev().find(|p| p.0 <= t_b) else { continue };
