@@ -5,6 +5,10 @@
 //! bundled font (the metrics plotters lays it out with), each curve is a
 //! `<polyline>` of more than two points.
 //!
+//! The simulator's world pictures (`spider-run sim`) and the physics
+//! charts (`spider-run physics`) are checked the same way, on the shipped
+//! worlds and the forward gait.
+//!
 //! The animation's layout is checked on its PNG stills the same way is not
 //! possible (no text positions in a bitmap): its legend is a strip of its
 //! own, outside both views, by construction (src/plot/animation.rs).
@@ -220,31 +224,123 @@ fn draw_all(size: (u32, u32)) -> (tempfile::TempDir, Vec<PathBuf>) {
     (dir, files)
 }
 
-#[test]
-fn every_chart_keeps_its_text_inside_and_off_the_data_at_report_sizes() {
+/// The layout faults of every SVG among `files`, drawn at `size`, each
+/// line naming the file and the size.
+fn faults_of_files(files: &[PathBuf], size: (u32, u32)) -> Vec<String> {
     let mut all = Vec::new();
-    for size in SIZES {
-        let (_dir, files) = draw_all(size);
-        assert!(files.len() >= 4 * 8 + 2, "{} charts", files.len());
-        for f in &files {
-            let svg = std::fs::read_to_string(f).unwrap();
-            assert!(!texts(&svg).is_empty(), "{} has no text", f.display());
-            for fault in faults(&svg, size) {
-                all.push(format!(
-                    "{} at {}x{}: {fault}",
-                    f.file_name().unwrap().to_string_lossy(),
-                    size.0,
-                    size.1
-                ));
-            }
+    for f in files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "svg"))
+    {
+        let svg = std::fs::read_to_string(f).unwrap();
+        assert!(!texts(&svg).is_empty(), "{} has no text", f.display());
+        for fault in faults(&svg, size) {
+            all.push(format!("{} at {}x{}: {fault}", f.display(), size.0, size.1));
         }
     }
+    all
+}
+
+fn assert_no_faults(all: &[String]) {
     assert!(
         all.is_empty(),
         "{} layout faults:\n{}",
         all.len(),
         all.join("\n")
     );
+}
+
+#[test]
+fn every_chart_keeps_its_text_inside_and_off_the_data_at_report_sizes() {
+    let mut all = Vec::new();
+    for size in SIZES {
+        let (_dir, files) = draw_all(size);
+        assert!(files.len() >= 4 * 8 + 2, "{} charts", files.len());
+        all.extend(faults_of_files(&files, size));
+    }
+    assert_no_faults(&all);
+}
+
+#[test]
+fn the_simulator_pictures_keep_their_text_inside_and_off_the_data_at_report_sizes() {
+    use spider_kit::export::{ExportOptions, Format, GaitSource, export};
+    use spider_kit::runtime::{Gait, TableSet, policy, sim};
+    use spider_kit::spider_table::ValueUnit;
+
+    let robot_file = root().join("robots/spider.yaml");
+    let robot = robot::load(&robot_file).unwrap();
+    let tables = tempfile::tempdir().unwrap();
+    let gaits: Vec<GaitSource> = Gait::ALL
+        .iter()
+        .map(|g| {
+            GaitSource::load(&root().join("gaits").join(format!("{}.yaml", g.name()))).unwrap()
+        })
+        .collect();
+    let opts = ExportOptions {
+        transitions: true,
+        out_dir: tables.path().to_path_buf(),
+        formats: vec![Format::Binary],
+        units: ValueUnit::PwmMicroseconds,
+        delimiter: b',',
+        csv_numeric: false,
+        frames_per_swing: None,
+        force: false,
+        budget_bytes: None,
+        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
+        board: None,
+    };
+    let source = robot::load_file(&robot_file).unwrap().1;
+    export(&robot, &source, &gaits, &opts, &mut |_| {}).unwrap();
+    // What `spider-run sim` plays: the shipped policy and its tables.
+    let policy = policy::load(&root().join("robots/controller.yaml")).unwrap();
+    let set = TableSet::load(tables.path(), &policy.gaits()).unwrap();
+    let mut all = Vec::new();
+    for name in ["corridor", "dead-end", "corner"] {
+        let world = sim::world::load(&root().join("worlds").join(format!("{name}.yaml"))).unwrap();
+        let report = sim::simulate(&robot, &world, &set, policy.clone()).unwrap();
+        for size in SIZES {
+            let dir = tempfile::tempdir().unwrap();
+            let files = plot::sim_plots(&world, &report, dir.path(), size).unwrap();
+            assert_eq!(files.len(), 2, "{files:?}");
+            all.extend(faults_of_files(&files, size));
+        }
+    }
+    assert_no_faults(&all);
+}
+
+#[cfg(feature = "physics")]
+#[test]
+fn the_physics_charts_keep_their_text_inside_and_off_the_data_at_report_sizes() {
+    use spider_kit::export::encode;
+    use spider_kit::physics::{PhysicsOptions, PlayTable, simulate};
+    use spider_kit::runtime::LoadedTable;
+    use spider_kit::spider_table::ValueUnit;
+
+    let robot = robot::load(&root().join("robots/spider.yaml")).unwrap();
+    let file = root().join("gaits/forward.yaml");
+    let table = gait::plan(&robot, &gait::load(&file).unwrap()).unwrap();
+    let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+    let loaded = LoadedTable::from_bytes(&enc.binary, &file, enc.gait_id).unwrap();
+    let play = PlayTable::from_loaded(&robot, &loaded).unwrap();
+    // Two cycles: the cycle marks and their legend entry are drawn.
+    let options = PhysicsOptions {
+        cycles: 2,
+        ..PhysicsOptions::default()
+    };
+    let run = simulate(&robot, &play, &options, &mut |_| {}).unwrap();
+    let mut all = Vec::new();
+    for size in SIZES {
+        let dir = tempfile::tempdir().unwrap();
+        let files = plot::physics::physics_plots(&run, dir.path(), size).unwrap();
+        assert_eq!(files.len(), 8, "{files:?}");
+        let svg = std::fs::read_to_string(dir.path().join("forward-physics-body.svg")).unwrap();
+        assert!(
+            svg.contains("start of a cycle"),
+            "no cycle mark in the legend"
+        );
+        all.extend(faults_of_files(&files, size));
+    }
+    assert_no_faults(&all);
 }
 
 #[test]

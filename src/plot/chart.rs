@@ -1,5 +1,5 @@
 //! The plumbing every chart shares: the [`Chart`] trait, colours, ranges,
-//! the titled cartesian layout, the legend box, and saving a chart as PNG
+//! the titled cartesian layout, the legend strip, and saving a chart as PNG
 //! or SVG atomically.
 
 use std::io::Write as _;
@@ -130,22 +130,6 @@ pub(super) fn cartesian<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
-}
-
-/// The legend box, in the same style on every chart.
-pub(super) fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut Chart2d<'a, DB>,
-    at: SeriesLabelPosition,
-    font_size: u32,
-) -> DrawResult {
-    chart
-        .configure_series_labels()
-        .position(at)
-        .label_font(("sans-serif", font_size))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .draw()
-        .map_err(err)
 }
 
 /// Ranges with equal scale on both axes for an area of `size` pixels.

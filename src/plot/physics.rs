@@ -9,19 +9,28 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::chart::{
-    Chart, Chart2d, DrawResult, cartesian, equal_aspect, err, legend, range_of, save,
+    Chart, Chart2d, DrawResult, Key, LEG_COLORS, Swatch, cartesian, equal_aspect, err, fitted_font,
+    legend_below, range_of, save, tick_label,
 };
 use super::{PlotError, PlotOptions};
 use crate::physics::PhysicsRun;
 
-/// Colour of each leg (1..4).
-const LEG_COLORS: [RGBColor; 4] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-];
+/// The simulated body, the planned path, roll and pitch, a touched swing.
+const SIMULATED: RGBColor = RGBColor(31, 119, 180);
 const PLANNED: RGBColor = RGBColor(120, 120, 120);
+const ROLL: RGBColor = RGBColor(255, 127, 14);
+const PITCH: RGBColor = RGBColor(44, 160, 44);
+const TOUCHED: RGBColor = RGBColor(214, 39, 40);
+/// The lines at each cycle's start (black at a quarter, on white).
+const CYCLE_MARK: RGBColor = RGBColor(191, 191, 191);
+/// The legend's font size, pixels.
+const KEY_FONT_PX: u32 = 13;
+
+/// The legend entry of the cycle marks, when a run has more than one cycle.
+fn cycle_key(run: &PhysicsRun) -> Option<Key> {
+    (run.metrics.cycles.len() > 1)
+        .then(|| Key::new("start of a cycle", Swatch::Line(CYCLE_MARK, 1)))
+}
 
 /// Vertical lines at the start of each cycle after the first.
 fn cycle_marks<DB: DrawingBackend>(
@@ -33,7 +42,7 @@ fn cycle_marks<DB: DrawingBackend>(
     chart
         .draw_series((1..n).map(|c| {
             let t = c as f64 * run.cycle_s;
-            PathElement::new(vec![(t, y.0), (t, y.1)], BLACK.mix(0.25))
+            PathElement::new(vec![(t, y.0), (t, y.1)], CYCLE_MARK)
         }))
         .map_err(err)?;
     Ok(())
@@ -57,6 +66,15 @@ impl Chart for PathChart<'_> {
             .iter()
             .map(|p| p.body_mm[1])
             .chain(planned.iter().map(|p| p.1));
+        let keys = [
+            Key::new(
+                format!("planned (frame records), {:.1} mm per cycle", run.stride_mm),
+                Swatch::Line(PLANNED, 2),
+            ),
+            Key::new("simulated body origin", Swatch::Line(SIMULATED, 2)),
+            Key::new("start of each cycle, end", Swatch::Dot(BLACK, true)),
+        ];
+        let area = &legend_below(area, &keys, KEY_FONT_PX)?;
         let (pw, ph) = area.dim_in_pixel();
         let (x, y) = equal_aspect(
             range_of(xs, 0.08, 40.0),
@@ -71,22 +89,13 @@ impl Chart for PathChart<'_> {
         let mut chart = cartesian(area, &title, x, y, ("world x (mm)", "world y (mm)"))?;
         chart
             .draw_series(LineSeries::new(planned, PLANNED.stroke_width(2)))
-            .map_err(err)?
-            .label(format!(
-                "planned (frame records), {:.1} mm per cycle",
-                run.stride_mm
-            ))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], PLANNED.stroke_width(2)));
+            .map_err(err)?;
         chart
             .draw_series(LineSeries::new(
                 s.iter().map(|p| (p.body_mm[0], p.body_mm[1])),
-                LEG_COLORS[0].stroke_width(2),
+                SIMULATED.stroke_width(2),
             ))
-            .map_err(err)?
-            .label("simulated body origin")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], LEG_COLORS[0].stroke_width(2))
-            });
+            .map_err(err)?;
         // Cycle ends.
         let per_cycle = (run.cycle_s / crate::physics::SAMPLE_PERIOD_S).round() as usize;
         chart
@@ -96,10 +105,7 @@ impl Chart for PathChart<'_> {
                     .chain(s.last())
                     .map(|p| Circle::new((p.body_mm[0], p.body_mm[1]), 4, BLACK.filled())),
             )
-            .map_err(err)?
-            .label("start of each cycle, end")
-            .legend(|(x, y)| Circle::new((x + 12, y), 4, BLACK.filled()));
-        legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
+            .map_err(err)?;
         Ok(())
     }
 }
@@ -111,6 +117,18 @@ impl Chart for BodyChart<'_> {
         let run = self.0;
         let s = &run.samples;
         let t_end = s.last().map_or(1.0, |p| p.t_s).max(1e-3);
+        let limit = run.options.criteria.max_tilt_deg;
+        let mut keys = vec![
+            Key::new("body height", Swatch::Line(SIMULATED, 2)),
+            Key::new("roll", Swatch::Line(ROLL, 2)),
+            Key::new("pitch", Swatch::Line(PITCH, 2)),
+            Key::new(
+                format!("tilt criterion, ±{limit:.0} deg"),
+                Swatch::Dashed(RGBColor(102, 102, 102), 1),
+            ),
+        ];
+        keys.extend(cycle_key(run));
+        let area = legend_below(area, &keys, KEY_FONT_PX)?;
         let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 / 2);
         let hy = range_of(s.iter().map(|p| p.body_mm[2]), 0.1, 10.0);
         let mut chart = cartesian(
@@ -124,10 +142,9 @@ impl Chart for BodyChart<'_> {
         chart
             .draw_series(LineSeries::new(
                 s.iter().map(|p| (p.t_s, p.body_mm[2])),
-                LEG_COLORS[0].stroke_width(2),
+                SIMULATED.stroke_width(2),
             ))
             .map_err(err)?;
-        let limit = run.options.criteria.max_tilt_deg;
         let ty = range_of(
             s.iter()
                 .flat_map(|p| [p.roll_pitch_yaw_deg[0], p.roll_pitch_yaw_deg[1]])
@@ -153,22 +170,14 @@ impl Chart for BodyChart<'_> {
                 ))
                 .map_err(err)?;
         }
-        for (k, (name, color)) in [("roll", LEG_COLORS[1]), ("pitch", LEG_COLORS[2])]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, color) in [ROLL, PITCH].into_iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(
                     s.iter().map(|p| (p.t_s, p.roll_pitch_yaw_deg[k])),
                     color.stroke_width(2),
                 ))
-                .map_err(err)?
-                .label(name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .map_err(err)?;
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         Ok(())
     }
 }
@@ -186,17 +195,27 @@ impl Chart for ClearanceChart<'_> {
             .fold(10.0, f64::max);
         let lo = w.iter().map(|s| s.min_clearance_mm).fold(0.0, f64::min);
         let y = (lo - 0.05 * (hi - lo), hi * 1.15);
+        let touched = w.iter().filter(|s| s.touched).count();
+        let mut keys = vec![Key::new(
+            "lowest in the carry",
+            Swatch::Area(SIMULATED.to_rgba()),
+        )];
+        if touched > 0 {
+            keys.push(Key::new(
+                "lowest, touched the floor",
+                Swatch::Area(TOUCHED.to_rgba()),
+            ));
+        }
+        keys.push(Key::new("at mid-carry", Swatch::Dot(BLACK, true)));
+        let area = &legend_below(area, &keys, KEY_FONT_PX)?;
         let title = format!(
             "{}: swing feet, clearance during the carry ({} of {} touched)",
             run.gait,
-            w.iter().filter(|s| s.touched).count(),
+            touched,
             w.len()
         );
         let mut chart = ChartBuilder::on(area)
-            .caption(
-                &title,
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
+            .caption(&title, fitted_font(area, &title, 22, true))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(60)
@@ -218,44 +237,37 @@ impl Chart for ClearanceChart<'_> {
                     String::new()
                 }
             })
+            .y_label_formatter(&tick_label)
             .x_desc("swing (cycle, leg)")
             .y_desc("foot sphere to floor (mm)")
             .axis_desc_style(("sans-serif", 16))
             .label_style(("sans-serif", 13))
+            .light_line_style(TRANSPARENT)
             .draw()
             .map_err(err)?;
         chart
             .draw_series(w.iter().enumerate().map(|(i, s)| {
                 let x = i as f64;
-                let color = if s.touched {
-                    RGBColor(214, 39, 40)
-                } else {
-                    LEG_COLORS[0]
-                };
+                let color = if s.touched { TOUCHED } else { SIMULATED };
                 Rectangle::new(
                     [(x - 0.3, 0.0), (x + 0.3, s.min_clearance_mm)],
                     color.filled(),
                 )
             }))
-            .map_err(err)?
-            .label("lowest in the carry (red: touched the floor)")
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], LEG_COLORS[0].filled()));
+            .map_err(err)?;
         chart
             .draw_series(
                 w.iter()
                     .enumerate()
                     .map(|(i, s)| Circle::new((i as f64, s.mid_clearance_mm), 5, BLACK.filled())),
             )
-            .map_err(err)?
-            .label("at mid-carry")
-            .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+            .map_err(err)?;
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(-0.5, 0.0), (n - 0.5, 0.0)],
                 BLACK,
             )))
             .map_err(err)?;
-        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         Ok(())
     }
 }
@@ -273,15 +285,25 @@ impl Chart for TorqueChart<'_> {
             .iter()
             .map(|j| j.stall_torque_nm)
             .fold(0.0, f64::max);
+        let mut keys: Vec<Key> = LEG_COLORS
+            .iter()
+            .enumerate()
+            .map(|(leg, &c)| Key::new(format!("Leg{}", leg + 1), Swatch::Line(c, 2)))
+            .collect();
+        keys.push(Key::new(
+            format!("stall torque, ±{stall:.2} N*m"),
+            Swatch::Dashed(RGBColor(77, 77, 77), 1),
+        ));
+        keys.extend(cycle_key(run));
+        let area = legend_below(area, &keys, KEY_FONT_PX)?;
         let (title_area, body) = area.split_vertically(40);
+        let title = format!(
+            "{}: joint torques against the stall torque (dashed)",
+            run.gait
+        );
         title_area
-            .titled(
-                &format!(
-                    "{}: joint torques against the stall torque (dashed)",
-                    run.gait
-                ),
-                ("sans-serif", 22).into_font().style(FontStyle::Bold),
-            )
+            .margin(10, 0, 0, 0)
+            .titled(&title, fitted_font(&title_area, &title, 22, true))
             .map_err(err)?;
         let panels = body.split_evenly((3, 1));
         for (j, panel) in panels.iter().enumerate() {
@@ -301,7 +323,10 @@ impl Chart for TorqueChart<'_> {
             let mut mesh = chart.configure_mesh();
             mesh.y_desc("N*m")
                 .axis_desc_style(("sans-serif", 14))
-                .label_style(("sans-serif", 12));
+                .label_style(("sans-serif", 12))
+                .x_label_formatter(&tick_label)
+                .y_label_formatter(&tick_label)
+                .light_line_style(TRANSPARENT);
             if j == 2 {
                 mesh.x_desc("time from the start of play (s)");
             }
@@ -324,20 +349,6 @@ impl Chart for TorqueChart<'_> {
                         s.iter().map(|p| (p.t_s, p.torque_nm[k])),
                         color.stroke_width(1),
                     ))
-                    .map_err(err)?
-                    .label(format!("Leg{}", leg + 1))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                    });
-            }
-            if j == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .label_font(("sans-serif", 12))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.5))
-                    .draw()
                     .map_err(err)?;
             }
         }
