@@ -695,3 +695,153 @@ fn solve_leg_bounds_its_target_on_every_axis() {
         ));
     }
 }
+
+/// The straight-line reach (`spider_kit::reach`): what the gait planner's
+/// ¾ rule and `spider-ik reach` stand on.
+mod reach_segments {
+    use super::*;
+    use spider_kit::reach::{
+        BOUNDARY_TOLERANCE_MM, Direction, ReachError, reach_along, reach_segment,
+    };
+
+    /// The shipped forward gait's stance height (body frame, mm).
+    const STANCE_Z_MM: f64 = -150.0;
+
+    const DIRECTIONS: [Direction; 4] = [
+        Direction::Forward,
+        Direction::Backward,
+        Direction::Left,
+        Direction::Right,
+    ];
+
+    fn through(robot: &Robot, leg: LegId) -> Point3<f64> {
+        robot.leg(leg).neutral_foot_body(STANCE_Z_MM)
+    }
+
+    #[test]
+    fn a_direction_that_is_zero_not_finite_or_not_horizontal_is_refused() {
+        let robot = shipped();
+        let leg = LegId::FrontRight;
+        let seg = |d: Vector3<f64>| reach_segment(&robot, leg, through(&robot, leg), d, Knee::Up);
+        for bad in [
+            Vector3::zeros(),
+            Vector3::new(f64::NAN, 0.0, 0.0),
+            Vector3::new(0.0, f64::INFINITY, 0.0),
+            Vector3::new(1.0, 0.0, f64::NAN),
+            Vector3::new(1.0, 0.0, 1e-6),
+            Vector3::new(0.0, 1.0, -0.5),
+        ] {
+            match seg(bad) {
+                Err(ReachError::BadDirection { x, y, z }) => {
+                    // The error carries the direction as given.
+                    assert!(
+                        [x, y, z]
+                            .iter()
+                            .zip(bad.iter())
+                            .all(|(a, b)| a == b || (a.is_nan() && b.is_nan())),
+                        "{bad:?}"
+                    );
+                }
+                other => panic!("{bad:?}: {other:?}"),
+            }
+        }
+        // Horizontal within 1e-12 of the direction's length (inclusive),
+        // whatever its length.
+        for fine in [
+            Vector3::new(1.0, 0.0, 1e-12),
+            Vector3::new(1000.0, 0.0, 1e-10),
+            Vector3::new(0.0, -1.0, -1e-13),
+        ] {
+            assert!(seg(fine).is_ok(), "{fine:?}: {:?}", seg(fine));
+        }
+    }
+
+    #[test]
+    fn the_direction_is_normalised_and_its_length_does_not_matter() {
+        let robot = shipped();
+        for leg in LegId::ALL {
+            let unit = reach_segment(
+                &robot,
+                leg,
+                through(&robot, leg),
+                Vector3::new(0.6, 0.8, 0.0),
+                Knee::Up,
+            )
+            .unwrap();
+            let long = reach_segment(
+                &robot,
+                leg,
+                through(&robot, leg),
+                Vector3::new(6.0, 8.0, 0.0),
+                Knee::Up,
+            )
+            .unwrap();
+            assert_relative_eq!(
+                long.direction_body,
+                Vector3::new(0.6, 0.8, 0.0),
+                epsilon = 1e-15
+            );
+            assert_relative_eq!(long.t_start_mm, unit.t_start_mm, epsilon = 1e-12);
+            assert_relative_eq!(long.t_end_mm, unit.t_end_mm, epsilon = 1e-12);
+            assert!(long.t_start_mm < 0.0 && long.t_end_mm > 0.0, "{long:?}");
+            assert_relative_eq!(
+                long.length_mm(),
+                long.t_end_mm - long.t_start_mm,
+                epsilon = 0.0
+            );
+        }
+    }
+
+    #[test]
+    fn every_point_of_a_segment_is_reachable_and_just_past_its_ends_is_not() {
+        let robot = shipped();
+        for leg in LegId::ALL {
+            for dir in DIRECTIONS {
+                let s = reach_along(&robot, leg, dir, STANCE_Z_MM, None).unwrap();
+                assert_eq!(s.leg, leg);
+                assert_relative_eq!(s.through_body, through(&robot, leg), epsilon = 0.0);
+                assert_relative_eq!(s.direction_body, dir.unit_body(), epsilon = 1e-15);
+                let at = |t: f64| s.through_body + s.direction_body * t;
+                let ok = |t: f64| solve_body(&robot, leg, &at(t), robot.default_knee).is_ok();
+                for k in 0..=100 {
+                    let t = s.t_start_mm + s.length_mm() * f64::from(k) / 100.0;
+                    assert!(ok(t), "{leg:?} {dir}: {t} mm inside the segment fails");
+                }
+                // The ends are boundaries to the bisection's tolerance.
+                let past = 2.0 * BOUNDARY_TOLERANCE_MM + 1e-9;
+                assert!(
+                    !ok(s.t_end_mm + past),
+                    "{leg:?} {dir}: past the end reaches"
+                );
+                assert!(
+                    !ok(s.t_start_mm - past),
+                    "{leg:?} {dir}: before the start reaches"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_unreachable_base_point_is_named() {
+        let robot = shipped();
+        let far = Point3::new(900.0, 0.0, STANCE_Z_MM);
+        match reach_segment(&robot, LegId::FrontLeft, far, Vector3::x(), Knee::Up) {
+            Err(ReachError::BaseUnreachable {
+                leg, point_body_mm, ..
+            }) => {
+                assert_eq!(leg, LegId::FrontLeft);
+                assert_eq!(point_body_mm, [900.0, 0.0, STANCE_Z_MM]);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn directions_print_their_names() {
+        let names: Vec<String> = DIRECTIONS.iter().map(|d| d.to_string()).collect();
+        assert_eq!(names, ["forward", "backward", "left", "right"]);
+        for d in DIRECTIONS {
+            assert_eq!(d.to_string(), d.name());
+        }
+    }
+}
