@@ -10,7 +10,9 @@ use std::sync::LazyLock;
 use approx::assert_relative_eq;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use spider_kit::kinematics::{IkError, Reason, foot_leg, jacobian_leg, solve_body, solve_leg};
+use spider_kit::kinematics::{
+    IkError, Reason, foot_leg, jacobian_leg, joint_frames_leg, solve_body, solve_leg,
+};
 use spider_kit::robot::{self, Knee, LegId, Robot};
 
 fn robot_at(rel: &str) -> Robot {
@@ -819,6 +821,41 @@ mod reach_segments {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_chord_across_the_whole_reach_is_found_to_its_far_end() {
+        // The wide test robot (full joint ranges, d1 = 7 mm) reaches, at its
+        // femur joint's height, an annulus about the coxa axis from 10 to
+        // 170 mm (the foot also reaches over the axis). A line tangent to a
+        // circle of 10.5 mm, from 1.7 mm inside the outer edge, crosses it
+        // all: about 338 mm, more than the scan's bound without its slack
+        // (2·(L1 + L2 + L3 − d1) = 326 mm) and twice the leg's length.
+        let robot = robot_at("tests/fixtures/wide.yaml");
+        let leg = LegId::FrontRight;
+        let l = robot.leg(leg);
+        let femur = joint_frames_leg(l, &[0.3, 0.0, 0.0])[0];
+        let z = femur[(2, 3)];
+        let (tangent, dir) = (Vector3::new(0.0, 10.5, 0.0), Vector3::x());
+        let half = (169.5f64.powi(2) - 10.5f64.powi(2)).sqrt();
+        let base_leg = Point3::new(-half, 10.5, z);
+        assert!((base_leg.coords - tangent).xy().norm() > 160.0);
+        let base = l.body_from_leg_point(&base_leg);
+        let dir_body = l.body_from_leg() * dir;
+        let s = reach_segment(&robot, leg, base, dir_body, Knee::Up).unwrap();
+        let r = l.reach_radius_mm();
+        assert!(
+            s.t_end_mm > 2.0 * (r - l.dh[0].d_mm.abs()) + 1.0 && s.t_end_mm > r + 10.0,
+            "{s:?}"
+        );
+        let ok = |t: f64| solve_body(&robot, leg, &(base + s.direction_body * t), Knee::Up).is_ok();
+        for k in 0..=200 {
+            let t = s.t_start_mm + s.length_mm() * f64::from(k) / 200.0;
+            assert!(ok(t), "{t} mm inside the chord fails");
+        }
+        let past = 2.0 * BOUNDARY_TOLERANCE_MM + 1e-9;
+        assert!(!ok(s.t_end_mm + past), "past the far end reaches: {s:?}");
+        assert!(!ok(s.t_start_mm - past), "before the start reaches: {s:?}");
     }
 
     #[test]
