@@ -574,32 +574,15 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
 /// range, every frame record. Never panics, whatever the input.
 pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
     let len = bytes.len();
-    if len < HEADER_SIZE + CRC_SIZE {
-        return Err(BinaryError::TooShort { len });
-    }
-    if bytes[..8] != MAGIC {
-        return Err(BinaryError::BadMagic);
-    }
-    let version = u16_at(bytes, 8);
-    if version == crate::keys::KEYS_VERSION {
-        return Err(BinaryError::CompactTable);
-    }
-    if !(1..=VERSION).contains(&version) {
-        return Err(BinaryError::UnsupportedVersion { version });
-    }
-    let header_size = u16_at(bytes, 10);
-    if usize::from(header_size) != HEADER_SIZE {
-        return Err(BinaryError::BadHeaderSize { size: header_size });
-    }
-    let recorded = u32_at(bytes, 12);
-    if usize::try_from(recorded).ok() != Some(len) {
-        return Err(BinaryError::LengthMismatch {
-            recorded,
-            actual: len,
-        });
-    }
-    let joints = u16_at(bytes, 18);
-    let frames = u32_at(bytes, 20);
+    let (version, joints, frames) = check_prelude(bytes, HEADER_SIZE + CRC_SIZE, |version| {
+        if version == crate::keys::KEYS_VERSION {
+            Err(BinaryError::CompactTable)
+        } else if !(1..=VERSION).contains(&version) {
+            Err(BinaryError::UnsupportedVersion { version })
+        } else {
+            Ok(())
+        }
+    })?;
     let record_size = record_size(version);
     let payload_len = u64::from(frames) * u64::from(joints) * 2;
     let records_len = u64::from(frames) * record_size as u64;
@@ -613,11 +596,7 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
             actual: len,
         });
     }
-    let stored = u32_at(bytes, len - CRC_SIZE);
-    let computed = crc32(&bytes[..len - CRC_SIZE]);
-    if stored != computed {
-        return Err(BinaryError::BadChecksum { stored, computed });
-    }
+    let stored = check_crc(bytes)?;
     let header = decode_fields(bytes, version, record_size, frames, stored)?;
     let view = TableView {
         header,
@@ -639,16 +618,42 @@ pub fn decode(bytes: &[u8]) -> Result<TableView<'_>, BinaryError> {
 /// the fields as in [`decode`] with a frame record size of 0.
 pub(crate) fn decode_header(bytes: &[u8], version: u16) -> Result<Header, BinaryError> {
     let len = bytes.len();
-    if len < HEADER_SIZE + crate::keys::BLOB_HEADER_SIZE + CRC_SIZE {
+    let min_len = HEADER_SIZE + crate::keys::BLOB_HEADER_SIZE + CRC_SIZE;
+    let (_, joints, frames) = check_prelude(bytes, min_len, |found| {
+        if found == version {
+            Ok(())
+        } else {
+            Err(BinaryError::UnsupportedVersion { version: found })
+        }
+    })?;
+    if joints as usize != JOINTS || frames == 0 || frames > u32::from(u16::MAX) {
+        return Err(BinaryError::PayloadMismatch {
+            frames,
+            joints,
+            actual: len,
+        });
+    }
+    let stored = check_crc(bytes)?;
+    decode_fields(bytes, version, 0, frames, stored)
+}
+
+/// The checks every version's header starts with, in this order: at least
+/// `min_len` bytes, the magic, the version (`version_ok`), the header size,
+/// the recorded file length. Returns the version, joints and frames fields.
+fn check_prelude(
+    bytes: &[u8],
+    min_len: usize,
+    version_ok: impl Fn(u16) -> Result<(), BinaryError>,
+) -> Result<(u16, u16, u32), BinaryError> {
+    let len = bytes.len();
+    if len < min_len {
         return Err(BinaryError::TooShort { len });
     }
     if bytes[..8] != MAGIC {
         return Err(BinaryError::BadMagic);
     }
-    let found = u16_at(bytes, 8);
-    if found != version {
-        return Err(BinaryError::UnsupportedVersion { version: found });
-    }
+    let version = u16_at(bytes, 8);
+    version_ok(version)?;
     let header_size = u16_at(bytes, 10);
     if usize::from(header_size) != HEADER_SIZE {
         return Err(BinaryError::BadHeaderSize { size: header_size });
@@ -660,21 +665,18 @@ pub(crate) fn decode_header(bytes: &[u8], version: u16) -> Result<Header, Binary
             actual: len,
         });
     }
-    let joints = u16_at(bytes, 18);
-    let frames = u32_at(bytes, 20);
-    if joints as usize != JOINTS || frames == 0 || frames > u32::from(u16::MAX) {
-        return Err(BinaryError::PayloadMismatch {
-            frames,
-            joints,
-            actual: len,
-        });
-    }
+    Ok((version, u16_at(bytes, 18), u32_at(bytes, 20)))
+}
+
+/// The CRC-32 in the last four bytes, checked against the rest; returns it.
+fn check_crc(bytes: &[u8]) -> Result<u32, BinaryError> {
+    let len = bytes.len();
     let stored = u32_at(bytes, len - CRC_SIZE);
     let computed = crc32(&bytes[..len - CRC_SIZE]);
     if stored != computed {
         return Err(BinaryError::BadChecksum { stored, computed });
     }
-    decode_fields(bytes, version, 0, frames, stored)
+    Ok(stored)
 }
 
 /// The header fields after the length and CRC checks.
