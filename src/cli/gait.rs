@@ -914,32 +914,40 @@ fn inspect_set(dir: &Path) -> Result<Exit, CliError> {
 }
 
 /// `inspect` of a compact keyframe table (`.keys.bin`, format version 4).
-fn inspect_keys(path: &Path, bytes: &[u8]) -> Result<Exit, CliError> {
-    let view = spider_table::keys::decode(bytes)
-        .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
-    let h = &view.header;
-    let mut out = String::new();
+/// The lines `inspect` prints for every kind of table: what the file is,
+/// the gait, the frames (with `frames_note` after them), the units
+/// (with `units_note`), and the period.
+fn write_table_head(
+    out: &mut String,
+    path: &Path,
+    kind: &str,
+    h: &spider_table::Header,
+    (frames_note, units_note): (&str, &str),
+) {
     let _ = writeln!(
         out,
-        "{}: valid spider-kit compact keyframe table, format version {}",
+        "{}: valid spider-kit {kind}, format version {}",
         path.display(),
         h.version
     );
     let _ = writeln!(out, "  gait        {} (id {})", h.name_str(), h.gait_id);
     let _ = writeln!(
         out,
-        "  frames      {} x {} joints, {} keyframes over the four legs",
+        "  frames      {} x {} joints{frames_note}",
         h.frame_count,
-        spider_table::JOINTS,
-        view.blob.keyframes()
+        spider_table::JOINTS
     );
-    let _ = writeln!(out, "  units       {}", h.units.name());
+    let _ = writeln!(out, "  units       {}{units_note}", h.units.name());
     let _ = writeln!(
         out,
         "  period      {} us ({:.3} s per cycle)",
         h.frame_period_us,
         f64::from(h.frame_period_us) * f64::from(h.frame_count) / 1e6
     );
+}
+
+/// `inspect`'s channel line.
+fn write_channels(out: &mut String, h: &spider_table::Header) {
     let _ = writeln!(
         out,
         "  channels    {}",
@@ -949,14 +957,11 @@ fn inspect_keys(path: &Path, bytes: &[u8]) -> Result<Exit, CliError> {
             .collect::<Vec<_>>()
             .join(" ")
     );
-    let _ = writeln!(
-        out,
-        "  size        {} bytes (keys {} bytes), CRC-32 {:#010x} ok",
-        bytes.len(),
-        view.blob.bytes().len(),
-        h.crc32
-    );
-    if let Some(first) = view.frame(0) {
+}
+
+/// `inspect`'s last line: the first frame's values.
+fn write_first_frame(out: &mut String, first: Option<[i32; spider_table::JOINTS]>) {
+    if let Some(first) = first {
         let _ = writeln!(
             out,
             "  frame 0     {}",
@@ -967,6 +972,30 @@ fn inspect_keys(path: &Path, bytes: &[u8]) -> Result<Exit, CliError> {
                 .join(" ")
         );
     }
+}
+
+fn inspect_keys(path: &Path, bytes: &[u8]) -> Result<Exit, CliError> {
+    let view = spider_table::keys::decode(bytes)
+        .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
+    let h = &view.header;
+    let mut out = String::new();
+    let keyframes = format!(", {} keyframes over the four legs", view.blob.keyframes());
+    write_table_head(
+        &mut out,
+        path,
+        "compact keyframe table",
+        h,
+        (&keyframes, ""),
+    );
+    write_channels(&mut out, h);
+    let _ = writeln!(
+        out,
+        "  size        {} bytes (keys {} bytes), CRC-32 {:#010x} ok",
+        bytes.len(),
+        view.blob.bytes().len(),
+        h.crc32
+    );
+    write_first_frame(&mut out, view.frame(0));
     print_stdout(&out)?;
     Ok(Exit::Success)
 }
@@ -985,31 +1014,8 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
     let view = spider_table::decode(&bytes)
         .map_err(|e| CliError::failure(format!("{}: invalid table: {e}", path.display())))?;
     let h = &view.header;
-    let _ = writeln!(
-        out,
-        "{}: valid spider-kit gait table, format version {}",
-        path.display(),
-        h.version
-    );
-    let _ = writeln!(out, "  gait        {} (id {})", h.name_str(), h.gait_id);
-    let _ = writeln!(
-        out,
-        "  frames      {} x {} joints",
-        h.frame_count,
-        spider_table::JOINTS
-    );
-    let _ = writeln!(
-        out,
-        "  units       {} (scale {} per LSB)",
-        h.units.name(),
-        h.scale
-    );
-    let _ = writeln!(
-        out,
-        "  period      {} us ({:.3} s per cycle)",
-        h.frame_period_us,
-        f64::from(h.frame_period_us) * f64::from(h.frame_count) / 1e6
-    );
+    let scale = format!(" (scale {} per LSB)", h.scale);
+    write_table_head(out, path, "gait table", h, ("", &scale));
     let _ = writeln!(
         out,
         "  stride      {:.3} mm",
@@ -1023,15 +1029,7 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
             h.turn_urad
         );
     }
-    let _ = writeln!(
-        out,
-        "  channels    {}",
-        h.channels
-            .iter()
-            .map(|c| c.to_string())
-            .collect::<Vec<_>>()
-            .join(" ")
-    );
+    write_channels(out, h);
     let _ = writeln!(
         out,
         "  size        {} bytes, CRC-32 {:#010x} ok",
@@ -1070,17 +1068,7 @@ fn inspect(path: &Path) -> Result<Exit, CliError> {
             "  records     none (format version 1: no stance flags or body motion)"
         );
     }
-    if let Some(first) = view.frame(0) {
-        let _ = writeln!(
-            out,
-            "  frame 0     {}",
-            first
-                .iter()
-                .map(|v| v.to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-    }
+    write_first_frame(out, view.frame(0));
     print_stdout(&text)?;
     Ok(Exit::Success)
 }
