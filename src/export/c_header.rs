@@ -87,9 +87,7 @@ impl Exporter for CHeaderExporter {
             t.binary_crc32, table.gait_name
         );
         let _ = writeln!(s, " */");
-        let _ = writeln!(s, "#ifndef SPIDER_GAIT_{upper}_H");
-        let _ = writeln!(s, "#define SPIDER_GAIT_{upper}_H");
-        s.push('\n');
+        write_guard_open(&mut s, &upper);
         s.push_str("#include <stdint.h>\n\n");
         s.push_str("#ifndef SPIDER_TABLE_STORAGE\n#if defined(__AVR__)\n#include <avr/pgmspace.h>\n#define SPIDER_TABLE_STORAGE PROGMEM\n#else\n#define SPIDER_TABLE_STORAGE\n#endif\n#endif\n\n");
         let _ = writeln!(
@@ -110,8 +108,7 @@ impl Exporter for CHeaderExporter {
             );
             let _ = writeln!(s, "#define SPIDER_{upper}_TURN_URAD ({})", t.turn_urad);
         }
-        let _ = writeln!(s, "#define SPIDER_{upper}_CRC32 {:#010x}u", t.binary_crc32);
-        let _ = writeln!(s, "#define SPIDER_{upper}_UNITS \"{}\"", t.units.name());
+        write_crc_and_units(&mut s, &upper, t.binary_crc32, t.units);
         s.push('\n');
         let _ = writeln!(s, "/* Joint order of every row. */");
         let _ = writeln!(
@@ -124,15 +121,7 @@ impl Exporter for CHeaderExporter {
                 .join(", ")
         );
         let _ = writeln!(s, "/* PWM channel of each joint, in the same order. */");
-        let _ = writeln!(
-            s,
-            "static const uint8_t spider_{id}_channels[{JOINTS}] = {{{}}};",
-            t.channels
-                .iter()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+        write_channels(&mut s, &id, &t.channels);
         s.push('\n');
         let _ = writeln!(
             s,
@@ -145,11 +134,43 @@ impl Exporter for CHeaderExporter {
             let _ = writeln!(s, "    {{{}}}{comma}", cells.join(", "));
         }
         s.push_str("};\n\n");
-        let _ = writeln!(s, "#endif /* SPIDER_GAIT_{upper}_H */");
+        write_guard_close(&mut s, &upper);
         Ok(s.into_bytes())
     }
 
     fn payload_bytes(&self, t: &EncodedTable<'_>) -> usize {
         t.values.len() * JOINTS * 2
     }
+}
+
+/// The include guard of a gait's header (`SPIDER_GAIT_{UPPER}_H`), and
+/// the blank line after it.
+pub(super) fn write_guard_open(s: &mut String, upper: &str) {
+    let _ = writeln!(s, "#ifndef SPIDER_GAIT_{upper}_H");
+    let _ = writeln!(s, "#define SPIDER_GAIT_{upper}_H");
+    s.push('\n');
+}
+
+/// The end of the include guard.
+pub(super) fn write_guard_close(s: &mut String, upper: &str) {
+    let _ = writeln!(s, "#endif /* SPIDER_GAIT_{upper}_H */");
+}
+
+/// The `_CRC32` and `_UNITS` defines of a gait's header.
+pub(super) fn write_crc_and_units(s: &mut String, upper: &str, crc32: u32, units: ValueUnit) {
+    let _ = writeln!(s, "#define SPIDER_{upper}_CRC32 {crc32:#010x}u");
+    let _ = writeln!(s, "#define SPIDER_{upper}_UNITS \"{}\"", units.name());
+}
+
+/// `spider_{id}_channels`: the PWM channel of L11 L12 L13 L21 … L43.
+pub(super) fn write_channels(s: &mut String, id: &str, channels: &[u8; JOINTS]) {
+    let _ = writeln!(
+        s,
+        "static const uint8_t spider_{id}_channels[{JOINTS}] = {{{}}};",
+        channels
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
 }

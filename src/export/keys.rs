@@ -6,9 +6,11 @@
 
 use std::fmt::Write as _;
 
-use spider_table::{EncodeHeader, JOINTS};
+use spider_table::EncodeHeader;
 
-use super::c_header::c_name;
+use super::c_header::{
+    c_name, write_channels, write_crc_and_units, write_guard_close, write_guard_open,
+};
 use super::keyframe::{self, Keyframes, PlaybackError};
 use super::{EncodedTable, ExportError, Exporter, Format};
 use crate::robot::Robot;
@@ -129,9 +131,7 @@ impl Exporter for KeysHeaderExporter {
             k.binary_crc32, table.gait_name
         );
         let _ = writeln!(s, " */");
-        let _ = writeln!(s, "#ifndef SPIDER_GAIT_{upper}_H");
-        let _ = writeln!(s, "#define SPIDER_GAIT_{upper}_H");
-        s.push('\n');
+        write_guard_open(&mut s, &upper);
         s.push_str("#include <stdint.h>\n#include \"spider_keys.h\"\n\n");
         let _ = writeln!(
             s,
@@ -145,19 +145,10 @@ impl Exporter for KeysHeaderExporter {
         );
         let _ = writeln!(s, "#define SPIDER_{upper}_GAIT_ID {}u", t.gait_id);
         let _ = writeln!(s, "#define SPIDER_{upper}_BYTES {}u", k.blob.len());
-        let _ = writeln!(s, "#define SPIDER_{upper}_CRC32 {:#010x}u", k.binary_crc32);
-        let _ = writeln!(s, "#define SPIDER_{upper}_UNITS \"{}\"", t.units.name());
+        write_crc_and_units(&mut s, &upper, k.binary_crc32, t.units);
         s.push('\n');
         let _ = writeln!(s, "/* PWM channel of L11 L12 L13 L21 ... L43. */");
-        let _ = writeln!(
-            s,
-            "static const uint8_t spider_{id}_channels[{JOINTS}] = {{{}}};",
-            t.channels
-                .iter()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+        write_channels(&mut s, &id, &t.channels);
         s.push('\n');
         let _ = writeln!(
             s,
@@ -170,7 +161,7 @@ impl Exporter for KeysHeaderExporter {
             let _ = writeln!(s, "    {}{comma}", cells.join(", "));
         }
         s.push_str("};\n\n");
-        let _ = writeln!(s, "#endif /* SPIDER_GAIT_{upper}_H */");
+        write_guard_close(&mut s, &upper);
         Ok(s.into_bytes())
     }
 
