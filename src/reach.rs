@@ -350,3 +350,42 @@ pub fn workspace_map(robot: &Robot, leg: LegId, step_deg: f64) -> WorkspaceMap {
         min_reach_mm: (l.l2_mm() - l.l3_mm()).abs(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+
+    use super::*;
+
+    #[test]
+    fn the_first_boundary_is_bisected_to_the_tolerance_and_no_further() {
+        let boundary = 1.234_567;
+        let calls = Cell::new(0);
+        let ok = |t: f64| {
+            calls.set(calls.get() + 1);
+            t <= boundary
+        };
+        let t = reachable_extent_mm(ok, 10.0);
+        assert!(
+            t <= boundary && boundary - t <= BOUNDARY_TOLERANCE_MM,
+            "{t}"
+        );
+        // Five scan steps (0.25 … 1.25 mm), then one halving per call from
+        // 0.25 mm down to the tolerance: 0.25 / 2^28 < 1e-9 ≤ 0.25 / 2^27.
+        let halvings = (SCAN_STEP_MM / BOUNDARY_TOLERANCE_MM).log2().ceil() as usize;
+        assert_eq!(halvings, 28);
+        assert_eq!(calls.get(), 5 + halvings);
+    }
+
+    #[test]
+    fn a_path_reachable_up_to_the_limit_stops_at_the_last_step_inside_it() {
+        // The limit on the scan grid is itself a step inside; the next one
+        // is past it.
+        assert_eq!(reachable_extent_mm(|_| true, 1.0), 1.0);
+        assert_eq!(reachable_extent_mm(|_| true, 1.1), 1.0);
+        assert_eq!(reachable_extent_mm(|_| true, 0.1), 0.0);
+        // A boundary in the first step is still bisected.
+        let t = reachable_extent_mm(|t| t <= 0.1, 1.0);
+        assert!((0.1 - t).abs() <= BOUNDARY_TOLERANCE_MM, "{t}");
+    }
+}
