@@ -73,6 +73,8 @@ pub mod calibrate;
 #[cfg(feature = "physics")]
 pub mod physics;
 
+pub mod physics_samples;
+
 #[cfg(feature = "cli")]
 pub mod cli;
 

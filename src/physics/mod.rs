@@ -519,19 +519,10 @@ fn planned_path(table: &PlayTable, cycles: u32, start_mm: [f64; 2], yaw_rad: f64
 /// joints' torque (N·m).
 pub fn samples_csv(run: &PhysicsRun) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<String> = [
-        "t_s",
-        "body_x_mm",
-        "body_y_mm",
-        "body_z_mm",
-        "roll_deg",
-        "pitch_deg",
-        "yaw_deg",
-    ]
-    .map(String::from)
-    .to_vec();
-    header.extend((1..=4).map(|i| format!("clearance_leg{i}_mm")));
-    header.extend((0..JOINTS).map(|k| format!("torque_{}_nm", metrics::joint_name(k))));
+    use crate::physics_samples::{BODY_COLUMNS, clearance_column, torque_column};
+    let mut header: Vec<String> = BODY_COLUMNS.map(String::from).to_vec();
+    header.extend((1..=4).map(clearance_column));
+    header.extend((0..JOINTS).map(|k| torque_column(&metrics::joint_name(k))));
     w.write_record(&header)?;
     for s in &run.samples {
         let mut row = vec![format!("{:.3}", s.t_s)];

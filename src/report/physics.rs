@@ -62,16 +62,8 @@ pub fn find(dirs: &[PathBuf], table: &GaitTable) -> PhysicsResult {
     }
 }
 
-/// The columns the summary reads.
-const COLUMNS: [&str; 7] = [
-    "t_s",
-    "body_x_mm",
-    "body_y_mm",
-    "body_z_mm",
-    "roll_deg",
-    "pitch_deg",
-    "yaw_deg",
-];
+/// The columns the summary reads (and every joint's torque).
+const COLUMNS: [&str; 7] = crate::physics_samples::BODY_COLUMNS;
 
 fn summarise(file: &Path, table: &GaitTable) -> Result<PhysicsSummary, String> {
     let mut reader = csv::Reader::from_path(file).map_err(|e| e.to_string())?;
@@ -87,7 +79,7 @@ fn summarise(file: &Path, table: &GaitTable) -> Result<PhysicsSummary, String> {
         .iter()
         .enumerate()
         .filter_map(|(i, h)| {
-            let joint = h.strip_prefix("torque_")?.strip_suffix("_nm")?;
+            let joint = crate::physics_samples::torque_joint(h)?;
             Some((i, joint.to_string()))
         })
         .collect();
