@@ -874,6 +874,59 @@ mod reach_segments {
     }
 
     #[test]
+    fn the_forward_stance_on_each_legs_reach_map() {
+        use spider_kit::reach::stance_on_map;
+        let robot = shipped();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let spec = spider_kit::gait::load(&root.join("gaits/forward.yaml")).unwrap();
+        let forward = spider_kit::gait::plan(&robot, &spec).unwrap();
+        for leg in LegId::ALL {
+            let s = stance_on_map(&robot, leg, &forward).unwrap();
+            assert_eq!(s.gait, "forward");
+            // The part in use lies inside the reach segment, and is the
+            // table's own record of it, at the stance height (leg frame).
+            assert!(
+                s.segment_r_mm.0 <= s.used_r_mm.0 && s.used_r_mm.1 <= s.segment_r_mm.1,
+                "{s:?}"
+            );
+            let l = robot.leg(leg);
+            let r = forward.reach.iter().find(|r| r.leg == leg).unwrap();
+            let from_axis = |p: &Point3<f64>| {
+                let q = l.leg_from_body_point(p);
+                q.x.hypot(q.y)
+            };
+            let ends = [&r.used_start_mm, &r.used_end_mm].map(from_axis);
+            let (lo, hi) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+            // A straight segment: its ends bound the distances, its
+            // nearest point to the axis may lie inside.
+            assert!(
+                s.used_r_mm.0 <= lo + 1e-9 && (s.used_r_mm.1 - hi).abs() < 1e-9,
+                "{s:?}"
+            );
+            assert!(s.used_r_mm.1 - s.used_r_mm.0 > 10.0, "{s:?}");
+            let seg = [&r.segment_start_mm, &r.segment_end_mm].map(from_axis);
+            assert!(
+                (s.segment_r_mm.1 - seg[0].max(seg[1])).abs() < 1e-9,
+                "{s:?}"
+            );
+            let hip_z = l.body_from_leg_point(&Point3::origin()).z;
+            assert!(
+                (s.z_mm - (forward.stance_height_mm - hip_z)).abs() < 1e-9,
+                "{s:?}"
+            );
+        }
+        // A table without a leg's reach record has no stance on its map.
+        let mut bare = forward.clone();
+        for r in &mut bare.reach {
+            if r.leg == LegId::BackLeft {
+                r.leg = LegId::FrontLeft;
+            }
+        }
+        assert!(stance_on_map(&robot, LegId::BackLeft, &bare).is_none());
+        assert!(stance_on_map(&robot, LegId::FrontLeft, &bare).is_some());
+    }
+
+    #[test]
     fn directions_print_their_names() {
         let names: Vec<String> = DIRECTIONS.iter().map(|d| d.to_string()).collect();
         assert_eq!(names, ["forward", "backward", "left", "right"]);

@@ -201,23 +201,9 @@ fn draw_all(size: (u32, u32)) -> (tempfile::TempDir, Vec<PathBuf>) {
     for leg in [LegId::FrontRight, LegId::BackLeft] {
         let map = spider_kit::reach::workspace_map(&robot, leg, 2.0);
         let path = dir.path().join(format!("reach-leg{}.svg", leg.number()));
+        // tests/kinematics.rs checks where the stance lies on the map.
         let stance = spider_kit::reach::stance_on_map(&robot, leg, &forward);
-        // The part in use lies inside the reach segment, at the stance
-        // height (the hips are at the body's z = 0).
-        let s = stance.as_ref().unwrap();
-        assert!(
-            s.segment_r_mm.0 <= s.used_r_mm.0 && s.used_r_mm.1 <= s.segment_r_mm.1,
-            "{s:?}"
-        );
-        assert!(s.used_r_mm.1 - s.used_r_mm.0 > 10.0, "{s:?}");
-        let hip_z = robot
-            .leg(leg)
-            .body_from_leg_point(&nalgebra::Point3::origin())
-            .z;
-        assert!(
-            (s.z_mm - (forward.stance_height_mm - hip_z)).abs() < 1e-9,
-            "{s:?}"
-        );
+        assert!(stance.is_some());
         plot::workspace_plot(&map, stance.as_ref(), &path, size).unwrap();
         files.push(path);
     }
