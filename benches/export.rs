@@ -11,25 +11,12 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use spider_kit::export::{ExportOptions, Format, export};
 use spider_kit::gait;
-use spider_kit::spider_table::ValueUnit;
 
 fn default_export(c: &mut Criterion) {
     let (robot, robot_file) = common::shipped_robot();
     let gaits = common::shipped_gaits();
     let out = tempfile::tempdir().expect("temp dir");
-    let opts = ExportOptions {
-        transitions: true,
-        out_dir: out.path().to_path_buf(),
-        formats: Format::ALL.to_vec(),
-        units: ValueUnit::PwmMicroseconds,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
-    };
+    let opts = ExportOptions::new(out.path(), Format::ALL.to_vec());
     let mut group = c.benchmark_group("export");
     group.sample_size(20);
     group.bench_function(

@@ -14,25 +14,12 @@ use spider_kit::runtime::io::CsvServoStream;
 use spider_kit::runtime::sim;
 use spider_kit::runtime::trace::Trace;
 use spider_kit::runtime::{Controller, Event, Policy, Reading, RunEnd, TableSet, run};
-use spider_kit::spider_table::ValueUnit;
 
 fn runtime(c: &mut Criterion) {
     let (robot, robot_file) = common::shipped_robot();
     let gaits = common::shipped_gaits();
     let dir = tempfile::tempdir().expect("temp dir");
-    let opts = ExportOptions {
-        transitions: true,
-        out_dir: dir.path().to_path_buf(),
-        formats: vec![Format::Binary],
-        units: ValueUnit::PwmMicroseconds,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
-    };
+    let opts = ExportOptions::new(dir.path(), vec![Format::Binary]);
     export(&robot, &robot_file, &gaits, &opts, &mut |_| {}).expect("export");
     let policy = Policy::steering();
     let tables = TableSet::load(dir.path(), &policy.gaits()).expect("tables");

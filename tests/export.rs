@@ -48,16 +48,8 @@ fn options(out: &Path, units: Units) -> ExportOptions {
     ExportOptions {
         // Transition tables have their own tests (tests/runtime.rs).
         transitions: false,
-        out_dir: out.to_path_buf(),
-        formats: Format::ALL.to_vec(),
         units,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
+        ..ExportOptions::new(out, Format::ALL.to_vec())
     }
 }
 

@@ -12,7 +12,7 @@ use serde_json::Value;
 use spider_kit::export::{ExportOptions, Exported, Format, GaitSource, export};
 use spider_kit::gait::{self, IssueKind};
 use spider_kit::robot::{self, Robot};
-use spider_kit::spider_table::{ValueUnit, decode};
+use spider_kit::spider_table::decode;
 use spider_kit::table::{GaitTable, TableDocument};
 
 fn root() -> &'static Path {
@@ -38,19 +38,7 @@ fn shipped_gaits() -> Vec<GaitSource> {
 /// The shipped export (JSON and binary, with transitions) into `dir`.
 fn export_shipped(dir: &Path) -> Exported {
     let (robot, source) = robot::load_file(&root().join("robots/spider.yaml")).unwrap();
-    let opts = ExportOptions {
-        out_dir: dir.to_path_buf(),
-        formats: vec![Format::Json, Format::Binary],
-        units: ValueUnit::PwmMicroseconds,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
-        transitions: true,
-    };
+    let opts = ExportOptions::new(dir, vec![Format::Json, Format::Binary]);
     export(&robot, &source, &shipped_gaits(), &opts, &mut |_| {}).unwrap()
 }
 

@@ -18,7 +18,7 @@ use spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM;
 use spider_kit::export::{ExportOptions, Exported, Format, GaitSource, export};
 use spider_kit::robot::{self, Robot};
 use spider_kit::spider_table::ids::KNOWN_GAITS;
-use spider_kit::spider_table::{ValueUnit, keys};
+use spider_kit::spider_table::keys;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -29,19 +29,7 @@ fn robot() -> Robot {
 }
 
 fn options(out: &Path, formats: Vec<Format>) -> ExportOptions {
-    ExportOptions {
-        transitions: true,
-        out_dir: out.to_path_buf(),
-        formats,
-        units: ValueUnit::PwmMicroseconds,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: DEFAULT_MAX_ERROR_MM,
-        board: None,
-    }
+    ExportOptions::new(out, formats)
 }
 
 fn shipped() -> Vec<GaitSource> {

@@ -251,7 +251,6 @@ fn every_chart_keeps_its_text_inside_and_off_the_data_at_report_sizes() {
 fn the_simulator_pictures_keep_their_text_inside_and_off_the_data_at_report_sizes() {
     use spider_kit::export::{ExportOptions, Format, GaitSource, export};
     use spider_kit::runtime::{Gait, TableSet, policy, sim};
-    use spider_kit::spider_table::ValueUnit;
 
     let robot_file = root().join("robots/spider.yaml");
     let robot = robot::load(&robot_file).unwrap();
@@ -262,19 +261,7 @@ fn the_simulator_pictures_keep_their_text_inside_and_off_the_data_at_report_size
             GaitSource::load(&root().join("gaits").join(format!("{}.yaml", g.name()))).unwrap()
         })
         .collect();
-    let opts = ExportOptions {
-        transitions: true,
-        out_dir: tables.path().to_path_buf(),
-        formats: vec![Format::Binary],
-        units: ValueUnit::PwmMicroseconds,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
-    };
+    let opts = ExportOptions::new(tables.path(), vec![Format::Binary]);
     let source = robot::load_file(&robot_file).unwrap().1;
     export(&robot, &source, &gaits, &opts, &mut |_| {}).unwrap();
     // What `spider-run sim` plays: the shipped policy and its tables.

@@ -53,17 +53,8 @@ fn export_into(dir: &Path, units: Units) {
         .map(|n| GaitSource::load(&root().join("gaits").join(format!("{n}.yaml"))).unwrap())
         .collect();
     let opts = ExportOptions {
-        transitions: true,
-        out_dir: dir.to_path_buf(),
-        formats: vec![Format::Binary, Format::CHeader],
         units,
-        delimiter: b',',
-        csv_numeric: false,
-        frames_per_swing: None,
-        force: false,
-        budget_bytes: None,
-        max_error_mm: spider_kit::export::keyframe::DEFAULT_MAX_ERROR_MM,
-        board: None,
+        ..ExportOptions::new(dir, vec![Format::Binary, Format::CHeader])
     };
     export(
         &shipped_robot(),

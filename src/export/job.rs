@@ -52,6 +52,28 @@ pub struct ExportOptions {
     pub transitions: bool,
 }
 
+impl ExportOptions {
+    /// `formats` into `out_dir` with `spider-gait export`'s defaults:
+    /// transitions, PWM microseconds, comma-separated labelled CSV, each
+    /// gait's own frame counts, no forcing, no budget, the compact tables'
+    /// default error bound, no board.
+    pub fn new(out_dir: impl Into<PathBuf>, formats: Vec<Format>) -> ExportOptions {
+        ExportOptions {
+            out_dir: out_dir.into(),
+            formats,
+            units: ValueUnit::PwmMicroseconds,
+            delimiter: b',',
+            csv_numeric: false,
+            frames_per_swing: None,
+            force: false,
+            budget_bytes: None,
+            max_error_mm: super::keyframe::DEFAULT_MAX_ERROR_MM,
+            board: None,
+            transitions: true,
+        }
+    }
+}
+
 /// A gait to export and the file it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GaitSource {
