@@ -1370,4 +1370,15 @@ mod tests {
     fn verify_cli() {
         crate::cli::command::<Cli>().debug_assert();
     }
+
+    #[test]
+    fn export_options_new_has_the_command_lines_defaults() {
+        use clap::Parser as _;
+        let cli = Cli::try_parse_from(["spider-gait", "export"]).unwrap();
+        let Command::Export(args) = cli.command else {
+            panic!("not an export: {:?}", cli.command);
+        };
+        let defaults = vec![Format::Csv, Format::Json, Format::CHeader, Format::Binary];
+        assert_eq!(args.options(), ExportOptions::new("out", defaults));
+    }
 }
