@@ -276,6 +276,16 @@ fn forward_cycle_us() -> u64 {
     t.period_us * t.frames.len() as u64
 }
 
+/// When the controller stopped (ms) and why, if it did.
+fn stop_of(events: &[Event]) -> Option<(f64, &str)> {
+    events.iter().find_map(|e| match e {
+        Event::Stop {
+            time_ms, reason, ..
+        } => Some((*time_ms, reason.as_str())),
+        _ => None,
+    })
+}
+
 fn gait_changes(events: &[Event]) -> Vec<(f64, &'static str, &'static str)> {
     events
         .iter()
@@ -445,14 +455,7 @@ fn the_dead_end_policy_steps_left_right_back_and_stops() {
     );
     // Blocked after backing off: no step left, the controller stops.
     assert!(r.summary.stopped, "{:?}", r.summary);
-    let stop = r
-        .events
-        .iter()
-        .find_map(|e| match e {
-            Event::Stop { reason, .. } => Some(reason.clone()),
-            _ => None,
-        })
-        .unwrap();
+    let (_, stop) = stop_of(&r.events).unwrap();
     assert!(stop.starts_with("no gait can move"), "{stop}");
     let played = verify_stream(&r.pwm, &r.events);
     // Walking stopped; monitoring did not.
@@ -505,14 +508,7 @@ fn blocked_again_after_every_avoidance_step_stops_and_nothing_plays_after_the_st
             ("backward", "forward"),
         ]
     );
-    let stop_ms = r
-        .events
-        .iter()
-        .find_map(|e| match e {
-            Event::Stop { time_ms, .. } => Some(*time_ms),
-            _ => None,
-        })
-        .expect("the robot stops");
+    let (stop_ms, _) = stop_of(&r.events).expect("the robot stops");
     // Blocked for good from 90 s, while the transition back to forward
     // plays: the stop comes at the end of the first forward cycle after it.
     let cycle_ms = forward_cycle_us() as f64 / 1000.0;
@@ -568,10 +564,7 @@ proptest! {
                 _ => None,
             })
             .collect();
-        let stopped_us = r.events.iter().find_map(|e| match e {
-            Event::Stop { time_ms, .. } => Some((time_ms * 1000.0).round() as u64),
-            _ => None,
-        });
+        let stopped_us = stop_of(&r.events).map(|(t, _)| (t * 1000.0).round() as u64);
         // A blocked reading while the forward gait plays is followed by a
         // switch (or a stop) within one cycle. After a stop nothing plays:
         // the last frame played is not the gait in effect.
