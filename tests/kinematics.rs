@@ -927,6 +927,73 @@ mod reach_segments {
     }
 
     #[test]
+    fn the_reach_map_samples_every_femur_and_tibia_angle_in_the_legs_plane() {
+        use spider_kit::reach::workspace_map;
+        for robot in [shipped(), robot_at("tests/fixtures/wide.yaml")] {
+            for leg in [LegId::FrontRight, LegId::BackLeft] {
+                let l = robot.leg(leg);
+                let step_deg = 7.0;
+                let map = workspace_map(&robot, leg, step_deg);
+                assert_eq!(map.leg, leg);
+                // Evenly spaced angles from limit to limit, no step longer
+                // than asked for.
+                let grid = |j: usize| -> Vec<f64> {
+                    let (lo, hi) = (l.limits[j].min_rad, l.limits[j].max_rad);
+                    let n = ((hi - lo) / step_deg.to_radians()).ceil() as usize;
+                    assert!((hi - lo) / n as f64 <= step_deg.to_radians() + 1e-15);
+                    (0..=n)
+                        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+                        .collect()
+                };
+                let (q2s, q3s) = (grid(1), grid(2));
+                assert_eq!(map.q3_samples, q3s.len());
+                assert_eq!(map.points.len(), q2s.len() * q3s.len());
+                // Each point is the foot in the leg's vertical plane: its
+                // distance from the coxa axis and its height, the same at
+                // any coxa angle.
+                for (i, &q2) in q2s.iter().enumerate() {
+                    for (k, &q3) in q3s.iter().enumerate() {
+                        let (r, z) = map.points[i * map.q3_samples + k];
+                        let p = foot_leg(l, &[0.7, q2, q3]);
+                        assert_relative_eq!(r.abs(), p.x.hypot(p.y), epsilon = 1e-9);
+                        assert_relative_eq!(z, p.z, epsilon = 1e-9);
+                    }
+                }
+                // The edges are the grid's rows and columns at the limits.
+                let names: Vec<&str> = map.limit_curves.iter().map(|c| c.0.as_str()).collect();
+                let deg = |r: f64| format!("{:.0}°", r.to_degrees());
+                assert_eq!(
+                    names,
+                    [
+                        format!("q2 = {}", deg(l.limits[1].min_rad)),
+                        format!("q2 = {}", deg(l.limits[1].max_rad)),
+                        format!("q3 = {}", deg(l.limits[2].min_rad)),
+                        format!("q3 = {}", deg(l.limits[2].max_rad)),
+                    ]
+                );
+                let n3 = map.q3_samples;
+                let row = |i: usize| map.points[i * n3..(i + 1) * n3].to_vec();
+                let column = |k: usize| -> Vec<(f64, f64)> {
+                    (0..q2s.len()).map(|i| map.points[i * n3 + k]).collect()
+                };
+                let same = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+                    a.len() == b.len()
+                        && a.iter()
+                            .zip(b)
+                            .all(|(p, q)| (p.0 - q.0).abs() < 1e-9 && (p.1 - q.1).abs() < 1e-9)
+                };
+                assert!(same(&map.limit_curves[0].1, &row(0)));
+                assert!(same(&map.limit_curves[1].1, &row(q2s.len() - 1)));
+                assert!(same(&map.limit_curves[2].1, &column(0)));
+                assert!(same(&map.limit_curves[3].1, &column(n3 - 1)));
+                assert_eq!(map.femur_joint, (l.l1_mm(), l.dh[0].d_mm));
+                assert_eq!(map.max_reach_mm, l.l2_mm() + l.l3_mm());
+                assert_eq!(map.min_reach_mm, (l.l2_mm() - l.l3_mm()).abs());
+            }
+        }
+    }
+
+    #[test]
     fn directions_print_their_names() {
         let names: Vec<String> = DIRECTIONS.iter().map(|d| d.to_string()).collect();
         assert_eq!(names, ["forward", "backward", "left", "right"]);
