@@ -6,7 +6,6 @@
 //! backwards) can be followed in order.
 
 use std::collections::HashSet;
-
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
