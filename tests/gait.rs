@@ -1040,6 +1040,48 @@ fn issue_kinds_have_the_documented_names() {
 }
 
 #[test]
+fn the_transitions_of_a_set_are_every_ordered_pair_planned_and_checked() {
+    let robot = shipped_robot();
+    let specs: Vec<GaitSpec> = ["forward", "left", "turn-right"]
+        .iter()
+        .map(|n| gait::load(&root().join(format!("gaits/{n}.yaml"))).unwrap())
+        .collect();
+    let tables: Vec<GaitTable> = specs
+        .iter()
+        .map(|s| gait::plan(&robot, s).unwrap())
+        .collect();
+    let set: Vec<(&GaitTable, &GaitSpec)> = tables.iter().zip(&specs).collect();
+    let mut heard = Vec::new();
+    let all =
+        gait::plan_transitions_between(&robot, &set, &mut |m| heard.push(m.to_string())).unwrap();
+    let pairs: Vec<(usize, usize)> = all.iter().map(|t| (t.from, t.to)).collect();
+    assert_eq!(pairs, [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)]);
+    for t in &all {
+        let (from, to) = (&tables[t.from], &tables[t.to]);
+        let name = format!("{}-to-{}", from.gait_name, to.gait_name);
+        assert_eq!(t.table.gait_name, name);
+        // The same table and report as planning and checking it alone.
+        let alone = gait::plan_transition(&robot, from, to, &specs[t.to]).unwrap();
+        assert_eq!(t.table, alone);
+        let report = gait::check_transition(&robot, from, &alone, to);
+        assert_eq!(t.report.passed(), report.passed());
+        assert_eq!(t.report.issues, report.issues);
+        assert!(t.report.passed(), "{name}: {:?}", t.report.issues);
+    }
+    let expected: Vec<String> = all
+        .iter()
+        .map(|t| format!("{}: planning", t.table.gait_name))
+        .collect();
+    assert_eq!(heard, expected);
+    // A set of one gait has no transition.
+    assert!(
+        gait::plan_transitions_between(&robot, &set[..1], &mut |_| {})
+            .unwrap()
+            .is_empty()
+    );
+}
+
+#[test]
 fn transitions_join_only_gaits_of_one_stance_and_names_that_fit() {
     let robot = shipped_robot();
     let forward = gait::load(&root().join("gaits/forward.yaml")).unwrap();

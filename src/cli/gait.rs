@@ -628,20 +628,12 @@ fn report(
         let check = gait::check(robot, &table);
         planned.push((path.display().to_string(), spec, table, check));
     }
-    let mut transitions: Vec<(GaitTable, bool)> = Vec::new();
-    if !a.no_transitions {
-        for from in &planned {
-            for to in &planned {
-                if from.1.name == to.1.name {
-                    continue;
-                }
-                spinner.set_message(format!("{}-to-{}: planning", from.1.name, to.1.name));
-                let t = gait::plan_transition(robot, &from.2, &to.2, &to.1)?;
-                let passed = gait::check_transition(robot, &from.2, &t, &to.2).passed();
-                transitions.push((t, passed));
-            }
-        }
-    }
+    let transitions = if a.no_transitions {
+        Vec::new()
+    } else {
+        let set: Vec<(&GaitTable, &GaitSpec)> = planned.iter().map(|p| (&p.2, &p.1)).collect();
+        gait::plan_transitions_between(robot, &set, &mut |m| spinner.set_message(m.to_string()))?
+    };
     spinner.set_message("writing the report".to_string());
     let dir = match a.out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -660,9 +652,9 @@ fn report(
             .collect(),
         transitions: transitions
             .iter()
-            .map(|(table, passed)| crate::report::TransitionInput {
-                table,
-                passed: *passed,
+            .map(|t| crate::report::TransitionInput {
+                table: &t.table,
+                passed: t.report.passed(),
             })
             .collect(),
         encoding: crate::report::Encoding::default(),

@@ -436,7 +436,7 @@ fn export_spec(spec: &GaitSpec, opts: &ExportOptions) -> GaitSpec {
 }
 
 /// Plans and checks the transition between every ordered pair of planned
-/// gaits.
+/// gaits; the first that fails its check stops the export unless forced.
 fn plan_transitions(
     robot: &Robot,
     gaits: &[GaitSource],
@@ -444,28 +444,21 @@ fn plan_transitions(
     opts: &ExportOptions,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Vec<Planned>, JobError> {
+    let specs: Vec<GaitSpec> = gaits.iter().map(|g| export_spec(&g.spec, opts)).collect();
+    let set: Vec<(&GaitTable, &GaitSpec)> = planned.iter().map(|p| &p.table).zip(&specs).collect();
     let mut transitions = Vec::new();
-    for from in planned {
-        for (to, to_source) in planned.iter().zip(gaits) {
-            let (a, b) = (&from.table.gait_name, &to.table.gait_name);
-            if a == b {
-                continue;
-            }
-            progress(&format!("{a}-to-{b}: planning"));
-            let to_spec = export_spec(&to_source.spec, opts);
-            let t = gait::plan_transition(robot, &from.table, &to.table, &to_spec)?;
-            let report = gait::check_transition(robot, &from.table, &t, &to.table);
-            let source = format!("transition from '{a}' to '{b}'");
-            if !report.passed() && !opts.force {
-                return Err(check_failed(&t.gait_name, &source, &report));
-            }
-            transitions.push(Planned {
-                source,
-                table: t,
-                report,
-                joins: Some([a.clone(), b.clone()]),
-            });
+    for t in gait::plan_transitions_between(robot, &set, progress)? {
+        let (a, b) = (&set[t.from].0.gait_name, &set[t.to].0.gait_name);
+        let source = format!("transition from '{a}' to '{b}'");
+        if !t.report.passed() && !opts.force {
+            return Err(check_failed(&t.table.gait_name, &source, &t.report));
         }
+        transitions.push(Planned {
+            source,
+            table: t.table,
+            report: t.report,
+            joins: Some([a.clone(), b.clone()]),
+        });
     }
     Ok(transitions)
 }

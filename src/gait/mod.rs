@@ -43,7 +43,7 @@ use crate::units::Millimetres;
 pub use check::{CheckReport, Issue, IssueKind, check, check_transition};
 pub use load::{GaitFileError, load, load_str};
 pub use plan::{PlanError, plan};
-pub use transition::plan_transition;
+pub use transition::{PlannedTransition, plan_transition, plan_transitions_between};
 
 /// The gait file's `min_swing_clearance_mm` when it gives none: the swing
 /// foot, every servo sagging under its load ([`sag`]), must stay this far

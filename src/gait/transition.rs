@@ -104,6 +104,49 @@ pub fn plan_transition(
     Ok(t)
 }
 
+/// A transition between two gaits of a set, planned and checked.
+#[derive(Debug, Clone)]
+pub struct PlannedTransition {
+    /// Indices of the gait it leaves and the gait it joins, in the set.
+    pub from: usize,
+    /// See `from`.
+    pub to: usize,
+    /// The table, `FROM-to-TO`.
+    pub table: GaitTable,
+    /// Its [`super::check::check_transition`] report.
+    pub report: super::CheckReport,
+}
+
+/// The transition from every gait of `gaits` (each table with the spec it
+/// was planned from) to every other, in order (from the first gait to the
+/// second, the third …, then from the second), planned and checked: what
+/// an export writes and a report shows. `progress` hears `A-to-B:
+/// planning` before each.
+pub fn plan_transitions_between(
+    robot: &Robot,
+    gaits: &[(&GaitTable, &GaitSpec)],
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<PlannedTransition>, PlanError> {
+    let mut out = Vec::new();
+    for (i, (from, _)) in gaits.iter().enumerate() {
+        for (j, (to, to_spec)) in gaits.iter().enumerate() {
+            if from.gait_name == to.gait_name {
+                continue;
+            }
+            progress(&format!("{}-to-{}: planning", from.gait_name, to.gait_name));
+            let table = plan_transition(robot, from, to, to_spec)?;
+            let report = super::check::check_transition(robot, from, &table, to);
+            out.push(PlannedTransition {
+                from: i,
+                to: j,
+                table,
+                report,
+            });
+        }
+    }
+    Ok(out)
+}
+
 /// What the transition planner needs at every node of its search.
 struct TransitionSearch<'a> {
     robot: &'a Robot,
