@@ -229,18 +229,12 @@ fn changed_part(
     for r in regions {
         for (y, (from, to)) in (r.y.0..).zip(r.rows(wu)) {
             let (a, b) = (&before[from..to], &now[from..to]);
-            if a == b {
+            let Some(first) = first_difference(a, b) else {
                 continue;
-            }
-            let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0);
-            let last = a
-                .iter()
-                .rev()
-                .zip(b.iter().rev())
-                .position(|(p, q)| p != q)
-                .unwrap_or(0);
+            };
+            let last = last_difference(a, b).unwrap_or(first);
             x0 = x0.min(r.x.0 + first / 3);
-            x1 = x1.max(r.x.0 + (to - from - 1 - last) / 3 + 1);
+            x1 = x1.max(r.x.0 + last / 3 + 1);
             y0 = y0.min(y);
             y1 = y1.max(y + 1);
         }
@@ -252,17 +246,27 @@ fn changed_part(
     let mut buffer = Vec::with_capacity((x1 - x0) * (y1 - y0));
     for y in y0..y1 {
         let (from, to) = (y * row_bytes + 3 * x0, y * row_bytes + 3 * x1);
+        let (a, b) = (&before[from..to], &now[from..to]);
+        // Eight pixels at a time where nothing changed (most of the
+        // rectangle), pixel by pixel where something did.
+        let (a8, b8) = (a.chunks_exact(24), b.chunks_exact(24));
+        let (a_rest, b_rest) = (a8.remainder(), b8.remainder());
+        for (p8, q8) in a8.zip(b8) {
+            if same::<24>(p8, q8) {
+                buffer.extend_from_slice(&[TRANSPARENT; 8]);
+            } else {
+                buffer.extend(
+                    p8.chunks_exact(3)
+                        .zip(q8.chunks_exact(3))
+                        .map(|(p, q)| changed_index(p, q)),
+                );
+            }
+        }
         buffer.extend(
-            before[from..to]
+            a_rest
                 .chunks_exact(3)
-                .zip(now[from..to].chunks_exact(3))
-                .map(|(p, q)| {
-                    if p == q {
-                        TRANSPARENT
-                    } else {
-                        palette_index(q)
-                    }
-                }),
+                .zip(b_rest.chunks_exact(3))
+                .map(|(p, q)| changed_index(p, q)),
         );
     }
     // The rectangle lies inside a w×h image, so its sides fit in u16.
@@ -277,6 +281,55 @@ fn changed_part(
         buffer: std::borrow::Cow::Owned(buffer),
         ..gif::Frame::default()
     }
+}
+
+/// The palette entry of pixel `q` in a frame whose pixel was `p` before:
+/// transparent when it did not change.
+fn changed_index(p: &[u8], q: &[u8]) -> u8 {
+    if same::<3>(p, q) {
+        TRANSPARENT
+    } else {
+        palette_index(q)
+    }
+}
+
+/// `a == b` for slices `N` bytes long, compared as arrays: comparing
+/// short slices calls `memcmp` each time, arrays of a known length are
+/// compared in registers.
+fn same<const N: usize>(a: &[u8], b: &[u8]) -> bool {
+    match (<&[u8; N]>::try_from(a), <&[u8; N]>::try_from(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Where `a` and `b` (equally long) first differ, if they do; 16 bytes at
+/// a time.
+fn first_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let skipped = a
+        .chunks_exact(16)
+        .zip(b.chunks_exact(16))
+        .take_while(|(p, q)| same::<16>(p, q))
+        .count()
+        * 16;
+    a[skipped..]
+        .iter()
+        .zip(&b[skipped..])
+        .position(|(p, q)| p != q)
+        .map(|k| skipped + k)
+}
+
+/// Where `a` and `b` (equally long) last differ, if they do; 16 bytes at
+/// a time from the end.
+fn last_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let skipped = a
+        .rchunks_exact(16)
+        .zip(b.rchunks_exact(16))
+        .take_while(|(p, q)| same::<16>(p, q))
+        .count()
+        * 16;
+    let end = a.len() - skipped;
+    a[..end].iter().zip(&b[..end]).rposition(|(p, q)| p != q)
 }
 
 /// 216 colours of a 6×6×6 cube, then 39 greys, then the transparent
@@ -327,6 +380,9 @@ struct Scene<'a> {
     along: nalgebra::Vector3<f64>,
 }
 
+/// The room under the ground of the side view for the frame's three
+/// lines of text, pixels.
+const TEXT_ROOM_PX: u32 = 68;
 /// The label areas of both views, pixels.
 const X_LABEL_PX: u32 = 34;
 const Y_LABEL_PX: u32 = 50;
@@ -358,19 +414,37 @@ impl<'a> Scene<'a> {
             range_of(points().map(|p| p.y).chain([-hw, hw]), 0.05, 50.0),
             top_px,
         );
-        let side = equal_aspect(
+        let side_x = range_of(
+            points().map(|p| p.coords.dot(&along)).chain([-hl, hl]),
+            0.05,
+            50.0,
+        );
+        // Heights from the ground (the stance height, below the body) up,
+        // with `room_mm` under the ground kept free for the frame's text.
+        let side_z = |room_mm: f64| {
             range_of(
-                points().map(|p| p.coords.dot(&along)).chain([-hl, hl]),
-                0.05,
-                50.0,
-            ),
-            range_of(
-                points().map(|p| p.z).chain([0.0, table.stance_height_mm]),
+                points()
+                    .map(|p| p.z)
+                    .chain([0.0, table.stance_height_mm - room_mm]),
                 0.12,
                 50.0,
-            ),
-            side_px,
-        );
+            )
+        };
+        let mut side = equal_aspect(side_x, side_z(0.0), side_px);
+        // The room grows the scale only when the heights set it: a few
+        // passes settle it.
+        for _ in 0..4 {
+            let mm_per_px = (side.1.1 - side.1.0) / f64::from(side_px.1.max(1));
+            let free_px = (table.stance_height_mm - side.1.0) / mm_per_px;
+            if free_px >= f64::from(TEXT_ROOM_PX) {
+                break;
+            }
+            side = equal_aspect(
+                side_x,
+                side_z(f64::from(TEXT_ROOM_PX + 4) * mm_per_px),
+                side_px,
+            );
+        }
         Scene {
             robot,
             table,
@@ -440,7 +514,8 @@ impl<'a> Scene<'a> {
         const GROW_PX: i32 = 12;
         let (w, h) = self.size;
         let mut scratch = vec![255u8; (w as usize) * (h as usize) * 3];
-        let root = BitMapBackend::with_buffer(&mut scratch, self.size).into_drawing_area();
+        let root =
+            super::text::TextBitMap::with_buffer(&mut scratch, self.size).into_drawing_area();
         let (_, (_, top), (_, side), _) = Self::areas(&root);
         let mut regions = Vec::new();
         for (area, ranges) in [(&top, self.top), (&side, self.side)] {
@@ -459,7 +534,7 @@ impl<'a> Scene<'a> {
     fn background(&self) -> Result<Vec<u8>, String> {
         let (w, h) = self.size;
         let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
-        let root = BitMapBackend::with_buffer(&mut rgb, self.size).into_drawing_area();
+        let root = super::text::TextBitMap::with_buffer(&mut rgb, self.size).into_drawing_area();
         self.draw_static(&root)?;
         root.present().map_err(err)?;
         drop(root);
@@ -555,7 +630,7 @@ impl<'a> Scene<'a> {
 
     /// The moving parts of frame `f`, drawn over `rgb` (the background).
     fn draw_frame(&self, rgb: &mut [u8], f: &TableFrame) -> DrawResult {
-        let root = BitMapBackend::with_buffer(rgb, self.size).into_drawing_area();
+        let root = super::text::TextBitMap::with_buffer(rgb, self.size).into_drawing_area();
         self.draw_moving(&root, f)?;
         root.present().map_err(err)
     }
@@ -628,7 +703,9 @@ impl<'a> Scene<'a> {
         f: &TableFrame,
     ) -> DrawResult {
         let mut chart = Self::chart(area, self.side)?;
-        // What this frame is, in the free space above the body.
+        // What this frame is, under the ground: there the moving text
+        // widens the rectangle each GIF frame stores the least (the legs
+        // of the view from above reach as low).
         let leg = f.swing_leg.map(|l| format!(" of {l}")).unwrap_or_default();
         let lines = [
             format!(
@@ -640,13 +717,17 @@ impl<'a> Scene<'a> {
             format!("{}{}", f.phase.name(), leg),
             format!("stability margin {:.1} mm", f.stability_margin_mm),
         ];
-        let corner = (self.side.0.0, self.side.1.1);
+        let ground = (self.side.0.0, self.table.stance_height_mm);
         for (k, line) in lines.into_iter().enumerate() {
             chart
                 .plotting_area()
                 .draw(
-                    &(EmptyElement::at(corner)
-                        + Text::new(line, (6, 4 + 15 * k as i32), ("sans-serif", 13).into_font())),
+                    &(EmptyElement::at(ground)
+                        + Text::new(
+                            line,
+                            (6, 20 + 15 * k as i32),
+                            ("sans-serif", 13).into_font(),
+                        )),
                 )
                 .map_err(err)?;
         }

@@ -215,7 +215,7 @@ pub(super) fn write_plot(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 pub(super) fn png_bytes(chart: &impl Chart, (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
     let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        let root = super::text::TextBitMap::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         chart.draw(&root)?;
         root.present().map_err(err)?;
     }

@@ -14,6 +14,7 @@
 //! simulated run); `chart` holds what they share.
 
 mod chart;
+mod text;
 
 pub mod animation;
 pub mod feet;
@@ -132,12 +133,14 @@ fn failure_line(report: &CheckReport) -> Option<String> {
 
 static FONTS: Once = Once::new();
 
+/// The bundled fonts (assets/fonts, SIL OFL 1.1).
+const REGULAR_TTF: &[u8] = include_bytes!("../../assets/fonts/LiberationSans-Regular.ttf");
+const BOLD_TTF: &[u8] = include_bytes!("../../assets/fonts/LiberationSans-Bold.ttf");
+
 /// Registers the bundled font as the sans-serif family (once).
 pub fn register_fonts() {
     FONTS.call_once(|| {
-        let regular: &'static [u8] =
-            include_bytes!("../../assets/fonts/LiberationSans-Regular.ttf");
-        let bold: &'static [u8] = include_bytes!("../../assets/fonts/LiberationSans-Bold.ttf");
+        let (regular, bold) = (REGULAR_TTF, BOLD_TTF);
         // Both files are valid TrueType; a failure would only mean text is
         // missing, which the tests catch.
         let _ = register_font("sans-serif", FontStyle::Normal, regular);
@@ -176,6 +179,47 @@ pub fn checked_gait_plots(
     let name = &table.gait_name;
     let failure = failure_line(report);
     let failure = failure.as_deref();
+    // The GIF (itself drawn on every core) beside the charts: the charts
+    // fill the cores the GIF leaves idle. Files and bytes are the same
+    // either way.
+    let (charts, gif) = std::thread::scope(|s| {
+        let gif = s.spawn(|| -> Result<Option<PathBuf>, PlotError> {
+            if !opts.animation {
+                return Ok(None);
+            }
+            let path = dir.join(format!("{name}.gif"));
+            animation::marked_gait_animation(
+                robot,
+                table,
+                failure,
+                &path,
+                animation_size(opts.size),
+            )?;
+            Ok(Some(path))
+        });
+        let charts = gait_charts(robot, table, failure, dir, opts);
+        let gif = gif.join().unwrap_or_else(|_| {
+            Err(PlotError::Draw {
+                path: dir.join(format!("{name}.gif")),
+                message: "the drawing thread failed".to_string(),
+            })
+        });
+        (charts, gif)
+    });
+    let mut files = charts?;
+    files.extend(gif?);
+    Ok(files)
+}
+
+/// The charts of [`checked_gait_plots`] (all but the GIF).
+fn gait_charts(
+    robot: &Robot,
+    table: &GaitTable,
+    failure: Option<&str>,
+    dir: &Path,
+    opts: &PlotOptions,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let name = &table.gait_name;
     let mut files = Vec::new();
     for leg in LegId::ALL {
         let chart = joints::JointChart {
@@ -229,10 +273,5 @@ pub fn checked_gait_plots(
         &dir.join(format!("{name}-swing-side")),
         opts,
     )?);
-    if opts.animation {
-        let path = dir.join(format!("{name}.gif"));
-        animation::marked_gait_animation(robot, table, failure, &path, animation_size(opts.size))?;
-        files.push(path);
-    }
     Ok(files)
 }
