@@ -265,6 +265,18 @@ impl Occupied {
     }
 }
 
+/// The size of the stretch numbers, pixels.
+const NUMBER_PX: f64 = 11.0;
+
+/// Where a number `width_px` wide in [`NUMBER_PX`] type starts (its
+/// text box's top left) so that its digits' ink is centred on the point:
+/// plotters puts the baseline half the size below the box's top, and
+/// Liberation Sans's digits are 0.64 of the size high, so the ink's middle
+/// lies 0.18 of the size below the top.
+fn centred_number(width_px: i32) -> (i32, i32) {
+    (-width_px / 2, -(0.18 * NUMBER_PX).round() as i32)
+}
+
 /// The radius of a stretch number's ring, pixels.
 const LABEL_R_PX: i32 = 8;
 
@@ -310,17 +322,18 @@ fn draw_stretch_numbers<DB: DrawingBackend>(
         occupied.mark_box(bx);
         occupied.mark_segment(at, (at.0 + d.0, at.1 + d.1));
         let label = number.to_string();
+        let font = ("sans-serif", NUMBER_PX).into_font();
+        let width = font
+            .box_size(&label)
+            .map_or(6 * label.len() as u32, |w| w.0) as i32;
+        let (ox, oy) = centred_number(width);
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at(start)
                     + PathElement::new(vec![(0, 0), d], s.color.stroke_width(1))
                     + Circle::new(d, LABEL_R_PX as u32, WHITE.filled())
                     + Circle::new(d, LABEL_R_PX as u32, s.color.stroke_width(2))
-                    + Text::new(
-                        label.clone(),
-                        (d.0 - 3 * label.len() as i32, d.1 - 6),
-                        ("sans-serif", 11).into_font(),
-                    ),
+                    + Text::new(label, (d.0 + ox, d.1 + oy), font),
             ))
             .map_err(err)?;
     }
@@ -364,7 +377,7 @@ fn draw_timeline<DB: DrawingBackend>(
                 .map(|s| Rectangle::new([(s.t_s.0, 0.1), (s.t_s.1, 0.9)], s.color.filled())),
         )
         .map_err(err)?;
-    let font = ("sans-serif", 11).into_font().color(&WHITE);
+    let font = ("sans-serif", NUMBER_PX).into_font().color(&WHITE);
     for s in stretches {
         let Some(number) = s.number else { continue };
         let label = number.to_string();
@@ -379,7 +392,7 @@ fn draw_timeline<DB: DrawingBackend>(
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((0.5 * (s.t_s.0 + s.t_s.1), 0.5))
-                    + Text::new(label, (-width / 2, -6), font.clone()),
+                    + Text::new(label, centred_number(width), font.clone()),
             ))
             .map_err(err)?;
     }
