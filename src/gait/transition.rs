@@ -315,3 +315,62 @@ impl TransitionSearch<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> (Robot, GaitSpec) {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = crate::robot::load(&root.join("robots/spider.yaml")).expect("shipped robot");
+        let spec = crate::gait::load(&root.join("gaits/forward.yaml")).expect("shipped gait");
+        (robot, spec)
+    }
+
+    #[test]
+    fn a_leg_at_its_target_is_always_feasible_and_a_leg_to_move_needs_a_wide_triangle() {
+        let (robot, spec) = shipped();
+        let to = crate::gait::plan(&robot, &spec).expect("plan");
+        let body0 = Point3::new(0.0, 0.0, -to.stance_height_mm);
+        let target = to.frames[to.frames.len() - 1]
+            .feet_body_mm
+            .map(|p| body0 + p.coords);
+        let search = TransitionSearch {
+            robot: &robot,
+            to: &to,
+            spec: &spec,
+            body0,
+            target,
+        };
+        // Leg1 stands on its target; the three others nearly in a line,
+        // so the circle inscribed in them is far below the margin.
+        let z = target[0].z;
+        let mut pose = Pose {
+            body: body0,
+            yaw: 0.0,
+            feet: [
+                target[0],
+                Point3::new(0.0, 150.0, z),
+                Point3::new(0.0, 0.0, z),
+                Point3::new(1.0, -150.0, z),
+            ],
+        };
+        let others = [pose.feet[1].xy(), pose.feet[2].xy(), pose.feet[3].xy()];
+        assert!(incentre(&others).1 < spec.min_stability_margin_mm);
+        assert!(
+            search.feasible(&pose, LegId::ALL[0]),
+            "a leg already at its target has nothing to swing"
+        );
+        // Within the tolerance of its target: still at it.
+        pose.feet[0].x += 0.5 * TRANSITION_TOLERANCE_MM;
+        assert!(search.feasible(&pose, LegId::ALL[0]));
+        // Away from it, the same narrow triangle refuses the swing ...
+        pose.feet[0].x += 10.0;
+        assert!(!search.feasible(&pose, LegId::ALL[0]));
+        // ... and a wide one (the target stance's other three) allows it.
+        pose.feet[1..].copy_from_slice(&target[1..]);
+        let others = [pose.feet[1].xy(), pose.feet[2].xy(), pose.feet[3].xy()];
+        assert!(incentre(&others).1 >= spec.min_stability_margin_mm);
+        assert!(search.feasible(&pose, LegId::ALL[0]));
+    }
+}
