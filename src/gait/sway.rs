@@ -41,25 +41,7 @@ pub(super) fn sway_offset(
     swing: LegId,
     landing: &Point3<f64>,
 ) -> Sway {
-    let search = Search {
-        robot,
-        knee,
-        pose,
-        swing,
-        landing,
-        support: (0..4)
-            .filter(|&n| n != swing.index())
-            .map(|n| pose.feet[n].xy())
-            .collect(),
-        polygon: Vec::new(),
-        com0: super::turn::world_from_body(&pose.body, pose.yaw, &robot.body.com_body_mm).xy(),
-        required: spec.min_stability_margin_mm,
-        lift: Vector3::new(0.0, 0.0, spec.lift_height_mm),
-    };
-    let search = Search {
-        polygon: support_polygon(&search.support),
-        ..search
-    };
+    let search = Search::new(robot, knee, spec, pose, swing, landing);
     let zero = Vector2::zeros();
     let m0 = search.margin(&zero);
     let zero_reachable = search.reachable(&zero);
@@ -96,7 +78,35 @@ struct Search<'a> {
     lift: Vector3<f64>,
 }
 
-impl Search<'_> {
+impl<'a> Search<'a> {
+    /// The search for a sway before `swing` lifts from `pose` to land at
+    /// `landing`.
+    fn new(
+        robot: &'a Robot,
+        knee: Knee,
+        spec: &GaitSpec,
+        pose: &'a Pose,
+        swing: LegId,
+        landing: &'a Point3<f64>,
+    ) -> Search<'a> {
+        let support: Vec<Point2<f64>> = (0..4)
+            .filter(|&n| n != swing.index())
+            .map(|n| pose.feet[n].xy())
+            .collect();
+        Search {
+            robot,
+            knee,
+            pose,
+            swing,
+            landing,
+            polygon: support_polygon(&support),
+            support,
+            com0: super::turn::world_from_body(&pose.body, pose.yaw, &robot.body.com_body_mm).xy(),
+            required: spec.min_stability_margin_mm,
+            lift: Vector3::new(0.0, 0.0, spec.lift_height_mm),
+        }
+    }
+
     /// The margin with the body shifted by `v`.
     fn margin(&self, v: &Vector2<f64>) -> f64 {
         polygon_margin(&self.polygon, &Point2::from(self.com0 + v))
@@ -209,6 +219,116 @@ impl Search<'_> {
                     "sway before lifting {swing}: no reachable body position found: {why}"
                 )),
             },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped robot and forward gait, with `required` as the margin,
+    /// standing in the gait's first frame.
+    fn standing(required: f64) -> (Robot, GaitSpec, Pose, Knee) {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = crate::robot::load(&root.join("robots/spider.yaml")).expect("shipped robot");
+        let spec = crate::gait::load(&root.join("gaits/forward.yaml")).expect("shipped gait");
+        let table = crate::gait::plan(&robot, &spec).expect("plan");
+        let body = Point3::new(0.0, 0.0, -table.stance_height_mm);
+        let pose = Pose {
+            body,
+            yaw: 0.0,
+            feet: table.frames[0].feet_body_mm.map(|p| body + p.coords),
+        };
+        let spec = GaitSpec {
+            min_stability_margin_mm: required,
+            ..spec
+        };
+        (robot, spec, pose, table.knee)
+    }
+
+    /// Every shift of the search's rings, in its order (ring by ring, on a
+    /// ring the largest margin first): the first reachable one with the
+    /// largest margin of all, found without the search's pruning.
+    fn best_reachable_by_brute_force(search: &Search<'_>) -> Option<(f64, Vector2<f64>)> {
+        let zero = Vector2::zeros();
+        let mut best = search
+            .reachable(&zero)
+            .then(|| (search.margin(&zero), zero));
+        let rings = (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize;
+        for ring in 1..=rings {
+            let r = ring as f64 * SWAY_STEP_MM;
+            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
+            let mut points: Vec<(f64, Vector2<f64>)> = (0..n)
+                .map(|j| {
+                    let a = std::f64::consts::TAU * j as f64 / n as f64;
+                    let v = Vector2::new(r * a.cos(), r * a.sin());
+                    (search.margin(&v), v)
+                })
+                .collect();
+            points.sort_by(|a, b| b.0.total_cmp(&a.0));
+            for (m, v) in points {
+                // Only a strictly larger margin can replace the best; the
+                // (costly) reach test is skipped for the others.
+                if best.is_some_and(|(bm, _)| m <= bm) {
+                    break;
+                }
+                if search.reachable(&v) {
+                    best = Some((m, v));
+                    break;
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn a_sway_that_falls_short_reports_the_best_reachable_shift_of_all() {
+        // 120 mm is more than any shift can give Leg1's swing on the
+        // shipped robot (84 mm at best): the search falls short and must
+        // report the best it could reach, as an unpruned search over the
+        // same rings finds.
+        let (robot, spec, pose, knee) = standing(120.0);
+        let swing = LegId::ALL[0];
+        let landing = pose.feet[0] + Vector3::new(40.0, 0.0, 0.0);
+        let search = Search::new(&robot, knee, &spec, &pose, swing, &landing);
+        let brute = best_reachable_by_brute_force(&search).expect("some shift is reachable");
+        assert!(brute.0 < 120.0, "brute force found {brute:?}");
+        let sway = sway_offset(&robot, knee, &spec, &pose, swing, &landing);
+        assert_eq!(sway.offset, brute.1, "offset");
+        let shortfall = sway.shortfall.expect("a shortfall");
+        assert!(
+            shortfall.contains(&format!(
+                "best margin {:.1} mm < required 120.0 mm",
+                brute.0
+            )),
+            "{shortfall}"
+        );
+    }
+
+    #[test]
+    fn a_sway_that_keeps_the_margin_is_the_smallest_ring_that_does() {
+        let (robot, spec, pose, knee) = standing(15.0);
+        let swing = LegId::ALL[0];
+        let landing = pose.feet[0] + Vector3::new(40.0, 0.0, 0.0);
+        let sway = sway_offset(&robot, knee, &spec, &pose, swing, &landing);
+        assert!(sway.shortfall.is_none(), "{:?}", sway.shortfall);
+        let search = Search::new(&robot, knee, &spec, &pose, swing, &landing);
+        let r = sway.offset.norm();
+        assert!(search.margin(&sway.offset) >= 15.0 && search.reachable(&sway.offset));
+        // No shift on a smaller ring keeps the margin and is reachable.
+        let rings_before = (r / SWAY_STEP_MM).round() as usize;
+        for ring in 0..rings_before {
+            let r = ring as f64 * SWAY_STEP_MM;
+            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
+            for j in 0..n {
+                let a = std::f64::consts::TAU * j as f64 / n as f64;
+                let v = Vector2::new(r * a.cos(), r * a.sin());
+                assert!(
+                    search.margin(&v) < 15.0 || !search.reachable(&v),
+                    "ring {ring} has {v:?}"
+                );
+            }
         }
     }
 }
