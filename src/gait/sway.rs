@@ -297,12 +297,16 @@ mod tests {
         let sway = sway_offset(&robot, knee, &spec, &pose, swing, &landing);
         assert_eq!(sway.offset, brute.1, "offset");
         let shortfall = sway.shortfall.expect("a shortfall");
-        assert!(
-            shortfall.contains(&format!(
-                "best margin {:.1} mm < required 120.0 mm",
+        // The triangle of the three feet that stay down is too small for
+        // 120 mm whatever the body does, and the message says so.
+        let (_, inradius) = incentre(&[pose.feet[1].xy(), pose.feet[2].xy(), pose.feet[3].xy()]);
+        assert!(inradius < 120.0);
+        assert_eq!(
+            shortfall,
+            format!(
+                "sway before lifting {swing}: best margin {:.1} mm < required 120.0 mm: the support triangle of legs 2, 3, 4 has an inradius of {inradius:.1} mm, less than the required 120.0 mm, so no body position can reach it",
                 brute.0
-            )),
-            "{shortfall}"
+            )
         );
     }
 
