@@ -364,6 +364,29 @@ mod tests {
     use crate::kinematics::{IkSolution, solve_leg};
     use crate::robot::urdf::{FOOT_MASS_FRACTION, LINK_MASS_FRACTION};
 
+    #[test]
+    fn a_swing_share_is_a_clamped_fraction_of_the_lift_and_whole_without_a_lift() {
+        assert_eq!(swing_share(0.0, 30.0), 0.0);
+        assert_eq!(swing_share(15.0, 30.0), 0.5);
+        assert_eq!(swing_share(45.0, 30.0), 1.0);
+        assert_eq!(swing_share(-1.0, 30.0), 0.0);
+        // No lift: the foot is whole in the air at once, on the floor too
+        // (not 0/0).
+        assert_eq!(swing_share(0.0, 0.0), 1.0);
+        assert_eq!(swing_share(5.0, 0.0), 1.0);
+    }
+
+    #[test]
+    fn a_foot_with_no_share_in_the_air_is_compensated_as_standing() {
+        let robot = shipped();
+        let q = pose(&robot, &standing(&robot, -110.0));
+        let standing_q = compensated_rad(&robot, None, &q).expect("stands");
+        for leg in LegId::ALL {
+            let at_lift = compensated_rad(&robot, Some((leg, 0.0)), &q).expect("stands");
+            assert_eq!(at_lift, standing_q, "{leg}");
+        }
+    }
+
     fn shipped() -> Robot {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
         crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
