@@ -61,6 +61,22 @@ pub(super) fn sway_offset(
     }
 }
 
+/// The rings the sway search tries, out to [`MAX_SWAY_MM`].
+fn ring_count() -> usize {
+    (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize
+}
+
+/// The shifts on ring `ring` (radius `ring` · [`SWAY_STEP_MM`]), in angle
+/// order: about one per step of arc, at least eight.
+fn ring_shifts(ring: usize) -> impl Iterator<Item = Vector2<f64>> {
+    let r = ring as f64 * SWAY_STEP_MM;
+    let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
+    (0..n).map(move |j| {
+        let a = std::f64::consts::TAU * j as f64 / n as f64;
+        Vector2::new(r * a.cos(), r * a.sin())
+    })
+}
+
 /// One sway search: the pose before the lift and what it must achieve.
 struct Search<'a> {
     robot: &'a Robot,
@@ -148,17 +164,10 @@ impl<'a> Search<'a> {
     /// gives the answer (its best candidate); `best_reachable` tracks the
     /// best reachable shift seen, for the shortfall.
     fn rings(&self, best_reachable: &mut Option<(f64, Vector2<f64>)>) -> Option<Vector2<f64>> {
-        let rings = (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize;
         let mut ring_points: Vec<(f64, Vector2<f64>)> = Vec::new();
-        for ring in 1..=rings {
-            let r = ring as f64 * SWAY_STEP_MM;
-            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
+        for ring in 1..=ring_count() {
             ring_points.clear();
-            ring_points.extend((0..n).map(|j| {
-                let a = std::f64::consts::TAU * j as f64 / n as f64;
-                let v = Vector2::new(r * a.cos(), r * a.sin());
-                (self.margin(&v), v)
-            }));
+            ring_points.extend(ring_shifts(ring).map(|v| (self.margin(&v), v)));
             // Largest margin first, ring order among equals (a stable
             // sort): the first reachable point is then both the ring's best
             // reachable shift and, when it keeps the margin, its answer, so
@@ -255,17 +264,9 @@ mod tests {
         let mut best = search
             .reachable(&zero)
             .then(|| (search.margin(&zero), zero));
-        let rings = (MAX_SWAY_MM / SWAY_STEP_MM).round() as usize;
-        for ring in 1..=rings {
-            let r = ring as f64 * SWAY_STEP_MM;
-            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
-            let mut points: Vec<(f64, Vector2<f64>)> = (0..n)
-                .map(|j| {
-                    let a = std::f64::consts::TAU * j as f64 / n as f64;
-                    let v = Vector2::new(r * a.cos(), r * a.sin());
-                    (search.margin(&v), v)
-                })
-                .collect();
+        for ring in 1..=ring_count() {
+            let mut points: Vec<(f64, Vector2<f64>)> =
+                ring_shifts(ring).map(|v| (search.margin(&v), v)).collect();
             points.sort_by(|a, b| b.0.total_cmp(&a.0));
             for (m, v) in points {
                 // Only a strictly larger margin can replace the best; the
@@ -323,11 +324,7 @@ mod tests {
         // No shift on a smaller ring keeps the margin and is reachable.
         let rings_before = (r / SWAY_STEP_MM).round() as usize;
         for ring in 0..rings_before {
-            let r = ring as f64 * SWAY_STEP_MM;
-            let n = ((std::f64::consts::TAU * r / SWAY_STEP_MM).ceil() as usize).max(8);
-            for j in 0..n {
-                let a = std::f64::consts::TAU * j as f64 / n as f64;
-                let v = Vector2::new(r * a.cos(), r * a.sin());
+            for v in ring_shifts(ring) {
                 assert!(
                     search.margin(&v) < 15.0 || !search.reachable(&v),
                     "ring {ring} has {v:?}"
