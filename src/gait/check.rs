@@ -161,6 +161,8 @@ pub struct ServoLoadPeak {
     pub limit_fraction: f64,
     /// |torque| (N·m).
     pub torque_nm: f64,
+    /// The joint's servo's stall torque (N·m).
+    pub stall_torque_nm: f64,
     /// Frame index.
     pub frame: usize,
     /// The leg.
@@ -216,6 +218,7 @@ fn frame_servo_load(robot: &Robot, f: &TableFrame) -> Option<ServoLoadPeak> {
                 fraction: torque_nm / servo.stall_torque_nm,
                 limit_fraction: servo.max_load_fraction,
                 torque_nm,
+                stall_torque_nm: servo.stall_torque_nm,
                 frame: f.index,
                 leg,
                 joint: j + 1,
@@ -238,16 +241,16 @@ fn check_servo_loads(
         .filter_map(|f| frame_servo_load(robot, f))
         .collect();
     for at in loads.iter().filter(|at| !at.within_limit()) {
-        let stall_nm = robot.leg(at.leg).dynamics[at.joint - 1].stall_torque_nm;
         issues.push(Issue {
             kind: IssueKind::ServoLoad,
             frame: Some(at.frame),
             leg: Some(at.leg),
             message: format!(
-                "{} holds {:.2} N·m, {:.0} % of its stall torque {stall_nm:.2} N·m, above the robot file's max_load_fraction {:.2}",
+                "{} holds {:.2} N·m, {:.0} % of its stall torque {:.2} N·m, above the robot file's max_load_fraction {:.2}",
                 at.leg.joint_name(at.joint),
                 at.torque_nm,
                 at.fraction * 100.0,
+                at.stall_torque_nm,
                 at.limit_fraction
             ),
         });
@@ -882,5 +885,39 @@ fn check_margins(robot: &Robot, table: &GaitTable, issues: &mut Vec<Issue>) {
                 ),
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(fraction: f64, limit_fraction: f64, frame: usize) -> ServoLoadPeak {
+        ServoLoadPeak {
+            fraction,
+            limit_fraction,
+            torque_nm: fraction,
+            stall_torque_nm: 1.0,
+            frame,
+            leg: LegId::FrontRight,
+            joint: 2,
+        }
+    }
+
+    #[test]
+    fn the_peak_load_is_the_one_nearest_its_own_allowance() {
+        // A holds 40 % of its stall torque against an allowance of 50 %
+        // (uses 0.8 of it); B holds more torque, 50 %, but may hold all of
+        // it (uses 0.5). The peak is A, though B's fraction is larger.
+        let a = load(0.4, 0.5, 7);
+        let b = load(0.5, 1.0, 9);
+        assert_eq!(a.used(), 0.8);
+        assert_eq!(b.used(), 0.5);
+        assert_eq!(most_used([b, a]), Some(a));
+        assert_eq!(most_used([a, b]), Some(a));
+        // On a tie the first one stays.
+        let c = load(0.4, 0.5, 11);
+        assert_eq!(most_used([a, c]).map(|p| p.frame), Some(7));
+        assert_eq!(most_used(std::iter::empty()), None);
     }
 }
