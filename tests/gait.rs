@@ -1563,17 +1563,14 @@ fn peak(
     best
 }
 
-#[test]
-fn a_joint_exactly_at_its_speed_limit_passes() {
-    let (mut robot, table) = limit_table();
-    let period_s = table.frame_period_ms / 1000.0;
-    let want = peak(&table, |k, i, j| {
-        rad_to_deg((q_of(&table, k + 1, i)[j] - q_of(&table, k, i)[j]).abs()) / period_s
-    });
-    assert_eq!(gait::check(&robot, &table).max_joint_speed, want);
-    assert!(want.0 > 100.0, "{want:?}");
-    // A tie: the same joint of a later leg copying the peak's joint in
-    // every frame reaches the same peak; the first one is reported.
+/// A tie with the peak `want` of a joint series (speed or acceleration):
+/// the same joint of the next leg copies the peak's joint in every frame, so
+/// it reaches the same peak to the bit; returned with the peak the check
+/// must report, the first one in its order (legs 1–4).
+fn tied_peak(
+    table: &GaitTable,
+    want: (f64, usize, LegId, usize),
+) -> (GaitTable, (f64, usize, LegId, usize)) {
     let later = LegId::ALL[(want.2.index() + 1) % 4];
     let mut tied = table.clone();
     for f in &mut tied.frames {
@@ -1585,6 +1582,19 @@ fn a_joint_exactly_at_its_speed_limit_passes() {
     } else {
         (want.0, want.1, later, want.3)
     };
+    (tied, first)
+}
+
+#[test]
+fn a_joint_exactly_at_its_speed_limit_passes() {
+    let (mut robot, table) = limit_table();
+    let period_s = table.frame_period_ms / 1000.0;
+    let want = peak(&table, |k, i, j| {
+        rad_to_deg((q_of(&table, k + 1, i)[j] - q_of(&table, k, i)[j]).abs()) / period_s
+    });
+    assert_eq!(gait::check(&robot, &table).max_joint_speed, want);
+    assert!(want.0 > 100.0, "{want:?}");
+    let (tied, first) = tied_peak(&table, want);
     assert_eq!(gait::check(&robot, &tied).max_joint_speed, first);
     let past = flags_past_the_limit(want.0, want.0.next_down(), |limit| {
         for leg in &mut robot.legs {
@@ -1608,6 +1618,8 @@ fn a_joint_exactly_at_its_acceleration_limit_passes() {
         rad_to_deg(((c[j] - b[j]) - (b[j] - a[j])).abs()) / (period_s * period_s)
     });
     assert_eq!(gait::check(&robot, &table).max_joint_accel, want);
+    let (tied, first) = tied_peak(&table, want);
+    assert_eq!(gait::check(&robot, &tied).max_joint_accel, first);
     let past = flags_past_the_limit(want.0, want.0.next_down(), |limit| {
         for leg in &mut robot.legs {
             for d in &mut leg.dynamics {
@@ -1667,6 +1679,42 @@ fn a_margin_exactly_at_the_required_one_passes() {
         flagged(&robot, &table, IssueKind::Zmp)
     });
     assert_eq!(past.first().map(|f| f.0), Some(Some(zmp_frame)), "{past:?}");
+}
+
+/// The sag check's clearance limit is inclusive, and a swing that falls
+/// short is one issue, at its lowest frame, however many of its frames do.
+#[test]
+fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_issue() {
+    let (robot, mut table) = limit_table();
+    let sag = gait::check(&robot, &table).sag.expect("the gait stands");
+    let (mm, _, frame, leg) = sag.min_clearance.expect("the gait swings");
+    let past = flags_past_the_limit(mm, mm.next_up(), |required| {
+        table.min_swing_clearance_mm = required;
+        flagged(&robot, &table, IssueKind::Sag)
+    });
+    assert!(past.contains(&(Some(frame), Some(leg))), "{past:?}");
+    // With a clearance no swing reaches, each swing (a run of carry frames
+    // of one leg) is flagged once, at one of its own frames.
+    let mut swings: Vec<(LegId, Vec<usize>)> = Vec::new();
+    for f in &table.frames {
+        match (f.phase, f.swing_leg) {
+            (Phase::Carry, Some(l)) => match swings.last_mut() {
+                Some((last, frames)) if *last == l && frames.last() == Some(&(f.index - 1)) => {
+                    frames.push(f.index)
+                }
+                _ => swings.push((l, vec![f.index])),
+            },
+            _ => {}
+        }
+    }
+    assert_eq!(swings.len(), 4, "one swing per leg");
+    table.min_swing_clearance_mm = 1000.0;
+    let flags = flagged(&robot, &table, IssueKind::Sag);
+    assert_eq!(flags.len(), swings.len(), "{flags:?}");
+    for ((l, frames), (f, fl)) in swings.iter().zip(&flags) {
+        assert_eq!(*fl, Some(*l), "{flags:?}");
+        assert!(frames.contains(&f.unwrap()), "{f:?} in {frames:?}");
+    }
 }
 
 #[test]
