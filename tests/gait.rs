@@ -1717,6 +1717,72 @@ fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_
     }
 }
 
+/// Every frame the same pose (a carry frame of the forward gait): every
+/// peak of the sag summary ties across all frames, and each is reported at
+/// its first frame (and, for the deflection, the first leg and joint that
+/// reach it); each swing's issue at the first of its frames.
+#[test]
+fn the_sag_summary_reports_each_peak_at_its_first_frame() {
+    let (robot, table) = limit_table();
+    let c = table
+        .frames
+        .iter()
+        .position(|f| f.phase == Phase::Carry)
+        .unwrap();
+    let (stance, q) = (table.frames[c].stance, table.frames[c].joints_rad);
+    let mut same = table.clone();
+    for f in &mut same.frames {
+        f.stance = stance;
+        f.joints_rad = q;
+    }
+    let q = q.map(Option::unwrap);
+    let sag = gait::sag::frame_sag(&robot, &stance, &q).unwrap();
+    let mut deflection = (f64::NEG_INFINITY, 0, LegId::FrontRight, 1);
+    for leg in LegId::ALL {
+        for j in 0..3 {
+            let d = rad_to_deg(sag.deflection_rad[leg.index()][j].abs());
+            if d > deflection.0 {
+                deflection = (d, 0, leg, j + 1);
+            }
+        }
+    }
+    same.min_swing_clearance_mm = 1000.0;
+    let report = gait::check(&robot, &same);
+    let summary = report.sag.expect("every frame stands");
+    let drop = -same.stance_height_mm - sag.floor.body_height_mm();
+    assert_eq!(summary.max_drop, (drop, 0));
+    assert_eq!(summary.max_tilt, (sag.floor.tilt_deg(), 0));
+    assert_eq!(summary.max_deflection, deflection);
+    assert!(deflection.0 > 0.0, "{deflection:?}");
+    // The lowest clearance: each carry frame measures its own swing leg's
+    // foot (in this pose, only Leg1's is in the air); the first frame of
+    // the lowest wins.
+    let lowest = same
+        .frames
+        .iter()
+        .filter(|f| f.phase == Phase::Carry)
+        .map(|f| (sag.clearance_mm(f.swing_leg.unwrap()), f.index))
+        .fold((f64::INFINITY, 0), |m, x| if x.0 < m.0 { x } else { m });
+    assert_eq!(summary.min_clearance.map(|m| (m.0, m.2)), Some(lowest));
+    let swing_starts: Vec<Option<usize>> = (0..same.frames.len())
+        .filter(|&k| {
+            let f = &same.frames[k];
+            f.phase == Phase::Carry
+                && (k == 0
+                    || same.frames[k - 1].phase != Phase::Carry
+                    || same.frames[k - 1].swing_leg != f.swing_leg)
+        })
+        .map(Some)
+        .collect();
+    let flagged: Vec<Option<usize>> = report
+        .issues
+        .iter()
+        .filter(|i| i.kind == IssueKind::Sag)
+        .map(|i| i.frame)
+        .collect();
+    assert_eq!(flagged, swing_starts);
+}
+
 #[test]
 fn a_servo_load_exactly_at_its_allowance_passes() {
     let (mut robot, table) = limit_table();
