@@ -1828,6 +1828,101 @@ fn a_stance_foot_that_moves_exactly_the_tolerance_does_not_slip() {
     assert_eq!(past, vec![(Some(k), leg4), (Some(k + 1), leg4)]);
 }
 
+/// `table`'s cycle started at frame `start`: the frames before it move on
+/// one cycle to the end, and every frame is renumbered.
+fn cycle_started_at(table: &GaitTable, start: usize) -> GaitTable {
+    let mut rotated = table.clone();
+    rotated.frames = table.frames[start..]
+        .iter()
+        .cloned()
+        .chain(
+            table.frames[..start]
+                .iter()
+                .map(|f| table.frame_cycles_on(f, 1.0)),
+        )
+        .collect();
+    for (k, f) in rotated.frames.iter_mut().enumerate() {
+        f.index = k;
+    }
+    rotated
+}
+
+/// A cycle may start with a swing: the foot then stands, before it, where
+/// the cycle's last frame leaves it one cycle back. The forward gait started
+/// at Leg3's first swing frame flags no stride; its landing moved on by half
+/// a millimetre is flagged, and the message says by how much. So is
+/// turn-left's Leg3 landing turned half a degree further (as planned: a
+/// turning cycle's centre is placed by its last frame, so its frames cannot
+/// be rotated).
+#[test]
+fn a_cycle_that_starts_with_a_swing_lands_each_foot_one_cycle_on() {
+    let robot = shipped_robot();
+    for (rel, rotate) in [
+        ("gaits/forward.yaml", true),
+        ("gaits/turn-left.yaml", false),
+    ] {
+        let table = plan_file(&robot, rel);
+        let first = (0..table.frames.len())
+            .find(|&k| !table.frames[k].stance[2])
+            .unwrap();
+        let mut rotated = if rotate {
+            let rotated = cycle_started_at(&table, first);
+            assert_eq!(rotated.frames[0].swing_leg, Some(LegId::BackLeft));
+            rotated
+        } else {
+            table
+        };
+        let first = if rotate { 0 } else { first };
+        assert!(
+            flagged(&robot, &rotated, IssueKind::Stride).is_empty(),
+            "{rel}: {:#?}",
+            gait::check(&robot, &rotated).issues
+        );
+        let last = (first..rotated.frames.len())
+            .take_while(|&k| !rotated.frames[k].stance[2])
+            .last()
+            .unwrap();
+        let foot = rotated.frames[last].feet_world_mm[2];
+        let expected = match (rotated.turn, rotated.turn_centre_world_mm()) {
+            (Some(t), Some(c)) => {
+                // Half a degree further about the turning centre.
+                let (s, co) = 0.5f64.to_radians().sin_cos();
+                let v = foot.xy() - c;
+                let moved = c + nalgebra::Vector2::new(co * v.x - s * v.y, s * v.x + co * v.y);
+                rotated.frames[last].feet_world_mm[2] =
+                    moved.to_homogeneous().xy().push(foot.z).into();
+                format!(
+                    "the swing turns the foot {:.3} deg about the turning centre, the turn is {:.3} deg",
+                    rad_to_deg(t.angle_rad) + 0.5,
+                    rad_to_deg(t.angle_rad)
+                )
+            }
+            _ => {
+                let d = Vector3::new(rotated.direction_body.x, rotated.direction_body.y, 0.0);
+                rotated.frames[last].feet_world_mm[2] += d * 0.5;
+                format!(
+                    "the swing moves the foot {:.3} mm along the travel direction, the stride is {:.3} mm",
+                    rotated.stride_mm + 0.5,
+                    rotated.stride_mm
+                )
+            }
+        };
+        let report = gait::check(&robot, &rotated);
+        let strides: Vec<_> = report
+            .issues
+            .iter()
+            .filter(|i| i.kind == IssueKind::Stride)
+            .collect();
+        assert_eq!(strides.len(), 1, "{rel}: {strides:#?}");
+        assert_eq!(strides[0].frame, Some(last));
+        assert!(
+            strides[0].message.starts_with(&expected),
+            "{rel}: {} is not {expected}",
+            strides[0].message
+        );
+    }
+}
+
 #[test]
 fn a_landing_exactly_the_tolerance_off_the_stride_passes() {
     let (robot, mut table) = limit_table();
