@@ -822,9 +822,8 @@ fn check_strides(table: &GaitTable, issues: &mut Vec<Issue>) {
             let message = match (table.turn, table.turn_centre_world_mm()) {
                 (Some(t), Some(c)) => {
                     let (a, b) = (before.xy() - c, after.xy() - c);
-                    let turned = b.y.atan2(b.x) - a.y.atan2(a.x);
-                    let turned = (turned + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                        - std::f64::consts::PI;
+                    // The signed angle from a to b, in (-180, 180] deg.
+                    let turned = a.perp(&b).atan2(a.dot(&b));
                     format!(
                         "the swing turns the foot {:.3} deg about the turning centre, the turn is {:.3} deg (off by {miss:.3e} mm)",
                         rad_to_deg(turned),
