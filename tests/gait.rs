@@ -1697,14 +1697,14 @@ fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_
     // of one leg) is flagged once, at one of its own frames.
     let mut swings: Vec<(LegId, Vec<usize>)> = Vec::new();
     for f in &table.frames {
-        match (f.phase, f.swing_leg) {
-            (Phase::Carry, Some(l)) => match swings.last_mut() {
-                Some((last, frames)) if *last == l && frames.last() == Some(&(f.index - 1)) => {
-                    frames.push(f.index)
-                }
-                _ => swings.push((l, vec![f.index])),
-            },
-            _ => {}
+        let (Phase::Carry, Some(l)) = (f.phase, f.swing_leg) else {
+            continue;
+        };
+        match swings.last_mut() {
+            Some((last, frames)) if *last == l && frames.last() == Some(&(f.index - 1)) => {
+                frames.push(f.index)
+            }
+            _ => swings.push((l, vec![f.index])),
         }
     }
     assert_eq!(swings.len(), 4, "one swing per leg");
