@@ -326,6 +326,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_reach_arc_is_as_long_as_the_path_its_points_trace() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
+        let robot = crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let leg = LegId::FrontRight;
+        // Femur level, tibia square to it (straight down): the knee is up
+        // in the convention of `Knee`.
+        let foot = crate::kinematics::foot_body(&robot, leg, &[0.0, 0.0, 0.0]);
+        let arc = reach_arc(&robot, leg, foot, Point2::new(0.0, 0.0), Knee::Up).unwrap();
+        assert!(
+            arc.angle_start_rad < 0.0 && arc.angle_end_rad > 0.0,
+            "{arc:?}"
+        );
+        // The arc's length against the chords of 10 000 of its points.
+        let n = 10_000;
+        let a = |k: usize| {
+            arc.angle_start_rad + (arc.angle_end_rad - arc.angle_start_rad) * k as f64 / n as f64
+        };
+        let traced: f64 = (0..n)
+            .map(|k| (arc.point_at(a(k + 1)) - arc.point_at(a(k))).norm())
+            .sum();
+        assert!(traced > 10.0, "{traced}");
+        assert!(
+            (arc.length_mm() - traced).abs() < 1e-6,
+            "{} {traced}",
+            arc.length_mm()
+        );
+    }
+
+    #[test]
     fn body_and_world_frames_are_inverse_and_exact_at_zero_yaw() {
         let body = Point3::new(12.5, -3.0, 150.0);
         let p = Point3::new(40.0, 70.0, 0.0);
