@@ -347,6 +347,19 @@ mod tests {
             .map(|k| (arc.point_at(a(k + 1)) - arc.point_at(a(k))).norm())
             .sum();
         assert!(traced > 10.0, "{traced}");
+        // No arc about the point itself, one scan step from it, or NaN.
+        let c = foot.xy();
+        for centre in [
+            c,
+            c + Vector2::new(SCAN_STEP_MM, 0.0),
+            Point2::new(f64::NAN, 0.0),
+        ] {
+            assert_eq!(
+                reach_arc(&robot, leg, foot, centre, Knee::Up),
+                None,
+                "{centre}"
+            );
+        }
         assert!(
             (arc.length_mm() - traced).abs() < 1e-6,
             "{} {traced}",
