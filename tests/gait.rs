@@ -1681,20 +1681,9 @@ fn a_margin_exactly_at_the_required_one_passes() {
     assert_eq!(past.first().map(|f| f.0), Some(Some(zmp_frame)), "{past:?}");
 }
 
-/// The sag check's clearance limit is inclusive, and a swing that falls
-/// short is one issue, at its lowest frame, however many of its frames do.
-#[test]
-fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_issue() {
-    let (robot, mut table) = limit_table();
-    let sag = gait::check(&robot, &table).sag.expect("the gait stands");
-    let (mm, _, frame, leg) = sag.min_clearance.expect("the gait swings");
-    let past = flags_past_the_limit(mm, mm.next_up(), |required| {
-        table.min_swing_clearance_mm = required;
-        flagged(&robot, &table, IssueKind::Sag)
-    });
-    assert!(past.contains(&(Some(frame), Some(leg))), "{past:?}");
-    // With a clearance no swing reaches, each swing (a run of carry frames
-    // of one leg) is flagged once, at one of its own frames.
+/// Each swing of `table`: a run of consecutive carry frames of one leg,
+/// with its frames.
+fn swing_runs(table: &GaitTable) -> Vec<(LegId, Vec<usize>)> {
     let mut swings: Vec<(LegId, Vec<usize>)> = Vec::new();
     for f in &table.frames {
         let (Phase::Carry, Some(l)) = (f.phase, f.swing_leg) else {
@@ -1707,6 +1696,24 @@ fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_
             _ => swings.push((l, vec![f.index])),
         }
     }
+    swings
+}
+
+/// The sag check's clearance limit is inclusive, and a swing that falls
+/// short is one issue, at its lowest frame, however many of its frames do.
+#[test]
+fn a_swing_exactly_at_the_required_clearance_passes_and_each_short_swing_is_one_issue() {
+    let (robot, mut table) = limit_table();
+    let sag = gait::check(&robot, &table).sag.expect("the gait stands");
+    let (mm, _, frame, leg) = sag.min_clearance.expect("the gait swings");
+    let past = flags_past_the_limit(mm, mm.next_up(), |required| {
+        table.min_swing_clearance_mm = required;
+        flagged(&robot, &table, IssueKind::Sag)
+    });
+    assert!(past.contains(&(Some(frame), Some(leg))), "{past:?}");
+    // With a clearance no swing reaches, each swing is flagged once, at one
+    // of its own frames.
+    let swings = swing_runs(&table);
     assert_eq!(swings.len(), 4, "one swing per leg");
     table.min_swing_clearance_mm = 1000.0;
     let flags = flagged(&robot, &table, IssueKind::Sag);
@@ -1764,15 +1771,9 @@ fn the_sag_summary_reports_each_peak_at_its_first_frame() {
         .map(|f| (sag.clearance_mm(f.swing_leg.unwrap()), f.index))
         .fold((f64::INFINITY, 0), |m, x| if x.0 < m.0 { x } else { m });
     assert_eq!(summary.min_clearance.map(|m| (m.0, m.2)), Some(lowest));
-    let swing_starts: Vec<Option<usize>> = (0..same.frames.len())
-        .filter(|&k| {
-            let f = &same.frames[k];
-            f.phase == Phase::Carry
-                && (k == 0
-                    || same.frames[k - 1].phase != Phase::Carry
-                    || same.frames[k - 1].swing_leg != f.swing_leg)
-        })
-        .map(Some)
+    let swing_starts: Vec<Option<usize>> = swing_runs(&same)
+        .iter()
+        .map(|(_, frames)| Some(frames[0]))
         .collect();
     let flagged: Vec<Option<usize>> = report
         .issues
@@ -1890,7 +1891,7 @@ fn a_cycle_that_starts_with_a_swing_lands_each_foot_one_cycle_on() {
                 let v = foot.xy() - c;
                 let moved = c + nalgebra::Vector2::new(co * v.x - s * v.y, s * v.x + co * v.y);
                 rotated.frames[last].feet_world_mm[2] =
-                    moved.to_homogeneous().xy().push(foot.z).into();
+                    nalgebra::Point3::new(moved.x, moved.y, foot.z);
                 format!(
                     "the swing turns the foot {:.3} deg about the turning centre, the turn is {:.3} deg",
                     rad_to_deg(t.angle_rad) + 0.5,
