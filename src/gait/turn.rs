@@ -368,6 +368,61 @@ mod tests {
     }
 
     #[test]
+    fn a_reach_arc_about_a_near_centre_stops_one_step_short_of_half_a_circle() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
+        let robot = crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let leg = LegId::FrontRight;
+        let foot = crate::kinematics::foot_body(&robot, leg, &[0.0, 0.0, 0.0]);
+        // A circle 5 mm round a foot in the middle of its reach is
+        // reachable all the way round, so the scan runs to its bound: the
+        // last whole step within half the circle less one step, each way.
+        let radius_mm = 5.0;
+        let centre = foot.xy() + Vector2::new(radius_mm, 0.0);
+        let arc = reach_arc(&robot, leg, foot, centre, Knee::Up).unwrap();
+        assert!((0..=720).all(|k| {
+            let a = f64::from(k) * std::f64::consts::PI / 360.0;
+            solve_body(&robot, leg, &arc.point_at(a), Knee::Up).is_ok()
+        }));
+        let half_mm = std::f64::consts::PI * radius_mm - SCAN_STEP_MM;
+        let scanned_mm = (half_mm / SCAN_STEP_MM).floor() * SCAN_STEP_MM;
+        assert_eq!(scanned_mm, 15.25);
+        assert!((arc.radius_mm - radius_mm).abs() < 1e-12, "{arc:?}");
+        assert!(
+            (arc.angle_end_rad * radius_mm - scanned_mm).abs() < 1e-9,
+            "{arc:?}"
+        );
+        assert!(
+            (arc.angle_start_rad * radius_mm + scanned_mm).abs() < 1e-9,
+            "{arc:?}"
+        );
+    }
+
+    #[test]
+    fn a_foot_is_level_within_a_slack_relative_to_the_lengths_involved() {
+        let foot = Point3::new(100.0, 100.0, -150.0);
+        // About the body centre every foot is level: the body point at the
+        // foot moves square to the line from the centre.
+        for sign in [1.0, -1.0] {
+            assert_eq!(
+                arc_used_part(&foot, &Point2::origin(), sign),
+                UsedPart::Middle
+            );
+        }
+        // A centre 1e-9 mm off puts the foot 1e-7 mm² "ahead", well inside
+        // the slack (1e-9 of |n| |v| = 2e4 mm²), so still level.
+        let off = Point2::new(0.0, 1e-9);
+        assert_eq!(arc_used_part(&foot, &off, 1.0), UsedPart::Middle);
+        // Turning left about a centre 200 mm to the left, the body moves
+        // forward and the body point at this front-left foot moves forward
+        // and left, (100, 100): the foot lies ahead in that direction and
+        // leads. Turning right about the same centre, everything moves the
+        // other way and it trails.
+        let left = Point2::new(0.0, 200.0);
+        assert_eq!(arc_used_part(&foot, &left, 1.0), UsedPart::Leading);
+        assert_eq!(arc_used_part(&foot, &left, -1.0), UsedPart::Trailing);
+    }
+
+    #[test]
     fn body_and_world_frames_are_inverse_and_exact_at_zero_yaw() {
         let body = Point3::new(12.5, -3.0, 150.0);
         let p = Point3::new(40.0, 70.0, 0.0);
