@@ -408,9 +408,10 @@ mod tests {
                 UsedPart::Middle
             );
         }
-        // A centre 1e-9 mm off puts the foot 1e-7 mm² "ahead", well inside
-        // the slack (1e-9 of |n| |v| = 2e4 mm²), so still level.
-        let off = Point2::new(0.0, 1e-9);
+        // A centre 1e-8 mm off puts the foot 1e-6 mm² "ahead": inside the
+        // slack, 1e-9 of |n| |v| = 2e4 mm² (but not of |n| + |v|), so still
+        // level.
+        let off = Point2::new(0.0, 1e-8);
         assert_eq!(arc_used_part(&foot, &off, 1.0), UsedPart::Middle);
         // Turning left about a centre 200 mm to the left, the body moves
         // forward and the body point at this front-left foot moves forward

@@ -25,7 +25,8 @@ pub enum Shape {
     /// Smoothstep, from rest to rest: `w = 3u² − 2u³`.
     Smooth,
     /// The planner's trapezoid with ramps of `r = m/10` of the time at each
-    /// end (`m` = 1…5; 5 is a triangle): from rest at constant
+    /// end (`m` = 1…5; 5 is a triangle; a shape built with another `m`
+    /// plays as the nearer of 1 and 5): from rest at constant
     /// acceleration for `u < r`, constant speed `1/(1 − r)` to `u = 1 − r`,
     /// then to rest.
     Trapezoid(u8),
@@ -147,7 +148,22 @@ pub const fn lerp(from: i32, to: i32, t: u8, span: u8) -> i32 {
 
 #[cfg(test)]
 mod tests {
-    use super::lerp;
+    use super::{Shape, WEIGHT_ONE, lerp, weight};
+
+    #[test]
+    fn a_trapezoid_outside_one_to_five_plays_as_the_nearer_end() {
+        for span in 1..=40u8 {
+            for t in 0..=span {
+                let w = |m| weight(Shape::Trapezoid(m), t, span);
+                assert_eq!(w(0), w(1), "{t}/{span}");
+                for m in [6, 9, 255] {
+                    assert_eq!(w(m), w(5), "m = {m}, {t}/{span}");
+                }
+            }
+        }
+        // The triangle: half way at half the time.
+        assert_eq!(weight(Shape::Trapezoid(9), 5, 10), WEIGHT_ONE / 2);
+    }
 
     #[test]
     fn lerp_hits_both_ends_and_rounds_halves_away_from_zero() {

@@ -106,6 +106,40 @@ proptest! {
         });
     }
 
+    /// Per field (gaps, the three deltas, the three bows) the blob's
+    /// header holds the Exp-Golomb order that makes the spans shortest,
+    /// the lower on a tie, and the blob is exactly as long as its spans'
+    /// codes at those orders (bits counted here the slow way).
+    #[test]
+    fn the_blob_uses_the_shortest_orders_and_no_byte_more((n, first, spans) in tracks()) {
+        let tracks: [KeyTrack<'_>; 4] = std::array::from_fn(|i| KeyTrack { first: first[i], spans: &spans[i] });
+        let fields = |s: &KeySpan| -> [u32; 7] {
+            let zz = |v: i32| if v >= 0 { 2 * v as u32 } else { (-2 * v - 1) as u32 };
+            [u32::from(s.gap) - 1, zz(s.delta[0]), zz(s.delta[1]), zz(s.delta[2]), zz(s.bow[0]), zz(s.bow[1]), zz(s.bow[2])]
+        };
+        let bits = |x: u32, k: u8| -> usize {
+            // m = x + 2^k in binary (b + 1 bits), after b − k zeros.
+            let m = u64::from(x) + (1u64 << k);
+            let mut b = 0;
+            while m >> (b + 1) != 0 { b += 1; }
+            2 * b + 1 - usize::from(k)
+        };
+        let orders: [u8; 7] = std::array::from_fn(|f| {
+            let total = |k: u8| -> usize { spans.iter().flatten().map(|s| bits(fields(s)[f], k)).sum() };
+            let least = (0..=15).map(total).min().unwrap();
+            (0..=15).find(|&k| total(k) == least).unwrap()
+        });
+        let expected_len = 18 + spans.iter().map(|track| {
+            let b: usize = track.iter().map(|s| 4 + (0..7).map(|f| bits(fields(s)[f], orders[f])).sum::<usize>()).sum();
+            6 + b.div_ceil(8)
+        }).sum::<usize>();
+        prop_assert_eq!(blob_len(&tracks), expected_len);
+        let mut out = vec![0u8; expected_len + 7];
+        let len = encode_blob_into(ValueUnit::PwmMicroseconds, n, &tracks, &mut out).unwrap();
+        prop_assert_eq!(len, expected_len);
+        prop_assert_eq!(&out[3..10], &orders[..]);
+    }
+
     /// Whatever the bytes, parsing never panics, and a blob that parses
     /// plays without panicking.
     #[test]
