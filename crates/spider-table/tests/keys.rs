@@ -7,7 +7,7 @@
 use proptest::prelude::*;
 use spider_table::keyframe::{Shape, WEIGHT_ONE, interpolate, weight};
 use spider_table::keys::{self, Blob, KeySpan, KeyTrack, blob_len, encode_blob_into};
-use spider_table::{EncodeHeader, ValueUnit};
+use spider_table::{EncodeError, EncodeHeader, ValueUnit};
 
 /// The values a track plays, computed directly from its spans.
 fn direct(first: [i32; 3], spans: &[KeySpan]) -> Vec<[i32; 3]> {
@@ -284,6 +284,91 @@ fn the_encoder_refuses_bad_tracks() {
     assert_eq!(view.header.name_str(), "forward");
     assert_eq!(view.frame(3).unwrap()[0], 1510);
     assert_eq!(view.frame(4), None);
+}
+
+/// Each refusal of the encoder names what it refuses: the frame and the
+/// joint (0–11, leg-major) of a value out of range, the frame a bad span
+/// starts at, the frame count that does not fit.
+#[test]
+fn the_encoder_names_the_frame_and_joint_it_refuses() {
+    const PWM: ValueUnit = ValueUnit::PwmMicroseconds;
+    fn hold(gap: u8) -> KeySpan {
+        KeySpan {
+            gap,
+            shape: Shape::Linear,
+            delta: [0; 3],
+            bow: [0; 3],
+        }
+    }
+    /// Encodes 8 frames: Leg3 plays `first` and `spans`, the others hold.
+    fn leg3(first: [i32; 3], spans: &[KeySpan]) -> Result<usize, EncodeError> {
+        let holds = [hold(3), hold(4)];
+        let fine = KeyTrack {
+            first: [1500; 3],
+            spans: &holds,
+        };
+        let t = KeyTrack { first, spans };
+        encode_blob_into(PWM, 8, &[fine, fine, t, fine], &mut [0u8; 256])
+    }
+    assert!(leg3([1500; 3], &[hold(3), hold(4)]).is_ok());
+    // Leg3's second joint starts out of range: frame 0, joint 2·3 + 1.
+    assert_eq!(
+        leg3([1500, 3001, 1500], &[hold(3), hold(4)]),
+        Err(EncodeError::ValueRange {
+            frame: 0,
+            joint: 7,
+            value: 3001,
+            units: PWM
+        })
+    );
+    // It leaves the range on the fourth step of its second span: frame 3 + 4.
+    let rise = KeySpan {
+        delta: [0, 1600, 0],
+        ..hold(4)
+    };
+    assert_eq!(
+        leg3([1500; 3], &[hold(3), rise]),
+        Err(EncodeError::ValueRange {
+            frame: 7,
+            joint: 7,
+            value: 3100,
+            units: PWM
+        })
+    );
+    // A span of no frames, and one past the last frame, named at the frame
+    // they start on.
+    for (spans, frame) in [
+        (&[hold(3), hold(0), hold(4)][..], 3),
+        (&[hold(3), hold(5)][..], 3),
+        (&[hold(8)][..], 0),
+    ] {
+        assert_eq!(
+            leg3([1500; 3], spans),
+            Err(EncodeError::BadRecord {
+                frame,
+                field: "keyframe gap"
+            }),
+            "{spans:?}"
+        );
+    }
+    // 65 535 frames fit the blob's u16 frame count; 65 536 do not.
+    let mut big = vec![0u8; 4096];
+    let mut most = vec![hold(255); 256];
+    most.push(hold(254));
+    let most = KeyTrack {
+        first: [1500; 3],
+        spans: &most,
+    };
+    assert!(encode_blob_into(PWM, 65_535, &[most; 4], &mut big).is_ok());
+    let too_many = vec![hold(255); 257];
+    let too_many = KeyTrack {
+        first: [1500; 3],
+        spans: &too_many,
+    };
+    assert_eq!(
+        encode_blob_into(PWM, 65_536, &[too_many; 4], &mut big),
+        Err(EncodeError::TooLarge { frames: 65_536 })
+    );
 }
 
 /// A one-frame keys table (the smallest there is) and a longer one.
