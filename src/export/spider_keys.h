@@ -178,7 +178,8 @@ static inline int spider_keys_bits_(const spider_keys_player *p, uint8_t leg, ui
     return 0;
 }
 
-/* An Exp-Golomb code of order k (at most 31 bits after the leading 0s). */
+/* An Exp-Golomb code of order k: at most 32 bits after the leading 0s (their
+   count plus k at most 31). */
 static inline int spider_keys_eg_(const spider_keys_player *p, uint8_t leg, uint32_t *bit,
                                   uint8_t k, uint32_t *out)
 {

@@ -25,8 +25,8 @@
 //! its last (signed), the bow of each (signed). A signed value `v` is
 //! stored as the unsigned `2v` (`v ≥ 0`) or `−2v − 1` (`v < 0`).
 //! Exp-Golomb of order *k* writes `x` as `m = x + 2^k` in binary, preceded
-//! by as many 0 bits as `m` has bits beyond `k + 1`; at most 31 bits may
-//! follow the 0s.
+//! by as many 0 bits as `m` has bits beyond `k + 1`; `m` has at most 32
+//! bits (the 0s and `k` add up to at most 31), a longer code is refused.
 
 use core::fmt;
 
@@ -358,7 +358,8 @@ impl BitReader<'_> {
         let mut zeros = 0;
         while self.get(1)? == 0 {
             zeros += 1;
-            // At most 31 bits follow the 0s (as in the C player).
+            // The 0s and k add up to at most 31, so m has at most 32 bits
+            // (as in the C player).
             if zeros + u32::from(k) > 31 {
                 return None;
             }

@@ -504,3 +504,307 @@ fn the_keys_loader_names_what_is_wrong() {
         Err(BinaryError::PayloadMismatch { frames: 65556, .. })
     ));
 }
+
+/// A blob built by hand from docs/table-format.md: `frames`, PWM units,
+/// `orders`, and per leg its three first values and its bit stream as a
+/// string of `0`s and `1`s (spaces ignored), padded with 0 bits.
+fn hand_blob(frames: u16, orders: [u8; 7], tracks: [([u16; 3], &str); 4]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(&frames.to_le_bytes());
+    out.push(1);
+    out.extend_from_slice(&orders);
+    let body: Vec<Vec<u8>> = tracks
+        .iter()
+        .map(|(first, bits)| {
+            let mut t: Vec<u8> = first.iter().flat_map(|v| v.to_le_bytes()).collect();
+            let bits: Vec<bool> = bits
+                .chars()
+                .filter(|c| *c != ' ')
+                .map(|c| c == '1')
+                .collect();
+            for byte in bits.chunks(8) {
+                t.push(
+                    byte.iter()
+                        .enumerate()
+                        .fold(0u8, |b, (i, &one)| b | (u8::from(one) << (7 - i))),
+                );
+            }
+            t
+        })
+        .collect();
+    let mut at = 18u16;
+    for t in &body {
+        out.extend_from_slice(&at.to_le_bytes());
+        at += t.len() as u16;
+    }
+    for t in body {
+        out.extend_from_slice(&t);
+    }
+    out
+}
+
+/// One span of one frame that holds every value, at orders 0: gap − 1 = 0
+/// (`1`), shape 0 (`0000`), six zero codes (`1` each).
+const HOLD_BITS: &str = "1 0000 111111";
+
+fn keys_err(leg: Option<u8>, what: &'static str) -> Result<(), keys::KeysError> {
+    Err(keys::KeysError { leg, what })
+}
+
+fn parsed(bytes: &[u8]) -> Result<(), keys::KeysError> {
+    Blob::parse(bytes).map(|_| ())
+}
+
+/// The parser refuses each malformed blob naming the leg and the fault,
+/// and accepts the limits the format allows (orders up to 15, codes of up
+/// to 32 bits after their zeros, tracks of 6 bytes).
+#[test]
+fn the_blob_parser_names_the_leg_and_the_fault() {
+    let first = [1500, 1400, 1600];
+    let two = hand_blob(2, [0; 7], [(first, HOLD_BITS); 4]);
+    // The encoder writes the same bytes as the hand-built blob.
+    let hold = KeySpan {
+        gap: 1,
+        shape: Shape::Linear,
+        delta: [0; 3],
+        bow: [0; 3],
+    };
+    let holds = [hold];
+    let tracks = [KeyTrack {
+        first: first.map(i32::from),
+        spans: &holds,
+    }; 4];
+    let mut out = vec![0u8; blob_len(&tracks)];
+    encode_blob_into(ValueUnit::PwmMicroseconds, 2, &tracks, &mut out).unwrap();
+    assert_eq!(out, two);
+    assert_eq!(parsed(&two), Ok(()));
+
+    // The blob's header and offsets.
+    let one = hand_blob(1, [0; 7], [(first, ""); 4]);
+    assert_eq!(one.len(), 18 + 4 * 6);
+    assert_eq!(parsed(&one), Ok(()));
+    assert_eq!(
+        parsed(&one[..17]),
+        keys_err(None, "shorter than its 18-byte header")
+    );
+    assert_eq!(parsed(&one[..18]), keys_err(None, "track offsets"));
+    assert_eq!(parsed(&one[..41]), keys_err(None, "track offsets"));
+    for (offset, value) in [(10, 19u8), (12, 23), (14, 29), (16, 35)] {
+        let mut b = one.clone();
+        b[offset] = value;
+        assert_eq!(
+            parsed(&b),
+            keys_err(None, "track offsets"),
+            "byte {offset} = {value}"
+        );
+    }
+    // A one-frame blob reads no span, so any order up to 15 is valid.
+    for field in 0..7 {
+        let mut b = one.clone();
+        b[3 + field] = 15;
+        assert_eq!(parsed(&b), Ok(()), "field {field}");
+        b[3 + field] = 16;
+        assert_eq!(
+            parsed(&b),
+            keys_err(None, "Exp-Golomb order above 15"),
+            "field {field}"
+        );
+    }
+
+    // A fault in Leg3's track alone is named as Leg3's.
+    let leg3 = |frames, orders, bits: &str| {
+        parsed(&hand_blob(
+            frames,
+            orders,
+            [
+                (first, HOLD_BITS),
+                (first, HOLD_BITS),
+                (first, bits),
+                (first, HOLD_BITS),
+            ],
+        ))
+    };
+    assert_eq!(leg3(2, [0; 7], HOLD_BITS), Ok(()));
+    assert_eq!(
+        leg3(2, [0; 7], "1 0000 111111 0001"),
+        keys_err(Some(3), "padding bits are not 0")
+    );
+    assert_eq!(
+        leg3(2, [0; 7], "1 0000 11111"),
+        keys_err(Some(3), "a span runs past the end of the track")
+    );
+    assert_eq!(
+        leg3(2, [0; 7], "1 1111 111111"),
+        keys_err(Some(3), "an unknown shape code")
+    );
+    assert_eq!(
+        leg3(2, [0; 7], "1 0000 111111 00000000"),
+        keys_err(
+            Some(3),
+            "track length (it does not end where the next begins)"
+        )
+    );
+    // A gap of 2 frames (gap − 1 = 1: `010`) in a 2-frame cycle.
+    assert_eq!(
+        leg3(2, [0; 7], "010 0000 111111"),
+        keys_err(Some(3), "spans run past the last frame")
+    );
+    // Codes of 32 bits (31 zeros and order 0, or 30 zeros and order 1)
+    // are read, and this one is a gap far above 255; one zero more is
+    // refused as a code, however many zeros follow (no shift overflows).
+    let long = |zeros: usize, rest: usize| format!("{} 1 {}", "0".repeat(zeros), "0".repeat(rest));
+    let other_fields = "0000 111111";
+    assert_eq!(
+        leg3(2, [0; 7], &format!("{} {other_fields}", long(31, 31))),
+        keys_err(Some(3), "a gap above 255 frames")
+    );
+    let mut k1 = [0; 7];
+    k1[0] = 1;
+    let hold_k1 = "10 0000 111111";
+    let blob_k1 = |bits: &str| {
+        parsed(&hand_blob(
+            2,
+            k1,
+            [
+                (first, hold_k1),
+                (first, hold_k1),
+                (first, bits),
+                (first, hold_k1),
+            ],
+        ))
+    };
+    assert_eq!(blob_k1(hold_k1), Ok(()));
+    assert_eq!(
+        blob_k1(&format!("{} {other_fields}", long(30, 31))),
+        keys_err(Some(3), "a gap above 255 frames")
+    );
+    assert_eq!(
+        blob_k1(&format!("{} {other_fields}", long(31, 32))),
+        keys_err(Some(3), "a span runs past the end of the track")
+    );
+    for zeros in [32, 40, 64, 70] {
+        assert_eq!(
+            leg3(2, [0; 7], &format!("{} {other_fields}", long(zeros, zeros))),
+            keys_err(Some(3), "a span runs past the end of the track"),
+            "{zeros} zeros"
+        );
+    }
+
+    // A real blob whose frame count is cut by one: its spans end past it.
+    let twenty = keys_file(20);
+    let mut blob = twenty[96..twenty.len() - 4].to_vec();
+    assert_eq!(parsed(&blob), Ok(()));
+    blob[0] = 19;
+    assert_eq!(
+        parsed(&blob),
+        keys_err(Some(1), "spans run past the last frame")
+    );
+}
+
+/// The `.keys.bin` encoder: names up to 31 bytes, any buffer at least as
+/// long as the table (the rest untouched), and a blob of at most 65 535
+/// bytes (its track offsets are 16-bit).
+#[test]
+fn the_keys_encoder_takes_what_fits_and_refuses_the_rest() {
+    let h = |name| EncodeHeader {
+        gait_id: 1,
+        name,
+        units: ValueUnit::PwmMicroseconds,
+        frame_period_us: 20_000,
+        stride_um: 0,
+        turn_urad: 0,
+        channels: std::array::from_fn(|j| j as u8),
+    };
+    let hold = [KeySpan {
+        gap: 1,
+        shape: Shape::Linear,
+        delta: [0; 3],
+        bow: [0; 3],
+    }];
+    let tracks = [KeyTrack {
+        first: [1500; 3],
+        spans: &hold,
+    }; 4];
+    let len = keys::encoded_keys_len(&tracks);
+    let longest = "n".repeat(31);
+    let mut big = vec![0xAAu8; len + 10];
+    assert_eq!(
+        keys::encode_keys_into(&h(&longest), 2, &tracks, &mut big),
+        Ok(len)
+    );
+    assert!(big[len..].iter().all(|&b| b == 0xAA));
+    assert_eq!(
+        keys::decode(&big[..len]).unwrap().header.name_str(),
+        longest
+    );
+    let too_long = "n".repeat(32);
+    assert_eq!(
+        keys::encode_keys_into(&h(&too_long), 2, &tracks, &mut big),
+        Err(EncodeError::BadName { len: 32 })
+    );
+    assert_eq!(
+        keys::encode_keys_into(&h("walk"), 2, &tracks, &mut big[..len - 1]),
+        Err(EncodeError::BufferTooSmall {
+            needed: len,
+            given: len - 1
+        })
+    );
+
+    // Spans of one frame that swing each value by ±1000 µs: 44 bits each
+    // (gap 1, shape 4, deltas 12 each at order 11, bows 1 each at order
+    // 0), so 2976 spans a leg make a blob of 18 + 4 · (6 + 16 368) = 65 514
+    // bytes. Grow it to exactly 65 535 bytes, then one more, a bow at a
+    // time (each adds 2 bits to one track, so at most a byte).
+    let frames = 2_977;
+    let mut spans: Vec<Vec<KeySpan>> = (0..4)
+        .map(|_| {
+            (0..frames - 1)
+                .map(|i| KeySpan {
+                    gap: 1,
+                    shape: Shape::Linear,
+                    delta: if i % 2 == 0 {
+                        [1000, -1000, 1000]
+                    } else {
+                        [-1000, 1000, -1000]
+                    },
+                    bow: [0; 3],
+                })
+                .collect()
+        })
+        .collect();
+    fn tracks_of(spans: &[Vec<KeySpan>]) -> [KeyTrack<'_>; 4] {
+        std::array::from_fn(|leg| KeyTrack {
+            first: [1500, 2000, 1500],
+            spans: &spans[leg],
+        })
+    }
+    assert_eq!(blob_len(&tracks_of(&spans)), 65_514);
+    let mut bowed = 0;
+    while blob_len(&tracks_of(&spans)) < 65_535 {
+        spans[bowed % 4][bowed / 4].bow[0] = 1;
+        bowed += 1;
+    }
+    assert_eq!(blob_len(&tracks_of(&spans)), 65_535);
+    let mut out = vec![0u8; 70_000];
+    let n = encode_blob_into(
+        ValueUnit::PwmMicroseconds,
+        frames,
+        &tracks_of(&spans),
+        &mut out,
+    );
+    assert_eq!(n, Ok(65_535));
+    assert_eq!(parsed(&out[..65_535]), Ok(()));
+    while blob_len(&tracks_of(&spans)) == 65_535 {
+        spans[bowed % 4][bowed / 4].bow[0] = 1;
+        bowed += 1;
+    }
+    assert_eq!(
+        encode_blob_into(
+            ValueUnit::PwmMicroseconds,
+            frames,
+            &tracks_of(&spans),
+            &mut out
+        ),
+        Err(EncodeError::TooLarge { frames })
+    );
+}
