@@ -423,6 +423,100 @@ mod tests {
         assert_eq!(arc_used_part(&foot, &left, -1.0), UsedPart::Trailing);
     }
 
+    /// The shipped robot, the turn-left gait file, and its neutral feet.
+    fn turn_left() -> (Robot, GaitSpec, [Point3<f64>; 4]) {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot =
+            crate::robot::load(&root.join("robots/spider.yaml")).unwrap_or_else(|e| panic!("{e}"));
+        let spec = crate::gait::load::load(&root.join("gaits/turn-left.yaml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let neutral = LegId::ALL.map(|leg| robot.leg(leg).neutral_foot_body(spec.stance_height_mm));
+        (robot, spec, neutral)
+    }
+
+    #[test]
+    fn a_turn_needs_every_arc_longer_than_both_clearances() {
+        let (robot, mut spec, neutral) = turn_left();
+        let turn = spec.turn.unwrap();
+        let lengths = LegId::ALL.map(|leg| {
+            reach_arc(
+                &robot,
+                leg,
+                neutral[leg.index()],
+                turn.centre_body_mm,
+                Knee::Up,
+            )
+            .unwrap()
+            .length_mm()
+        });
+        let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(shortest > 100.0, "{lengths:?}");
+        spec.reach_clearance_mm = 0.5 * shortest - 0.01;
+        assert!(arc_plan(&robot, &spec, &turn, &neutral, Knee::Up).is_ok());
+        spec.reach_clearance_mm = 0.5 * shortest + 0.01;
+        let first = LegId::ALL
+            .into_iter()
+            .find(|l| lengths[l.index()] <= shortest + 0.02)
+            .unwrap();
+        match arc_plan(&robot, &spec, &turn, &neutral, Knee::Up) {
+            Err(PlanError::NoTurn {
+                gait,
+                leg,
+                length_mm,
+            }) => {
+                assert_eq!((gait.as_str(), leg), ("turn-left", first));
+                assert_eq!(length_mm, lengths[first.index()]);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn about_a_centre_to_one_side_a_leading_leg_keeps_the_end_it_turns_towards() {
+        let (robot, spec, neutral) = turn_left();
+        // 300 mm to the left: turning left the body moves forward, the
+        // front feet lead and the back feet trail; turning right, the
+        // other way round.
+        let centre = Point2::new(0.0, 300.0);
+        for sense in [TurnSense::Left, TurnSense::Right] {
+            let turn = TurnSpec {
+                sense,
+                centre_body_mm: centre,
+                radius_mm: None,
+                max_angle_rad: None,
+            };
+            let (reach, cycle) = arc_plan(&robot, &spec, &turn, &neutral, Knee::Up).unwrap();
+            assert_eq!(cycle.angle_rad.signum(), sense.sign());
+            for leg in LegId::ALL {
+                let r = &reach[leg.index()];
+                let front = r.neutral_body_mm.x > 0.0;
+                let leads = front == (sense == TurnSense::Left);
+                assert_eq!(
+                    r.used_part,
+                    if leads {
+                        UsedPart::Leading
+                    } else {
+                        UsedPart::Trailing
+                    },
+                    "{leg:?} {sense:?}"
+                );
+                let arc = reach_arc(&robot, leg, neutral[leg.index()], centre, Knee::Up).unwrap();
+                let cl = spec.reach_clearance_mm / arc.radius_mm;
+                // The outer end, in the sense of the turn: counter-clockwise
+                // for a leg that leads a left turn or trails a right one.
+                let (kept, used_end) = if leads == (sense == TurnSense::Left) {
+                    (arc.point_at(arc.angle_end_rad - cl), r.used_end_mm)
+                } else {
+                    (arc.point_at(arc.angle_start_rad + cl), r.used_start_mm)
+                };
+                assert!(
+                    (kept - used_end).norm() < 1e-9,
+                    "{leg:?} {sense:?}: {kept} {used_end}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn body_and_world_frames_are_inverse_and_exact_at_zero_yaw() {
         let body = Point3::new(12.5, -3.0, 150.0);
