@@ -43,7 +43,7 @@ group_args() {
         "-- --lib --test gait --test independent_check --test runtime" ;;
     export)
       echo "--file src/table/mod.rs --file src/export/*.rs" \
-        "-- --lib --test export --test independent_check" ;;
+        "-- --lib --test export --test keys --test independent_check" ;;
     runtime)
       echo "--file src/runtime/controller.rs --file src/runtime/policy.rs" \
         "--file src/runtime/tables.rs --file src/runtime/mod.rs --file src/runtime/run.rs" \
