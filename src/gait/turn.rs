@@ -423,7 +423,8 @@ mod tests {
         assert_eq!(arc_used_part(&foot, &left, -1.0), UsedPart::Trailing);
     }
 
-    /// The shipped robot, the turn-left gait file, and its neutral feet.
+    /// The shipped robot, the turn-left gait file, and the robot's neutral
+    /// feet at the gait's stance height.
     fn turn_left() -> (Robot, GaitSpec, [Point3<f64>; 4]) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let robot =
@@ -504,14 +505,14 @@ mod tests {
                 let cl = spec.reach_clearance_mm / arc.radius_mm;
                 // The outer end, in the sense of the turn: counter-clockwise
                 // for a leg that leads a left turn or trails a right one.
-                let (kept, used_end) = if leads == (sense == TurnSense::Left) {
+                let (outer, used) = if leads == (sense == TurnSense::Left) {
                     (arc.point_at(arc.angle_end_rad - cl), r.used_end_mm)
                 } else {
                     (arc.point_at(arc.angle_start_rad + cl), r.used_start_mm)
                 };
                 assert!(
-                    (kept - used_end).norm() < 1e-9,
-                    "{leg:?} {sense:?}: {kept} {used_end}"
+                    (outer - used).norm() < 1e-9,
+                    "{leg:?} {sense:?}: {outer} {used}"
                 );
             }
         }
