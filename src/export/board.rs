@@ -261,3 +261,170 @@ impl BoardFit {
         !self.formats.is_empty() && self.formats.iter().all(|f| f.fits)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A board file in a directory of its own, removed when dropped.
+    struct TempBoard(std::path::PathBuf);
+
+    impl TempBoard {
+        fn new(tag: &str, text: &str) -> TempBoard {
+            let dir =
+                std::env::temp_dir().join(format!("spider-board-{}-{tag}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join("board.yaml"), text).unwrap();
+            TempBoard(dir)
+        }
+
+        fn path(&self) -> std::path::PathBuf {
+            self.0.join("board.yaml")
+        }
+    }
+
+    impl Drop for TempBoard {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    const GOOD: &str = "name: test\n\
+        description: a test board\n\
+        table_memory: flash\n\
+        capacity_bytes: 1000\n\
+        sram_bytes: 100\n\
+        reserve_bytes: 400\n\
+        formats: [c, keys-bin]\n";
+
+    #[test]
+    fn a_board_reads_its_formats_and_leaves_its_tables_what_the_reserve_does_not_take() {
+        let uno = Board::find("uno").unwrap();
+        assert_eq!(uno.table_bytes(), 32_256 - 16_384);
+        let sbrio = Board::find("sbrio").unwrap();
+        for f in Format::EVERY {
+            let mcu = matches!(f.name(), "c" | "keys-h" | "bin" | "keys-bin");
+            let files = matches!(f.name(), "csv" | "json" | "bin" | "keys-bin");
+            assert_eq!(uno.reads(f), mcu, "{}", f.name());
+            assert_eq!(sbrio.reads(f), files, "{}", f.name());
+        }
+        let over = Board {
+            reserve_bytes: uno.capacity_bytes + 1,
+            ..uno
+        };
+        assert_eq!(over.table_bytes(), 0);
+        let names: Vec<String> = Board::profiles().into_iter().map(|b| b.name).collect();
+        assert_eq!(
+            names,
+            ["uno", "nano", "mega2560", "esp32", "rp2040", "sbrio"]
+        );
+    }
+
+    #[test]
+    fn a_board_is_a_profile_name_or_a_file() {
+        let file = TempBoard::new("find", GOOD);
+        let b = Board::find(file.path().to_str().unwrap()).unwrap();
+        assert_eq!(
+            (b.name.as_str(), b.table_bytes(), b.table_memory),
+            ("test", 600, TableMemory::Flash)
+        );
+        assert!(b.reads(Format::CHeader) && !b.reads(Format::Json));
+        match Board::find("uno2") {
+            Err(BoardError::Unknown { name, known }) => {
+                assert_eq!(name, "uno2");
+                assert_eq!(known, "uno, nano, mega2560, esp32, rp2040, sbrio");
+            }
+            other => panic!("{other:?}"),
+        }
+        // A name that looks like a file is read as one.
+        for name in ["missing.yaml", "missing.yml", "no/such/board"] {
+            assert!(
+                matches!(
+                    Board::find(name),
+                    Err(BoardError::File(FileError::Read { .. }))
+                ),
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_bad_board_file_is_refused_at_the_line_of_its_field() {
+        let cases = [
+            ("name: ''", 1, "name must not be empty"),
+            ("capacity_bytes: 0", 4, "capacity_bytes must be above 0"),
+            (
+                "reserve_bytes: 1000",
+                6,
+                "reserve_bytes (1000) must be less than capacity_bytes (1000)",
+            ),
+            (
+                "formats: [c, svg]",
+                7,
+                "unknown format 'svg' in formats (expected csv, json, c, bin, keys-h or keys-bin)",
+            ),
+            ("formats: []", 7, "formats must name at least one format"),
+        ];
+        for (i, (line_text, line, message)) in cases.iter().enumerate() {
+            let key = line_text.split(':').next().unwrap();
+            let text: String = GOOD
+                .lines()
+                .map(|l| {
+                    if l.starts_with(&format!("{key}:")) {
+                        *line_text
+                    } else {
+                        l
+                    }
+                })
+                .map(|l| format!("{l}\n"))
+                .collect();
+            let file = TempBoard::new(&format!("bad{i}"), &text);
+            let path = file.path();
+            match Board::load(&path) {
+                Err(FileError::Invalid {
+                    path: p,
+                    line: l,
+                    column: 1,
+                    message: m,
+                }) => {
+                    assert_eq!((p, l, m.as_str()), (path.clone(), *line, *message));
+                }
+                other => panic!("{line_text}: {other:?}"),
+            }
+        }
+        // A reserve just under the capacity leaves one byte.
+        let text = GOOD.replace("reserve_bytes: 400", "reserve_bytes: 999");
+        let file = TempBoard::new("edge", &text);
+        assert_eq!(Board::load(&file.path()).unwrap().table_bytes(), 1);
+    }
+
+    #[test]
+    fn a_header_takes_its_arrays_and_channel_map_and_a_file_its_size() {
+        for f in Format::EVERY {
+            let expected = match f {
+                Format::CHeader | Format::KeysHeader => 512 + 12,
+                _ => 2000,
+            };
+            assert_eq!(bytes_on_board(f, 2000, 512), expected, "{}", f.name());
+        }
+        let fit = |fits: &[bool]| BoardFit {
+            board: "test".into(),
+            table_memory: TableMemory::Flash,
+            capacity_bytes: 1000,
+            reserve_bytes: 400,
+            table_bytes: 600,
+            formats: fits
+                .iter()
+                .map(|&fits| FormatFit {
+                    format: "c".into(),
+                    bytes: 1,
+                    fits,
+                })
+                .collect(),
+            tables: vec![],
+        };
+        assert!(!fit(&[]).fits());
+        assert!(fit(&[true]).fits() && fit(&[true, true]).fits());
+        assert!(!fit(&[true, false]).fits() && !fit(&[false, true]).fits());
+    }
+}
