@@ -375,6 +375,19 @@ fn a_damaged_keys_table_is_refused() {
     assert!(err.contains("compact keyframe table"), "{err}");
 }
 
+/// Each `.keys.h` states the CRC-32 its `.keys.bin` ends with, so a
+/// firmware can check that the two came from one export.
+#[test]
+fn each_keys_header_states_the_crc_of_its_binary() {
+    for (name, stem) in tables() {
+        let bytes = std::fs::read(stem.with_extension("keys.bin")).unwrap();
+        let stored = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().unwrap());
+        let header = std::fs::read_to_string(stem.with_extension("keys.h")).unwrap();
+        let line = format!("_KEYS_CRC32 {stored:#010x}u");
+        assert!(header.contains(&line), "{name}: no '{line}' in its .keys.h");
+    }
+}
+
 /// docs/controller.md shows the firmware loop as an excerpt of the tested
 /// Arduino player, so the two cannot drift apart.
 #[test]

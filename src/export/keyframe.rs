@@ -453,3 +453,532 @@ pub fn playback_error(robot: &Robot, enc: &EncodedTable<'_>, keys: &Keyframes) -
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use spider_table::keyframe::lerp;
+
+    use super::*;
+    use crate::export::encode;
+    use crate::table::GaitTable;
+
+    fn robot() -> Robot {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
+        crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn planned(robot: &Robot, gait: &str) -> GaitTable {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("gaits/{gait}.yaml"));
+        let spec = crate::gait::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        crate::gait::plan::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Frames 0, 4 and 6: a linear span with a bow on the third joint, then
+    /// an accelerating one.
+    fn three_keys() -> LegTrack {
+        LegTrack {
+            frames: vec![0, 4, 6],
+            values: vec![[0, 100, -40], [400, 100, 0], [400, -100, 0]],
+            shapes: vec![Shape::Linear, Shape::Linear, Shape::Accelerate],
+            bows: vec![[0; 3], [0, 0, 8], [0, 0, 0]],
+        }
+    }
+
+    #[test]
+    fn a_track_plays_its_keyframes_and_the_rule_between_them() {
+        let t = three_keys();
+        // Linear, w = t/4; the bow adds 8 · 4w(1 − w): 6 at w = ¼, 8 at ½.
+        assert_eq!(t.at(0), [0, 100, -40]);
+        assert_eq!(t.at(1), [100, 100, -24]);
+        assert_eq!(t.at(2), [200, 100, -12]);
+        assert_eq!(t.at(3), [300, 100, -4]);
+        assert_eq!(t.at(4), [400, 100, 0]);
+        // Accelerating over two frames: w = ¼ at the first.
+        assert_eq!(t.at(5), [400, 50, 0]);
+        assert_eq!(t.at(6), [400, -100, 0]);
+        // Past the last keyframe the track holds it.
+        assert_eq!(t.at(9), [400, -100, 0]);
+    }
+
+    /// Four different tracks over 7 frames.
+    fn four_tracks() -> Keyframes {
+        let hold = |v: [i32; 3]| LegTrack {
+            frames: vec![0, 6],
+            values: vec![v, [v[0] + 60, v[1], v[2] - 6]],
+            shapes: vec![Shape::Linear; 2],
+            bows: vec![[0; 3], [0, 12, 0]],
+        };
+        Keyframes {
+            frame_count: 7,
+            tracks: [
+                three_keys(),
+                hold([1000, 2000, 3000]),
+                hold([-7, 8, 9]),
+                hold([5, 6, 7]),
+            ],
+        }
+    }
+
+    #[test]
+    fn a_frame_puts_each_leg_s_values_at_its_joints() {
+        let k = four_tracks();
+        assert_eq!(
+            k.frame(3),
+            [300, 100, -4, 1030, 2012, 2997, 23, 20, 6, 35, 18, 4]
+        );
+        assert_eq!(k.stored(), 9);
+    }
+
+    #[test]
+    fn spans_store_each_keyframe_as_its_gap_and_change() {
+        let k = four_tracks();
+        let spans = k.spans();
+        assert_eq!(
+            spans[0],
+            vec![
+                KeySpan {
+                    gap: 4,
+                    shape: Shape::Linear,
+                    delta: [400, 0, 40],
+                    bow: [0, 0, 8],
+                },
+                KeySpan {
+                    gap: 2,
+                    shape: Shape::Accelerate,
+                    delta: [0, -200, 0],
+                    bow: [0; 3],
+                },
+            ]
+        );
+        assert_eq!(
+            spans[2],
+            vec![KeySpan {
+                gap: 6,
+                shape: Shape::Linear,
+                delta: [60, 0, -6],
+                bow: [0, 12, 0],
+            }]
+        );
+    }
+
+    #[test]
+    fn the_blob_and_the_binary_play_what_the_keyframes_play() {
+        let k = four_tracks();
+        let bytes = k.blob(ValueUnit::CentiDegrees).unwrap();
+        let blob = spider_table::keys::Blob::parse(&bytes).unwrap();
+        assert_eq!(blob.frame_count(), 7);
+        assert_eq!(blob.keyframes(), 9);
+        let header = spider_table::EncodeHeader {
+            gait_id: 3,
+            name: "test",
+            units: ValueUnit::CentiDegrees,
+            frame_period_us: 20_000,
+            stride_um: 0,
+            turn_urad: 0,
+            channels: std::array::from_fn(|j| j as u8),
+        };
+        let bin = k.binary(&header).unwrap();
+        let view = spider_table::keys::decode(&bin).unwrap();
+        for f in 0..7 {
+            assert_eq!(blob.frame(f), Some(k.frame(f)), "blob, frame {f}");
+            assert_eq!(view.frame(f), Some(k.frame(f)), "binary, frame {f}");
+        }
+    }
+
+    #[test]
+    fn bows_are_fitted_to_the_curve_between_two_keyframes() {
+        // Two frames of something else, then eight of a bowed smoothstep,
+        // a flat bowed span and a straight line, then more of something else.
+        let mut fine = vec![[999, -999, 999]; 2];
+        fine.extend((0..=8).map(|t| {
+            [
+                interpolate(Shape::Smooth, 0, 800, 37, t, 8),
+                interpolate(Shape::Smooth, 100, 100, -25, t, 8),
+                lerp(5, -3, t, 8),
+            ]
+        }));
+        fine.extend([[-999, 999, -999]; 2]);
+        assert_eq!(fit_bows(&fine, (2, 10), Shape::Smooth), [37, -25, 0]);
+        // A one-frame span has nothing between its ends to fit.
+        assert_eq!(fit_bows(&fine, (2, 3), Shape::Smooth), [0; 3]);
+    }
+
+    /// `fewest_keys` over `n` frames where a span of `d` frames fits when
+    /// `fits(d)`; a fitting span's shape is smooth and its bow records it.
+    fn chain(n: usize, fits: impl Fn(usize) -> bool) -> (Vec<usize>, Vec<Shape>, Vec<[i32; 3]>) {
+        fewest_keys(n, |a, b| {
+            assert!(b > a + 1, "a one-frame span needs no asking");
+            fits(b - a).then_some((Shape::Smooth, [a as i32, b as i32, 0]))
+        })
+    }
+
+    #[test]
+    fn the_fewest_keyframes_take_the_longest_spans_that_fit() {
+        let (frames, shapes, bows) = chain(10, |d| d <= 3);
+        assert_eq!(frames, [0, 3, 6, 9]);
+        assert_eq!(
+            shapes,
+            [Shape::Linear, Shape::Smooth, Shape::Smooth, Shape::Smooth]
+        );
+        assert_eq!(bows, [[0; 3], [0, 3, 0], [3, 6, 0], [6, 9, 0]]);
+        // One frame, two frames.
+        assert_eq!(chain(1, |_| true).0, [0]);
+        assert_eq!(chain(2, |_| true).0, [0, 1]);
+        // Gaps are at most MAX_GAP: 599 frames take three spans, the last
+        // from the earliest keyframe two spans reach (599 − 255).
+        assert_eq!(chain(600, |_| true).0, [0, 89, 344, 599]);
+    }
+
+    #[test]
+    fn of_equally_few_keyframes_the_earlier_is_kept() {
+        // 0 → 1 → 4 and 0 → 2 → 4 both take two spans.
+        let (frames, ..) = fewest_keys(5, |a, b| {
+            matches!((a, b), (0, 2) | (1, 4) | (2, 4)).then_some((Shape::Linear, [0; 3]))
+        });
+        assert_eq!(frames, [0, 1, 4]);
+    }
+
+    #[test]
+    fn the_search_gives_up_a_keyframe_after_four_ends_in_a_row_that_do_not_fit() {
+        // Spans of 2–5 frames miss four times: 6 is not tried.
+        assert_eq!(chain(7, |d| d == 6).0, [0, 1, 2, 3, 4, 5, 6]);
+        // Three misses, then a fit.
+        assert_eq!(chain(6, |d| d == 5).0, [0, 5]);
+        // A fit in between starts the count again.
+        assert_eq!(chain(8, |d| d == 3 || d == 7).0, [0, 7]);
+    }
+
+    /// An independent measure of a played leg: FK in the body frame of the
+    /// decoded angles less any sag offset, against the planned foot (mm).
+    fn foot_error_mm(
+        robot: &Robot,
+        enc: &EncodedTable<'_>,
+        leg: LegId,
+        f: usize,
+        v: [i32; 3],
+    ) -> f64 {
+        let frame = &enc.table.frames[f];
+        let i = leg.index();
+        let q: [f64; 3] = std::array::from_fn(|j| {
+            let offset = frame.sag_offset_rad.map_or(0.0, |o| o[i][j]);
+            decode_angle_rad(robot, enc.units, i * 3 + j, v[j]) - offset
+        });
+        (crate::kinematics::foot_body(robot, leg, &q) - frame.feet_body_mm[i]).norm()
+    }
+
+    #[test]
+    fn a_fit_measures_the_foot_less_its_sag_offset_and_the_joint_against_its_command() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        assert!(
+            table
+                .frames
+                .iter()
+                .any(|f| f.sag_offset_rad.is_some_and(|o| o[2][1] != 0.0)),
+            "forward is sag-compensated"
+        );
+        let enc = encode(&robot, &table, ValueUnit::CentiDegrees).unwrap();
+        for leg in LegId::ALL {
+            let fine = leg_values(&enc, leg);
+            for (f, v) in fine.iter().enumerate() {
+                let e = fit(&robot, &enc, leg, f, *v);
+                approx::assert_abs_diff_eq!(
+                    e.foot_error_mm,
+                    foot_error_mm(&robot, &enc, leg, f, *v),
+                    epsilon = 1e-9
+                );
+                // Rounding to 0.01° moves a foot by hundredths of a mm.
+                assert!(
+                    e.foot_error_mm < 0.05,
+                    "{leg} frame {f}: {}",
+                    e.foot_error_mm
+                );
+                assert!(e.joint_error_deg <= 0.005 + 1e-9, "{leg} frame {f}");
+                // One degree more on the knee.
+                let bent = [v[0], v[1], v[2] + 100];
+                let e = fit(&robot, &enc, leg, f, bent);
+                assert!(
+                    (0.99..1.01).contains(&e.joint_error_deg),
+                    "{}",
+                    e.joint_error_deg
+                );
+                approx::assert_abs_diff_eq!(
+                    e.foot_error_mm,
+                    foot_error_mm(&robot, &enc, leg, f, bent),
+                    epsilon = 1e-9
+                );
+                assert!(e.foot_error_mm > 1.0);
+            }
+        }
+    }
+
+    /// The shipped robot with leg 3's servos of three different
+    /// calibrations, its joint 2 limited to ±0.5 rad.
+    fn odd_leg3() -> Robot {
+        let mut robot = robot();
+        let leg = &mut robot.legs[2];
+        for (j, us_per_deg) in [10.0, 5.0, 20.0].into_iter().enumerate() {
+            leg.servo[j].centre_us = 1500.0;
+            leg.servo[j].us_per_deg = us_per_deg;
+            leg.servo[j].direction = 1;
+            leg.servo[j].min_us = 500.0;
+            leg.servo[j].max_us = 2500.0;
+        }
+        leg.limits[1] = crate::robot::JointLimits {
+            min_rad: -0.5,
+            max_rad: 0.5,
+        };
+        robot
+    }
+
+    #[test]
+    fn speeds_are_each_joint_s_change_over_one_frame_period() {
+        let table = planned(&robot(), "forward");
+        assert_eq!(table.frame_period_ms, 20.0);
+        let enc = encode(&robot(), &table, ValueUnit::PwmMicroseconds).unwrap();
+        // 100 µs at 10 µs/°, 100 µs at 5 µs/°, nothing: 10° and 20° in 20 ms.
+        let s = speeds_deg_s(
+            &odd_leg3(),
+            &enc,
+            LegId::ALL[2],
+            [1500; 3],
+            [1600, 1400, 1500],
+        );
+        approx::assert_abs_diff_eq!(s[0], 500.0, epsilon = 1e-9);
+        approx::assert_abs_diff_eq!(s[1], 1000.0, epsilon = 1e-9);
+        approx::assert_abs_diff_eq!(s[2], 0.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn a_value_is_playable_inside_its_limits_and_its_servo_s_pulses() {
+        let mut robot = odd_leg3();
+        // Joint 7 (leg 3's second) is limited to ±0.5 rad = ±28.648°, with
+        // half a unit of slack; joint 6 (leg 3's first) only by its servo,
+        // 1000–2000 µs = ±50°.
+        robot.legs[2].limits[0] = crate::robot::JointLimits {
+            min_rad: -3.0,
+            max_rad: 3.0,
+        };
+        robot.legs[2].servo[0].min_us = 1000.0;
+        robot.legs[2].servo[0].max_us = 2000.0;
+        let cases = [
+            // Half a unit is 0.1° = 0.5 µs at 5 µs/°: 1643.74 µs at most.
+            (ValueUnit::PwmMicroseconds, 7, [1357, 1643], [1356, 1644]),
+            (ValueUnit::PwmMicroseconds, 6, [1000, 2000], [999, 2001]),
+            (ValueUnit::CentiDegrees, 7, [-2865, 2865], [-2866, 2866]),
+            // 50.04° is 2000.4 µs, a 2000 µs pulse; 50.05° is 2001.
+            (ValueUnit::CentiDegrees, 6, [-5005, 5004], [-5006, 5005]),
+            (
+                ValueUnit::TenThousandthRadians,
+                7,
+                [-5000, 5000],
+                [-5001, 5001],
+            ),
+        ];
+        for (units, joint, inside, outside) in cases {
+            for v in inside {
+                assert!(
+                    playable(&robot, units, joint, v),
+                    "{units:?} joint {joint}: {v}"
+                );
+            }
+            for v in outside {
+                assert!(
+                    !playable(&robot, units, joint, v),
+                    "{units:?} joint {joint}: {v}"
+                );
+            }
+        }
+    }
+
+    /// Every frame of every leg played by `keys`: the keyframes are the
+    /// table's own at their frames, every foot within `bound_mm` and every
+    /// joint within its speed by the test's own measure, which
+    /// [`playback_error`] agrees with. Returns the keyframes per leg.
+    fn check_played(
+        robot: &Robot,
+        enc: &EncodedTable<'_>,
+        keys: &Keyframes,
+        bound_mm: f64,
+    ) -> [usize; 4] {
+        let n = enc.values.len();
+        assert_eq!(keys.frame_count, n);
+        let period_s = enc.table.frame_period_ms / 1000.0;
+        let (mut worst_mm, mut fastest_deg_s) = (0.0_f64, 0.0_f64);
+        for leg in LegId::ALL {
+            let (i, track) = (leg.index(), &keys.tracks[leg.index()]);
+            assert_eq!(track.frames.first(), Some(&0));
+            assert_eq!(track.frames.last(), Some(&(n - 1)));
+            for (k, &f) in track.frames.iter().enumerate() {
+                assert_eq!(
+                    track.values[k],
+                    leg_values(enc, leg)[f],
+                    "{leg} keyframe {f}"
+                );
+            }
+            for f in 0..n {
+                let v = track.at(f);
+                assert_eq!(keys.frame(f)[i * 3..i * 3 + 3], v);
+                let e = foot_error_mm(robot, enc, leg, f, v);
+                assert!(e <= bound_mm, "{leg} frame {f}: {e} mm");
+                worst_mm = worst_mm.max(e);
+                if f == 0 {
+                    continue;
+                }
+                let before = track.at(f - 1);
+                for j in 0..3 {
+                    let dq = decode_angle_rad(robot, enc.units, i * 3 + j, v[j])
+                        - decode_angle_rad(robot, enc.units, i * 3 + j, before[j]);
+                    let speed = rad_to_deg(dq.abs()) / period_s;
+                    assert!(
+                        speed <= robot.leg(leg).max_speed_deg_s[j] + 1e-9,
+                        "{leg} joint {j} into frame {f}: {speed} °/s"
+                    );
+                    fastest_deg_s = fastest_deg_s.max(speed);
+                }
+            }
+        }
+        let measured = playback_error(robot, enc, keys);
+        approx::assert_abs_diff_eq!(measured.max_foot_error_mm, worst_mm, epsilon = 1e-9);
+        approx::assert_abs_diff_eq!(measured.max_speed_deg_s, fastest_deg_s, epsilon = 1e-9);
+        keys.tracks.each_ref().map(|t| t.frames.len())
+    }
+
+    #[test]
+    fn keyframes_play_every_frame_within_the_bound_and_the_speeds() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+        let keys = select(&robot, &enc, DEFAULT_MAX_ERROR_MM).unwrap();
+        let counts = check_played(&robot, &enc, &keys, DEFAULT_MAX_ERROR_MM);
+        // The shipped forward's keyframes (a change to the selection shows
+        // here first); the table has 315 frames, its keys 90.
+        assert_eq!(table.frames.len(), 315);
+        assert_eq!(counts, [21, 25, 21, 23]);
+        // A looser bound needs no more keyframes, a tighter one no fewer.
+        let loose = check_played(&robot, &enc, &select(&robot, &enc, 2.0).unwrap(), 2.0);
+        let tight = check_played(&robot, &enc, &select(&robot, &enc, 0.3).unwrap(), 0.3);
+        for leg in 0..4 {
+            assert!(loose[leg] <= counts[leg] && counts[leg] <= tight[leg]);
+        }
+        assert!(loose.iter().sum::<usize>() < tight.iter().sum::<usize>());
+    }
+
+    #[test]
+    fn keyframes_keep_every_joint_within_a_speed_limit_that_binds() {
+        let mut robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+        let free = select(&robot, &enc, DEFAULT_MAX_ERROR_MM).unwrap();
+        // Each joint's limit lowered to the fastest step of the full table.
+        let period_s = table.frame_period_ms / 1000.0;
+        for leg in LegId::ALL {
+            let fine = leg_values(&enc, leg);
+            let i = leg.index();
+            robot.legs[i].max_speed_deg_s = std::array::from_fn(|j| {
+                fine.windows(2)
+                    .map(|w| {
+                        let dq = decode_angle_rad(&robot, enc.units, i * 3 + j, w[1][j])
+                            - decode_angle_rad(&robot, enc.units, i * 3 + j, w[0][j]);
+                        rad_to_deg(dq.abs()) / period_s
+                    })
+                    .fold(0.0, f64::max)
+            });
+        }
+        let bound = select(&robot, &enc, DEFAULT_MAX_ERROR_MM).unwrap();
+        let counts = check_played(&robot, &enc, &bound, DEFAULT_MAX_ERROR_MM);
+        assert!(
+            counts.iter().sum::<usize>() > free.stored(),
+            "{counts:?} vs {}",
+            free.stored()
+        );
+    }
+
+    #[test]
+    fn every_frame_a_keyframe_plays_the_full_table() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::CentiDegrees).unwrap();
+        let n = enc.values.len();
+        let keys = Keyframes {
+            frame_count: n,
+            tracks: LegId::ALL.map(|leg| LegTrack {
+                frames: (0..n).collect(),
+                values: leg_values(&enc, leg),
+                shapes: vec![Shape::Linear; n],
+                bows: vec![[0; 3]; n],
+            }),
+        };
+        for f in 0..n {
+            assert_eq!(keys.frame(f), enc.values[f]);
+        }
+        let played = playback_error(&robot, &enc, &keys);
+        let rounded = crate::export::quantisation(&robot, &enc);
+        approx::assert_abs_diff_eq!(
+            played.max_foot_error_mm,
+            rounded.max_foot_error_mm,
+            epsilon = 1e-12
+        );
+        approx::assert_abs_diff_eq!(
+            played.max_joint_error_deg,
+            rounded.max_joint_error_deg,
+            epsilon = 1e-12
+        );
+        assert!(played.max_joint_error_deg > 0.0 && played.max_joint_error_deg <= 0.005 + 1e-9);
+        check_played(&robot, &enc, &keys, 0.05);
+    }
+
+    #[test]
+    fn a_bound_that_is_no_positive_number_is_refused() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::CentiDegrees).unwrap();
+        for bound in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            match select(&robot, &enc, bound) {
+                Err(KeyframeError::Bound(b)) => assert!(b.to_bits() == bound.to_bits()),
+                other => panic!("{bound}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_bound_finer_than_the_rounding_names_the_first_frame_beyond_it() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+        let bound = 0.02;
+        let Err(KeyframeError::Quantisation {
+            gait,
+            frame,
+            leg,
+            error_mm,
+            units,
+            bound_mm,
+        }) = select(&robot, &enc, bound)
+        else {
+            panic!("a 0.02 mm bound is finer than 1 µs");
+        };
+        assert_eq!(
+            (gait.as_str(), units, bound_mm),
+            ("forward", "pwm_us", bound)
+        );
+        let fine = leg_values(&enc, leg);
+        approx::assert_abs_diff_eq!(
+            error_mm,
+            foot_error_mm(&robot, &enc, leg, frame, fine[frame]),
+            epsilon = 1e-9
+        );
+        assert!(error_mm > bound);
+        // No leg before it, and no frame of it before, is beyond the bound.
+        for earlier in LegId::ALL.into_iter().take(leg.index()) {
+            for (f, v) in leg_values(&enc, earlier).into_iter().enumerate() {
+                assert!(foot_error_mm(&robot, &enc, earlier, f, v) <= bound);
+            }
+        }
+        for (f, v) in fine.into_iter().enumerate().take(frame) {
+            assert!(foot_error_mm(&robot, &enc, leg, f, v) <= bound);
+        }
+    }
+}
