@@ -889,11 +889,11 @@ mod tests {
         }
         let bound = select(&robot, &enc, DEFAULT_MAX_ERROR_MM).unwrap();
         let counts = check_played(&robot, &enc, &bound, DEFAULT_MAX_ERROR_MM);
-        assert!(
-            counts.iter().sum::<usize>() > free.stored(),
-            "{counts:?} vs {}",
-            free.stored()
-        );
+        // The free selection stores 90 keyframes; a limit the full table
+        // just meets costs 9 more, and a limit it meets exactly is still met
+        // (a span as fast as the limit fits).
+        assert_eq!(free.stored(), 90);
+        assert_eq!(counts, [24, 27, 24, 24]);
     }
 
     #[test]
