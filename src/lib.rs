@@ -43,6 +43,9 @@
 //! numbered Leg1 front right, Leg2 front left, Leg3 back left, Leg4 back
 //! right; joint j of leg i is `L{i}{j}`.
 
+#[cfg(test)]
+pub(crate) mod test_support;
+
 pub mod geometry;
 pub mod io;
 pub mod units;

@@ -456,24 +456,11 @@ pub fn playback_error(robot: &Robot, enc: &EncodedTable<'_>, keys: &Keyframes) -
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
     use spider_table::keyframe::lerp;
 
     use super::*;
     use crate::export::encode;
-    use crate::table::GaitTable;
-
-    fn robot() -> Robot {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
-        crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
-    }
-
-    fn planned(robot: &Robot, gait: &str) -> GaitTable {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("gaits/{gait}.yaml"));
-        let spec = crate::gait::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        crate::gait::plan::plan(robot, &spec).unwrap_or_else(|e| panic!("{e}"))
-    }
+    use crate::test_support::{planned, shipped_robot as robot};
 
     /// Frames 0, 4 and 6: a linear span with a bow on the third joint, then
     /// an accelerating one.

@@ -842,12 +842,10 @@ fn make_frame(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     fn example() -> (Robot, GaitSpec, ServoTiming) {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = crate::robot::load(&root.join("robots/spider.yaml")).unwrap();
-        let spec = crate::gait::load(&root.join("docs/examples/forward-servo-timed.yaml")).unwrap();
+        let robot = crate::test_support::shipped_robot();
+        let spec = crate::test_support::gait_file("docs/examples/forward-servo-timed.yaml");
         let Timing::Servo(timing) = spec.timing else {
             panic!("the example is servo-timed");
         };

@@ -387,10 +387,7 @@ mod tests {
         }
     }
 
-    fn shipped() -> Robot {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
-        crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
-    }
+    use crate::test_support::shipped_robot as shipped;
 
     fn pose(robot: &Robot, feet: &[Point3<f64>; 4]) -> [JointAngles; 4] {
         LegId::ALL.map(|id| {

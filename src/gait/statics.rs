@@ -258,10 +258,7 @@ mod tests {
     use super::*;
     use crate::kinematics::{foot_leg, jacobian_leg};
 
-    fn shipped() -> Robot {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
-        crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"))
-    }
+    use crate::test_support::shipped_robot as shipped;
 
     fn p(x: f64, y: f64) -> Point3<f64> {
         Point3::new(x, y, -100.0)
@@ -478,9 +475,7 @@ mod tests {
     #[test]
     fn the_shipped_forward_gait_is_carried_by_its_feet() {
         let robot = shipped();
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let gait = crate::gait::load::load(&root.join("gaits/forward.yaml")).expect("gait");
-        let table = crate::gait::plan::plan(&robot, &gait).expect("plans");
+        let table = crate::test_support::planned(&robot, "forward");
         let weight = robot.body.mass_kg * GRAVITY_M_S2;
         for f in &table.frames {
             let q = f.joints_rad.map(|q| q.expect("reachable"));

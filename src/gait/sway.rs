@@ -235,14 +235,14 @@ impl<'a> Search<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{planned, shipped_gait, shipped_robot};
 
     /// The shipped robot and forward gait, with `required` as the margin,
     /// standing in the gait's first frame.
     fn standing(required: f64) -> (Robot, GaitSpec, Pose, Knee) {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = crate::robot::load(&root.join("robots/spider.yaml")).expect("shipped robot");
-        let spec = crate::gait::load(&root.join("gaits/forward.yaml")).expect("shipped gait");
-        let table = crate::gait::plan(&robot, &spec).expect("plan");
+        let robot = shipped_robot();
+        let spec = shipped_gait("forward");
+        let table = planned(&robot, "forward");
         let body = Point3::new(0.0, 0.0, -table.stance_height_mm);
         let pose = Pose {
             body,

@@ -321,9 +321,8 @@ mod tests {
     use super::*;
 
     fn shipped() -> (Robot, GaitSpec) {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = crate::robot::load(&root.join("robots/spider.yaml")).expect("shipped robot");
-        let spec = crate::gait::load(&root.join("gaits/forward.yaml")).expect("shipped gait");
+        let robot = crate::test_support::shipped_robot();
+        let spec = crate::test_support::shipped_gait("forward");
         (robot, spec)
     }
 

@@ -491,10 +491,8 @@ mod tests {
 
     /// The first shipped forward gait (-110 mm stance, 40 mm lift).
     fn paper_stance() -> (Robot, GaitSpec) {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = crate::robot::load(&root.join("robots/spider.yaml")).unwrap();
-        let spec =
-            super::super::load(&root.join("docs/examples/forward-paper-stance.yaml")).unwrap();
+        let robot = crate::test_support::shipped_robot();
+        let spec = crate::test_support::gait_file("docs/examples/forward-paper-stance.yaml");
         (robot, spec)
     }
 

@@ -324,11 +324,11 @@ pub fn arc_plan(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{shipped_gait, shipped_robot};
 
     #[test]
     fn a_reach_arc_is_as_long_as_the_path_its_points_trace() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
-        let robot = crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let robot = shipped_robot();
         let leg = LegId::FrontRight;
         // Femur level, tibia square to it (straight down): the knee is up
         // in the convention of `Knee`.
@@ -369,8 +369,7 @@ mod tests {
 
     #[test]
     fn a_reach_arc_about_a_near_centre_stops_one_step_short_of_half_a_circle() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/spider.yaml");
-        let robot = crate::robot::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let robot = shipped_robot();
         let leg = LegId::FrontRight;
         let foot = crate::kinematics::foot_body(&robot, leg, &[0.0, 0.0, 0.0]);
         // A circle 5 mm round a foot in the middle of its reach is
@@ -426,11 +425,8 @@ mod tests {
     /// The shipped robot, the turn-left gait file, and the robot's neutral
     /// feet at the gait's stance height.
     fn turn_left() -> (Robot, GaitSpec, [Point3<f64>; 4]) {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot =
-            crate::robot::load(&root.join("robots/spider.yaml")).unwrap_or_else(|e| panic!("{e}"));
-        let spec = crate::gait::load::load(&root.join("gaits/turn-left.yaml"))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let robot = shipped_robot();
+        let spec = shipped_gait("turn-left");
         let neutral = LegId::ALL.map(|leg| robot.leg(leg).neutral_foot_body(spec.stance_height_mm));
         (robot, spec, neutral)
     }

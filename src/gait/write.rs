@@ -160,10 +160,9 @@ mod tests {
 
     #[test]
     fn every_shipped_gait_and_example_reads_back_to_the_same_spec() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let mut n = 0;
         for dir in ["gaits", "docs/examples"] {
-            for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            for e in std::fs::read_dir(crate::test_support::shipped_path(dir)).unwrap() {
                 let path = e.unwrap().path();
                 if path.extension().is_some_and(|x| x == "yaml") {
                     let text = std::fs::read_to_string(&path).unwrap();

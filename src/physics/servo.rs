@@ -171,11 +171,7 @@ mod tests {
 
     #[test]
     fn the_robot_file_units_convert_to_si() {
-        let robot = crate::robot::load(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/robots/spider.yaml"
-        )))
-        .unwrap();
+        let robot = crate::test_support::shipped_robot();
         let m = ServoModel::of_joint(&robot.legs[0], 1);
         assert_eq!(m.stall_torque_nm, 1.1);
         assert!((m.stiffness_nm_per_rad - 0.1745 * 180.0 / std::f64::consts::PI).abs() < 1e-12);

@@ -956,7 +956,8 @@ mod tests {
     use super::*;
 
     fn shipped() -> String {
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/spider.yaml")).unwrap()
+        let path = crate::test_support::shipped_path("robots/spider.yaml");
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     }
 
     /// The shipped robot with `extra` after the template's speed limit.
