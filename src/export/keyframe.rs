@@ -931,6 +931,30 @@ mod tests {
     }
 
     #[test]
+    fn a_bound_equal_to_the_worst_rounding_is_met() {
+        let robot = robot();
+        let table = planned(&robot, "forward");
+        let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
+        // The table's own worst frame, as `fit` measures it: a bound of
+        // exactly that is met (an error is refused only beyond the bound).
+        let worst_mm = LegId::ALL
+            .into_iter()
+            .flat_map(|leg| {
+                let fine = leg_values(&enc, leg);
+                let enc = &enc;
+                let robot = &robot;
+                (0..fine.len()).map(move |f| fit(robot, enc, leg, f, fine[f]).foot_error_mm)
+            })
+            .fold(0.0, f64::max);
+        approx::assert_abs_diff_eq!(worst_mm, 0.267_338_5, epsilon = 1e-7);
+        let keys = select(&robot, &enc, worst_mm).unwrap_or_else(|e| panic!("{worst_mm}: {e}"));
+        let counts = check_played(&robot, &enc, &keys, worst_mm);
+        // A span that plays a frame exactly as far off as the bound fits
+        // too: refusing it (`>=`) costs the front-left leg 2 more keyframes.
+        assert_eq!(counts, [39, 42, 38, 38]);
+    }
+
+    #[test]
     fn a_bound_finer_than_the_rounding_names_the_first_frame_beyond_it() {
         let robot = robot();
         let table = planned(&robot, "forward");
