@@ -520,8 +520,9 @@ int main(void) {
     assert!(sram >= 0x80_0000, "a plain const table at {sram:#x}");
 }
 
-/// Snapshots of what users parse: the CSV and the C header of a small
-/// table (integers only, so no floating-point last digits are involved).
+/// Snapshots of what users parse: the CSV, the C header and the compact
+/// keyframe header of a small table (integers only, but for the keys
+/// header's errors, printed to 3 decimals).
 #[test]
 fn exporter_outputs_are_stable() {
     let dir = tempfile::tempdir().unwrap();
@@ -532,7 +533,7 @@ fn exporter_outputs_are_stable() {
         spec,
     }];
     let mut opts = options(dir.path(), Units::PwmMicroseconds);
-    opts.formats = vec![Format::Csv, Format::CHeader];
+    opts.formats = vec![Format::Csv, Format::CHeader, Format::KeysHeader];
     // Not forced: the snapshot holds a table that passes every check.
     let exported = export(&robot(), &robot_source(), &gaits, &opts, &mut |_| {}).unwrap();
     assert!(exported.manifest.gaits[0].check.passed);
@@ -542,4 +543,7 @@ fn exporter_outputs_are_stable() {
     // The version line changes with every release; the rest must not.
     let header = header.replacen(env!("CARGO_PKG_VERSION"), "VERSION", 1);
     insta::assert_snapshot!("tiny_c_header", header);
+    let keys = std::fs::read_to_string(dir.path().join("tiny.keys.h")).unwrap();
+    let keys = keys.replacen(env!("CARGO_PKG_VERSION"), "VERSION", 1);
+    insta::assert_snapshot!("tiny_keys_header", keys);
 }

@@ -155,12 +155,18 @@ impl Exporter for KeysHeaderExporter {
             "static const uint8_t spider_{id}[{}] SPIDER_TABLE_STORAGE = {{",
             k.blob.len()
         );
-        for (i, chunk) in k.blob.chunks(16).enumerate() {
-            let cells: Vec<String> = chunk.iter().map(|b| format!("0x{b:02x}")).collect();
-            let comma = if (i + 1) * 16 < k.blob.len() { "," } else { "" };
-            let _ = writeln!(s, "    {}{comma}", cells.join(", "));
-        }
-        s.push_str("};\n\n");
+        // Sixteen bytes a row, a comma after every row but the last (a blob
+        // always holds each leg's first keyframe, so it has a row).
+        let rows: Vec<String> = k
+            .blob
+            .chunks(16)
+            .map(|chunk| {
+                let cells: Vec<String> = chunk.iter().map(|b| format!("0x{b:02x}")).collect();
+                format!("    {}", cells.join(", "))
+            })
+            .collect();
+        s.push_str(&rows.join(",\n"));
+        s.push_str("\n};\n\n");
         write_guard_close(&mut s, &upper);
         Ok(s.into_bytes())
     }
