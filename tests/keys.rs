@@ -2,8 +2,8 @@
 //! the played motion of every shipped gait and transition stays within the
 //! bound by an independent FK, the C player (`spider_keys.h`, compiled with
 //! `cc` and with `avr-gcc`) and the Rust player send identical values, the
-//! shipped set fits an Arduino Uno with 16 KB to spare, and a damaged
-//! `.keys.bin` is refused.
+//! shipped set fits an Arduino Uno with 16 KB to spare, the manifest states
+//! each compact file's payload, and a damaged `.keys.bin` is refused.
 
 #[allow(dead_code)]
 mod checker;
@@ -386,6 +386,44 @@ fn each_keys_header_states_the_crc_of_its_binary() {
         let line = format!("_KEYS_CRC32 {stored:#010x}u");
         assert!(header.contains(&line), "{name}: no '{line}' in its .keys.h");
     }
+}
+
+/// The manifest's payload of both compact files is the keys blob a
+/// controller holds: the bytes of the `.keys.h` array, the blob inside the
+/// `.keys.bin`, and the keyframe record's `bytes`.
+#[test]
+fn the_manifest_states_the_keys_blob_as_each_compact_file_s_payload() {
+    let (dir, ex) = exported();
+    let records = ex
+        .manifest
+        .gaits
+        .iter()
+        .map(|g| (g, dir.path().to_path_buf()));
+    let records = records.chain(
+        ex.manifest
+            .transitions
+            .iter()
+            .map(|t| (t, dir.path().join("transitions"))),
+    );
+    let mut n = 0;
+    for (g, folder) in records {
+        let stem = folder.join(&g.name);
+        let bin = std::fs::read(stem.with_extension("keys.bin")).unwrap();
+        let blob = keys::decode(&bin).unwrap().blob.bytes().len();
+        let header = std::fs::read_to_string(stem.with_extension("keys.h")).unwrap();
+        let declared = format!(
+            "spider_{}_keys[{blob}] SPIDER_TABLE_STORAGE",
+            g.name.replace('-', "_")
+        );
+        assert!(header.contains(&declared), "{}: no '{declared}'", g.name);
+        assert_eq!(g.keyframes.as_ref().unwrap().bytes, blob, "{}", g.name);
+        for format in ["keys-h", "keys-bin"] {
+            let file = g.files.iter().find(|f| f.format == format).unwrap();
+            assert_eq!(file.payload_bytes, blob, "{}: {format}", g.name);
+        }
+        n += 1;
+    }
+    assert_eq!(n, 36);
 }
 
 /// docs/controller.md shows the firmware loop as an excerpt of the tested
