@@ -367,6 +367,30 @@ mod tests {
     }
 
     #[test]
+    fn hull_takes_minus_zero_for_zero() {
+        // Sorted by the bits, -0.0 would come before 0.0 and put (-0, 1)
+        // ahead of (0, 0): the chain would start there and lose the corner
+        // (0, 0), leaving [(-0, 1), (1, 0)].
+        let pts = [
+            p(-0.0, 1.0),
+            p(0.0, 0.0),
+            p(0.0, 1.0),
+            p(1.0, 0.0),
+            p(1.0, -0.0),
+        ];
+        let hull = convex_hull(&pts);
+        assert_eq!(hull, vec![p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0)]);
+        assert!(
+            hull.iter()
+                .all(|q| q.x.is_sign_positive() && q.y.is_sign_positive())
+        );
+        assert_eq!(
+            convex_hull(&[p(-0.0, -0.0), p(0.0, 0.0)]),
+            vec![p(0.0, 0.0)]
+        );
+    }
+
+    #[test]
     fn hull_of_clockwise_triangle_is_counter_clockwise() {
         let pts = [p(0.0, 0.0), p(0.0, 2.0), p(3.0, 0.0)];
         assert_eq!(
