@@ -580,6 +580,34 @@ mod tests {
     }
 
     #[test]
+    fn a_ray_parallel_to_a_side_hits_only_inside_that_side_s_slab() {
+        let r = unit();
+        let up = Vector2::y();
+        // Along x: below, on the bottom side, on the top side, above.
+        for (y, hit) in [
+            (-0.5, None),
+            (0.0, Some(3.0)),
+            (1.0, Some(3.0)),
+            (1.5, None),
+        ] {
+            assert_eq!(
+                ray_rect_distance(&p(-3.0, y), &Vector2::x(), &r),
+                hit,
+                "y {y}"
+            );
+        }
+        // Along y: left of it, on the left side, on the right side, right of it.
+        for (x, hit) in [
+            (-0.5, None),
+            (0.0, Some(2.0)),
+            (1.0, Some(2.0)),
+            (1.5, None),
+        ] {
+            assert_eq!(ray_rect_distance(&p(x, -2.0), &up, &r), hit, "x {x}");
+        }
+    }
+
+    #[test]
     fn ray_misses_or_starts_inside() {
         let r = unit();
         assert_eq!(ray_rect_distance(&p(-1.0, 2.0), &Vector2::x(), &r), None);
