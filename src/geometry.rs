@@ -710,6 +710,13 @@ mod tests {
         assert_eq!(cone_rect_distance(&apex, &Vector2::x(), 0.0, &r), None);
         assert_eq!(cone_rect_distance(&apex, &Vector2::x(), 2.0, &r), None);
         assert_eq!(cone_rect_distance(&apex, &Vector2::x(), f64::NAN, &r), None);
+        // The half-angle's open upper end: a half-plane is no cone.
+        let right = std::f64::consts::FRAC_PI_2;
+        assert_eq!(cone_rect_distance(&apex, &Vector2::x(), right, &r), None);
+        assert_eq!(
+            cone_rect_distance(&apex, &Vector2::x(), right - 1e-9, &r),
+            Some(5.0)
+        );
     }
 
     // ---- properties ----
