@@ -156,7 +156,7 @@ impl Exporter for KeysHeaderExporter {
             k.blob.len()
         );
         // Sixteen bytes a row, a comma after every row but the last (a blob
-        // always holds each leg's first keyframe, so it has a row).
+        // always has its 18-byte header, so it has a row).
         let rows: Vec<String> = k
             .blob
             .chunks(16)
