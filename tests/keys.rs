@@ -393,21 +393,11 @@ fn each_keys_header_states_the_crc_of_its_binary() {
 /// `.keys.bin`, and the keyframe record's `bytes`.
 #[test]
 fn the_manifest_states_the_keys_blob_as_each_compact_file_s_payload() {
-    let (dir, ex) = exported();
-    let records = ex
-        .manifest
-        .gaits
-        .iter()
-        .map(|g| (g, dir.path().to_path_buf()));
-    let records = records.chain(
-        ex.manifest
-            .transitions
-            .iter()
-            .map(|t| (t, dir.path().join("transitions"))),
-    );
+    let (_, ex) = exported();
+    let records = ex.manifest.gaits.iter().chain(&ex.manifest.transitions);
     let mut n = 0;
-    for (g, folder) in records {
-        let stem = folder.join(&g.name);
+    for ((name, stem), g) in tables().into_iter().zip(records) {
+        assert_eq!(name, g.name);
         let bin = std::fs::read(stem.with_extension("keys.bin")).unwrap();
         let blob = keys::decode(&bin).unwrap().blob.bytes().len();
         let header = std::fs::read_to_string(stem.with_extension("keys.h")).unwrap();

@@ -937,15 +937,12 @@ mod tests {
         let enc = encode(&robot, &table, ValueUnit::PwmMicroseconds).unwrap();
         // The table's own worst frame, as `fit` measures it: a bound of
         // exactly that is met (an error is refused only beyond the bound).
-        let worst_mm = LegId::ALL
-            .into_iter()
-            .flat_map(|leg| {
-                let fine = leg_values(&enc, leg);
-                let enc = &enc;
-                let robot = &robot;
-                (0..fine.len()).map(move |f| fit(robot, enc, leg, f, fine[f]).foot_error_mm)
-            })
-            .fold(0.0, f64::max);
+        let mut worst_mm = 0.0_f64;
+        for leg in LegId::ALL {
+            for (f, v) in leg_values(&enc, leg).into_iter().enumerate() {
+                worst_mm = worst_mm.max(fit(&robot, &enc, leg, f, v).foot_error_mm);
+            }
+        }
         approx::assert_abs_diff_eq!(worst_mm, 0.267_338_5, epsilon = 1e-7);
         let keys = select(&robot, &enc, worst_mm).unwrap_or_else(|e| panic!("{worst_mm}: {e}"));
         let counts = check_played(&robot, &enc, &keys, worst_mm);
