@@ -909,4 +909,128 @@ mod tests {
             }
         }
     }
+
+    /// A turning cycle moves the body about the turning centre, not about
+    /// its own origin: a quarter of the angle for a push, the whole angle
+    /// by the cycle's end (from the start pose, whatever the feet).
+    #[test]
+    fn a_turn_pushes_a_quarter_of_its_angle_and_ends_the_cycle_at_its_whole() {
+        let t = CycleTurn {
+            centre_body_mm: Point2::new(200.0, 50.0),
+            angle_rad: 0.4,
+        };
+        let motion = CycleMotion::Turn(t);
+        let feet = [0.0, 1.0, 2.0, 3.0].map(|k| Point3::new(10.0 * k, -5.0 * k, 0.0));
+        let start = Pose {
+            body: Point3::new(10.0, 20.0, 120.0),
+            yaw: 0.3,
+            feet,
+        };
+        let centre = t.centre_world_mm(&start.body, start.yaw);
+        let quarter = motion.pushed_quarter(&start);
+        let expected = rotated_about(&start.body, &centre, 0.1);
+        assert!((quarter.body - expected).norm() < 1e-12, "{quarter:?}");
+        assert!((quarter.body - start.body).norm() > 10.0);
+        assert!((quarter.yaw - 0.4).abs() < 1e-15);
+        assert_eq!(quarter.feet, feet);
+
+        let later = Pose {
+            body: Point3::new(-40.0, 7.0, 120.0),
+            yaw: -0.2,
+            feet: [Point3::new(1.0, 2.0, 0.0); 4],
+        };
+        let end = motion.cycle_end(&start, &later);
+        let expected = rotated_about(&start.body, &centre, 0.4);
+        assert!((end.body - expected).norm() < 1e-12, "{end:?}");
+        assert!((end.yaw - 0.7).abs() < 1e-15);
+        assert_eq!(end.feet, later.feet);
+    }
+
+    /// A segment's pose interpolates the yaw with the body and the feet.
+    #[test]
+    fn a_segment_interpolates_its_yaw() {
+        let pose = |x: f64, yaw: f64| Pose {
+            body: Point3::new(x, 0.0, 100.0),
+            yaw,
+            feet: [Point3::new(x, 1.0, 0.0); 4],
+        };
+        let seg = Segment {
+            phase: Phase::Push,
+            leg: None,
+            frames: 4,
+            ease: Ease::Smoothstep,
+            from: pose(8.0, 0.1),
+            to: pose(16.0, 0.5),
+        };
+        let mid = seg.pose_at(0.25);
+        assert!((mid.yaw - 0.2).abs() < 1e-15, "{}", mid.yaw);
+        assert!((mid.body.x - 10.0).abs() < 1e-12);
+        assert!((mid.feet[3].x - 10.0).abs() < 1e-12);
+    }
+
+    /// Uniform timing spreads the file's cycle time over the frames; servo
+    /// timing keeps the file's frame period and the cycle is the frames'
+    /// count times it. Frame k starts at k periods.
+    #[test]
+    fn the_cycle_is_the_frame_count_times_the_period() {
+        let robot = crate::test_support::shipped_robot();
+        let spec = crate::test_support::gait_file("docs/examples/forward-paper-stance.yaml");
+        let Timing::Uniform { cycle_time_ms } = spec.timing else {
+            panic!("the paper-stance example is uniformly timed");
+        };
+        let uniform = plan(&robot, &spec).unwrap();
+        let n = uniform.frames.len() as f64;
+        assert_eq!(uniform.cycle_time_ms, cycle_time_ms);
+        assert!((uniform.frame_period_ms - cycle_time_ms / n).abs() < 1e-12);
+
+        let (robot, spec, timing) = example();
+        let servo = plan(&robot, &spec).unwrap();
+        let n = servo.frames.len() as f64;
+        assert_eq!(servo.frame_period_ms, timing.frame_period_ms);
+        assert!((servo.cycle_time_ms - n * timing.frame_period_ms).abs() < 1e-9);
+        for table in [&uniform, &servo] {
+            for f in &table.frames {
+                let t = f.index as f64 * table.frame_period_ms;
+                assert!((f.time_ms - t).abs() < 1e-9, "frame {}", f.index);
+            }
+        }
+    }
+
+    /// A clearance that leaves no length between the two ends of the
+    /// shortest reach segment is refused, naming the leg and its length;
+    /// one that leaves a hundredth of a millimetre is not.
+    #[test]
+    fn a_clearance_over_half_the_shortest_segment_is_refused() {
+        let robot = crate::test_support::shipped_robot();
+        let mut spec = crate::test_support::shipped_gait("forward");
+        let knee = robot.default_knee;
+        let d = spec.direction.unit_body;
+        let d3 = Vector3::new(d.x, d.y, 0.0);
+        let neutral = neutral_feet(&robot, &spec);
+        let lengths = LegId::ALL.map(|leg| {
+            reach_segment(&robot, leg, neutral[leg.index()], d3, knee)
+                .unwrap()
+                .length_mm()
+        });
+        let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(shortest > 100.0, "{lengths:?}");
+
+        spec.reach_clearance_mm = 0.5 * shortest - 0.005;
+        let (_, stride) = stride_plan(&robot, &spec, knee).unwrap();
+        assert!(stride > 0.0 && stride < 0.01, "{stride}");
+
+        spec.reach_clearance_mm = 0.5 * shortest + 0.005;
+        match stride_plan(&robot, &spec, knee) {
+            Err(PlanError::NoStride {
+                gait,
+                leg,
+                length_mm,
+            }) => {
+                assert_eq!(gait, spec.name);
+                assert_eq!(length_mm, lengths[leg.index()]);
+                assert!(length_mm < shortest + 0.01);
+            }
+            other => panic!("{:?}", other.map(|(_, s)| s)),
+        }
+    }
 }
