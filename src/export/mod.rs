@@ -274,8 +274,9 @@ fn header_field(table: &GaitTable, field: &'static str, value: f64) -> Result<u3
     } else {
         0.0
     };
+    // `max` takes the number of a NaN and a number: test the value itself.
     let rounded = value.round().max(least);
-    if rounded.is_finite() && rounded <= f64::from(u32::MAX) {
+    if value.is_finite() && rounded <= f64::from(u32::MAX) {
         Ok(rounded as u32)
     } else {
         Err(ExportError::FieldRange {
@@ -361,5 +362,216 @@ pub fn exporter(format: Format, delimiter: u8, numeric: bool) -> Box<dyn Exporte
         Format::Binary => Box::new(binary::BinaryExporter),
         Format::KeysHeader => Box::new(keys::KeysHeaderExporter),
         Format::KeysBinary => Box::new(keys::KeysBinaryExporter),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{planned, shipped_robot};
+
+    const UNITS: [ValueUnit; 3] = [
+        ValueUnit::PwmMicroseconds,
+        ValueUnit::CentiDegrees,
+        ValueUnit::TenThousandthRadians,
+    ];
+
+    /// Names, extensions and the compact pair: six formats, each its own.
+    #[test]
+    fn formats_are_named_and_each_has_its_exporter() {
+        let names = Format::EVERY.map(Format::name);
+        assert_eq!(names, ["csv", "json", "c", "bin", "keys-h", "keys-bin"]);
+        let ext = Format::EVERY.map(Format::extension);
+        assert_eq!(ext, ["csv", "json", "h", "bin", "keys.h", "keys.bin"]);
+        let keys = Format::EVERY.map(Format::is_keys);
+        assert_eq!(keys, [false, false, false, false, true, true]);
+        assert_eq!(Format::ALL, Format::EVERY[..4]);
+        assert_eq!(Format::KEYS, Format::EVERY[4..]);
+        for f in Format::EVERY {
+            assert_eq!(exporter(f, b',', false).format(), f);
+        }
+    }
+
+    /// Every joint of every frame in each unit: the pulse through the
+    /// servo's calibration, centidegrees or 10⁻⁴ rad rounded to nearest;
+    /// the pulses always; the channels, ids, period, stride and turn of
+    /// the header; and the binary table decoding to the same integers and
+    /// records, its CRC its last four bytes.
+    #[test]
+    fn encoding_states_every_angle_in_its_units() {
+        let robot = shipped_robot();
+        let forward = planned(&robot, "forward");
+        let turn = planned(&robot, "turn-left");
+        for table in [&forward, &turn] {
+            for units in UNITS {
+                let enc = encode(&robot, table, units).unwrap();
+                assert_eq!(enc.values.len(), table.frames.len());
+                for (f, (v, p)) in table.frames.iter().zip(enc.values.iter().zip(&enc.pwm_us)) {
+                    for k in 0..JOINTS {
+                        let q = f.joints_rad[k / 3].unwrap()[k % 3];
+                        let s = &robot.legs[k / 3].servo[k % 3];
+                        let deg = q.to_degrees();
+                        let pulse = s.centre_us + f64::from(s.direction) * s.us_per_deg * deg;
+                        assert_eq!(
+                            f64::from(p[k]),
+                            pulse.round(),
+                            "frame {} joint {k}",
+                            f.index
+                        );
+                        let expected = match units {
+                            ValueUnit::PwmMicroseconds => pulse.round(),
+                            ValueUnit::CentiDegrees => (deg * 100.0).round(),
+                            ValueUnit::TenThousandthRadians => (q * 1e4).round(),
+                        };
+                        assert_eq!(f64::from(v[k]), expected);
+                        assert_eq!(enc.channels[k], s.channel);
+                    }
+                }
+                assert_eq!(enc.gait_id, spider_table::gait_id(&table.gait_name));
+                let period = (table.frame_period_ms * 1000.0).round();
+                assert_eq!(f64::from(enc.frame_period_us), period);
+                assert_eq!(f64::from(enc.stride_um), (table.stride_mm * 1000.0).round());
+                assert_eq!(f64::from(enc.turn_urad), (table.turn_rad() * 1e6).round());
+                assert_eq!(enc.records, table.frame_records());
+                let view = spider_table::decode(&enc.binary).unwrap();
+                assert_eq!(view.header.units, units);
+                assert_eq!(view.header.gait_id, enc.gait_id);
+                assert_eq!(view.header.frame_period_us, enc.frame_period_us);
+                assert_eq!(view.header.stride_um, enc.stride_um);
+                assert_eq!(view.header.turn_urad, enc.turn_urad);
+                assert_eq!(view.header.channels, enc.channels);
+                assert_eq!(view.header.name_str(), table.gait_name);
+                for (k, v) in enc.values.iter().enumerate() {
+                    assert_eq!(view.frame(k), Some(*v));
+                    assert_eq!(view.record(k), Some(enc.records[k]));
+                }
+                let n = enc.binary.len();
+                let tail = u32::from_le_bytes(enc.binary[n - 4..].try_into().unwrap());
+                assert_eq!(enc.binary_crc32, tail);
+                assert_eq!(enc.binary_crc32, view.header.crc32);
+                assert!(enc.keys.is_none());
+            }
+        }
+        assert_eq!(encode(&robot, &forward, UNITS[0]).unwrap().turn_urad, 0);
+        assert_eq!(encode(&robot, &turn, UNITS[0]).unwrap().turn_urad, 523_599);
+    }
+
+    /// A frame without angles, or with an angle its servo cannot take, is
+    /// refused naming the frame (and the leg, or the joint and pulse).
+    #[test]
+    fn encoding_refuses_missing_angles_and_pulses_out_of_range() {
+        let robot = shipped_robot();
+        let mut table = planned(&robot, "forward");
+        table.frames[5].joints_rad[2] = None;
+        let e = encode(&robot, &table, ValueUnit::CentiDegrees).unwrap_err();
+        assert_eq!(
+            e,
+            ExportError::MissingAngles {
+                gait: "forward".into(),
+                frame: 5,
+                leg: LegId::ALL[2],
+            }
+        );
+        let mut table = planned(&robot, "forward");
+        table.frames[8].joints_rad[1].as_mut().unwrap()[1] = 3.0;
+        match encode(&robot, &table, ValueUnit::CentiDegrees).unwrap_err() {
+            ExportError::Pulse {
+                gait,
+                frame,
+                source,
+            } => {
+                assert_eq!((gait.as_str(), frame), ("forward", 8));
+                assert_eq!(source.joint, LegId::ALL[1].joint_name(2));
+            }
+            other => panic!("{other}"),
+        }
+    }
+
+    /// A header field is rounded to a whole number that fits 32 bits; a
+    /// frame period at least 1 µs; beyond, or not a finite number, refused
+    /// (a NaN too, which `f64::max` would have made the least value).
+    #[test]
+    fn header_fields_round_into_32_bits_or_are_refused() {
+        let robot = shipped_robot();
+        let table = planned(&robot, "forward");
+        let period = "frame period (us)";
+        assert_eq!(header_field(&table, period, 0.4), Ok(1));
+        assert_eq!(header_field(&table, period, 2.5), Ok(3));
+        assert_eq!(header_field(&table, "stride (um)", 0.4), Ok(0));
+        assert_eq!(header_field(&table, "stride (um)", 1234.5), Ok(1235));
+        let max = f64::from(u32::MAX);
+        assert_eq!(header_field(&table, "stride (um)", max), Ok(u32::MAX));
+        for value in [max + 1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let e = header_field(&table, "stride (um)", value).unwrap_err();
+            let ExportError::FieldRange { field, .. } = &e else {
+                panic!("{e}");
+            };
+            assert_eq!(*field, "stride (um)");
+        }
+        let mut slow = table.clone();
+        slow.frame_period_ms = 5e6;
+        let e = encode(&robot, &slow, ValueUnit::CentiDegrees).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "gait 'forward': its frame period (us) of 5000000000 does not fit the table's 32-bit field"
+        );
+    }
+
+    /// Decoding an integer gives the angle it commands: within half a step
+    /// of every planned angle, in each unit.
+    #[test]
+    fn decoded_angles_are_within_half_a_step() {
+        let robot = shipped_robot();
+        let table = planned(&robot, "forward");
+        for units in UNITS {
+            let enc = encode(&robot, &table, units).unwrap();
+            let mut worst: f64 = 0.0;
+            for (f, v) in table.frames.iter().zip(&enc.values) {
+                for k in 0..JOINTS {
+                    let q = f.joints_rad[k / 3].unwrap()[k % 3];
+                    let s = &robot.legs[k / 3].servo[k % 3];
+                    let step = match units {
+                        ValueUnit::PwmMicroseconds => (1.0 / s.us_per_deg).to_radians(),
+                        ValueUnit::CentiDegrees => 0.01f64.to_radians(),
+                        ValueUnit::TenThousandthRadians => 1e-4,
+                    };
+                    let e = (decode_angle_rad(&robot, units, k, v[k]) - q).abs();
+                    assert!(e <= 0.5 * step + 1e-12, "{units:?} joint {k}: {e}");
+                    worst = worst.max(e / step);
+                }
+            }
+            // Some angle falls near half a step: the rounding is to nearest.
+            assert!(worst > 0.45, "{units:?} {worst}");
+        }
+    }
+
+    /// The quantisation figures: the worst angle error is the decoded
+    /// values' own, and the worst foot error is the FK of the decoded
+    /// angles less the sag offset (the shipped forward is compensated).
+    #[test]
+    fn quantisation_measures_angles_and_feet() {
+        let robot = shipped_robot();
+        let table = planned(&robot, "forward");
+        assert!(table.frames.iter().all(|f| f.sag_offset_rad.is_some()));
+        let centideg = encode(&robot, &table, ValueUnit::CentiDegrees).unwrap();
+        let q = quantisation(&robot, &centideg);
+        let mut worst: f64 = 0.0;
+        for (f, v) in table.frames.iter().zip(&centideg.values) {
+            for k in 0..JOINTS {
+                let deg = f.joints_rad[k / 3].unwrap()[k % 3].to_degrees();
+                worst = worst.max((f64::from(v[k]) / 100.0 - deg).abs());
+            }
+        }
+        assert!(
+            (q.max_joint_error_deg - worst).abs() < 1e-9,
+            "{q:?} {worst}"
+        );
+        assert!(
+            q.max_foot_error_mm > 0.0 && q.max_foot_error_mm < 0.05,
+            "{q:?}"
+        );
+        let pwm = quantisation(&robot, &encode(&robot, &table, UNITS[0]).unwrap());
+        assert!(pwm.max_foot_error_mm > q.max_foot_error_mm && pwm.max_foot_error_mm < 1.0);
+        assert!(pwm.max_joint_error_deg > 0.04, "{pwm:?}");
     }
 }

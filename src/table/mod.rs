@@ -668,3 +668,334 @@ pub struct FrameDocument {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pwm_us: Option<[[u16; 3]; 4]>,
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Point2, Rotation2, Vector3};
+
+    use super::*;
+    use crate::test_support::{planned, shipped_robot};
+
+    fn forward_and_turn() -> (Robot, GaitTable, GaitTable) {
+        let robot = shipped_robot();
+        let forward = planned(&robot, "forward");
+        let turn = planned(&robot, "turn-left");
+        assert!(forward.turn.is_none() && turn.turn.is_some());
+        (robot, forward, turn)
+    }
+
+    fn close(a: &Point3<f64>, b: &Point3<f64>, tol: f64) -> bool {
+        (a - b).norm() <= tol
+    }
+
+    /// The planned pose is the commanded one less the sag offset, leg by
+    /// leg and joint by joint; legs without angles stay without.
+    #[test]
+    fn the_planned_pose_takes_the_sag_offset_off_each_angle() {
+        let joints = [Some([1.0, 2.0, 3.0]), None, Some([-1.0, 0.5, 0.0]), None];
+        let offset = [[0.1, 0.2, 0.3], [9.0; 3], [0.25, -0.5, 1.0], [9.0; 3]];
+        let q = TableFrame::planned(&joints, Some(&offset));
+        let [Some(a), None, Some(b), None] = q else {
+            panic!("{q:?}");
+        };
+        for (x, y) in a.iter().zip([0.9, 1.8, 2.7]) {
+            assert!((x - y).abs() < 1e-15, "{a:?}");
+        }
+        assert_eq!(b, [-1.25, 1.0, -1.0]);
+        assert_eq!(TableFrame::planned(&joints, None), joints);
+    }
+
+    #[test]
+    fn used_parts_are_named() {
+        let names = [UsedPart::Leading, UsedPart::Trailing, UsedPart::Middle].map(UsedPart::name);
+        assert_eq!(names, ["leading", "trailing", "middle"]);
+    }
+
+    /// The turn and the speeds, from the table's own figures: a straight
+    /// gait turns by nothing; the shipped turn by its 30° a cycle.
+    #[test]
+    fn turn_and_speeds_follow_from_the_cycle() {
+        let (_, forward, turn) = forward_and_turn();
+        assert_eq!(forward.turn_rad(), 0.0);
+        assert_eq!(forward.turn_rate_deg_s(), 0.0);
+        let seconds = turn.cycle_time_ms / 1000.0;
+        assert!((turn.turn_rad() - 30f64.to_radians()).abs() < 1e-12);
+        assert!((turn.turn_rate_deg_s() - 30.0 / seconds).abs() < 1e-9);
+        let seconds = forward.cycle_time_ms / 1000.0;
+        assert!(forward.stride_mm > 10.0 && seconds > 0.1);
+        assert!((forward.speed_mm_s() - forward.stride_mm / seconds).abs() < 1e-12);
+    }
+
+    /// The turning centre in the world: the body-frame centre placed by the
+    /// last frame's body and yaw; none for a straight gait.
+    #[test]
+    fn the_turning_centre_stands_where_the_last_frame_puts_it() {
+        let (_, forward, turn) = forward_and_turn();
+        assert_eq!(forward.turn_centre_world_mm(), None);
+        let last = turn.frames.last().unwrap();
+        let c = turn.turn.unwrap().centre_body_mm;
+        let expected = last.body_world_mm.xy() + Rotation2::new(last.body_yaw_rad) * c.coords;
+        let got = turn.turn_centre_world_mm().unwrap();
+        assert!((got - expected).norm() < 1e-12, "{got} {expected}");
+        assert!(last.body_yaw_rad.abs() > 0.1);
+        let mut empty = turn.clone();
+        empty.frames.clear();
+        assert_eq!(empty.turn_centre_world_mm(), None);
+    }
+
+    /// Moving a point by whole and part cycles: a stride along the
+    /// direction per cycle, or the turn about the centre.
+    #[test]
+    fn points_move_by_the_stride_or_the_turn_per_cycle() {
+        let (_, forward, turn) = forward_and_turn();
+        let p = Point3::new(30.0, -40.0, 5.0);
+        let d = forward.direction_body * forward.stride_mm;
+        for cycles in [1.0, -1.0, 2.5] {
+            let q = forward.point_cycles_on(&p, cycles);
+            let expected = p + Vector3::new(d.x, d.y, 0.0) * cycles;
+            assert!(close(&q, &expected, 1e-12), "{q} {expected}");
+        }
+        let c: Point2<f64> = turn.turn_centre_world_mm().unwrap();
+        let a = turn.turn_rad();
+        for cycles in [1.0, -1.0, 2.5] {
+            let q = turn.point_cycles_on(&p, cycles);
+            let v = Rotation2::new(a * cycles) * (p.xy() - c);
+            assert!(
+                close(&q, &Point3::new(c.x + v.x, c.y + v.y, 5.0), 1e-9),
+                "{q}"
+            );
+        }
+    }
+
+    /// A frame moved by cycles keeps its body-frame feet and angles; its
+    /// body and world feet move as points do, its yaw by the turn. And one
+    /// cycle back from the last frame is the start pose: a foot in stance
+    /// at both ends of the cycle stands where it stood (no slip across the
+    /// loop).
+    #[test]
+    fn frames_move_by_cycles_and_the_loop_closes() {
+        let (_, forward, turn) = forward_and_turn();
+        for table in [&forward, &turn] {
+            let last = table.frames.last().unwrap();
+            for cycles in [1.0, -1.0, 0.5] {
+                let g = table.frame_cycles_on(last, cycles);
+                let moved = table.point_cycles_on(&last.body_world_mm, cycles);
+                assert!(close(&g.body_world_mm, &moved, 1e-9));
+                for (p, q) in g.feet_world_mm.iter().zip(&last.feet_world_mm) {
+                    assert!(close(p, &table.point_cycles_on(q, cycles), 1e-9));
+                }
+                let yaw = last.body_yaw_rad + table.turn_rad() * cycles;
+                assert!((g.body_yaw_rad - yaw).abs() < 1e-15);
+                assert_eq!(g.feet_body_mm, last.feet_body_mm);
+                assert_eq!(g.joints_rad, last.joints_rad);
+                // The straight gait moves its body; the turn in place its feet.
+                assert!(
+                    (g.body_world_mm - last.body_world_mm).norm() > 1.0 || table.turn.is_some()
+                );
+                assert!((g.feet_world_mm[0] - last.feet_world_mm[0]).norm() > 1.0);
+            }
+            let before = table.frame_cycles_on(last, -1.0);
+            let first = &table.frames[0];
+            let mut shared = 0;
+            for leg in 0..4 {
+                if first.stance[leg] && last.stance[leg] {
+                    shared += 1;
+                    let (p, q) = (&before.feet_world_mm[leg], &first.feet_world_mm[leg]);
+                    assert!(close(p, q, 1e-9), "{} leg {leg}: {p} {q}", table.gait_name);
+                }
+            }
+            assert!(shared >= 3, "{}", table.gait_name);
+        }
+    }
+
+    /// The smallest margin and its frame; the first of equal ones.
+    #[test]
+    fn the_smallest_margin_is_found_at_its_first_frame() {
+        let (_, mut forward, _) = forward_and_turn();
+        let (m, k) = forward.min_margin();
+        let mut best = (f64::INFINITY, usize::MAX);
+        for f in &forward.frames {
+            if f.stability_margin_mm < best.0 {
+                best = (f.stability_margin_mm, f.index);
+            }
+        }
+        assert_eq!((m, k), best);
+        assert!(k > 0 && m > 0.0);
+        let n = forward.frames.len();
+        for (f, v) in forward.frames.iter_mut().zip([5.0, 3.0, 7.0, 3.0]) {
+            f.stability_margin_mm = v;
+        }
+        forward.frames.truncate(4);
+        assert_eq!(forward.min_margin(), (3.0, 1));
+        assert!(n > 4);
+        forward.frames.clear();
+        assert_eq!(forward.min_margin(), (f64::INFINITY, 0));
+    }
+
+    /// The start pose's body: the last frame's, one cycle back; for a
+    /// table without frames, one stride behind the world origin.
+    #[test]
+    fn the_start_body_is_the_last_frame_s_one_cycle_back() {
+        let (_, mut forward, turn) = forward_and_turn();
+        for table in [&forward, &turn] {
+            let last = table.frames.last().unwrap();
+            let back = table.frame_cycles_on(last, -1.0).body_world_mm;
+            assert!(close(&table.start_body_world_mm(), &back, 1e-12));
+        }
+        // The world frame is the start pose's body frame on the ground.
+        let start = forward.start_body_world_mm();
+        assert!(start.x.abs() < 1e-9 && start.y.abs() < 1e-9, "{start}");
+        forward.frames.clear();
+        let d = forward.direction_body * forward.stride_mm;
+        let expected = Point3::new(-d.x, -d.y, 0.0);
+        assert!(close(&forward.start_body_world_mm(), &expected, 1e-12));
+    }
+
+    /// Each frame's record: its stance as a mask (Leg1 in bit 0), its phase
+    /// code and swing leg, its body from the start pose in µm along the
+    /// start pose's axes, and for a turn its yaw from the start's in µrad.
+    #[test]
+    fn frame_records_state_each_frame_from_the_start_pose() {
+        let (_, forward, turn) = forward_and_turn();
+        for table in [&forward, &turn] {
+            let start = table.frame_cycles_on(table.frames.last().unwrap(), -1.0);
+            let records = table.frame_records();
+            assert_eq!(records.len(), table.frames.len());
+            let mut masks = std::collections::BTreeSet::new();
+            for (f, r) in table.frames.iter().zip(&records) {
+                let mask: u8 = (0..4).map(|i| u8::from(f.stance[i]) << i).sum();
+                assert_eq!(r.stance_mask, mask);
+                masks.insert(mask);
+                assert_eq!(r.phase, f.phase.code());
+                assert_eq!(r.swing_leg, f.swing_leg.map_or(0, LegId::number));
+                let d = f.body_world_mm - start.body_world_mm;
+                let v = Rotation2::new(-start.body_yaw_rad) * d.xy();
+                let um = [v.x, v.y, d.z].map(|x| (x * 1000.0).round() as i32);
+                for (a, b) in r.body_um.iter().zip(um) {
+                    assert!((a - b).abs() <= 1, "{} frame {}", table.gait_name, f.index);
+                }
+                let yaw = ((f.body_yaw_rad - start.body_yaw_rad) * 1e6).round() as i32;
+                assert!((r.yaw_urad - yaw).abs() <= 1);
+            }
+            // All four feet down, and each of the four three-legged stances.
+            assert_eq!(masks.into_iter().collect::<Vec<_>>(), [7, 11, 13, 14, 15]);
+            assert!(records.iter().any(|r| r.body_um[0].abs() > 10_000));
+        }
+        assert!(forward.frame_records().iter().all(|r| r.yaw_urad == 0));
+        assert!(turn.frame_records().iter().any(|r| r.yaw_urad > 100_000));
+    }
+
+    /// A table read back from its document is the table, but for what the
+    /// document does not carry (the swing clearance: the default) and the
+    /// rounding of degrees; the skeletons are recomputed from the angles.
+    #[test]
+    fn a_document_reads_back_as_its_table() {
+        let (robot, forward, turn) = forward_and_turn();
+        for table in [&forward, &turn] {
+            let doc = table.document();
+            assert_eq!(doc.frame_count, table.frames.len());
+            assert_eq!(doc.min_stability_margin_mm, table.min_margin().0);
+            assert_eq!(doc.speed_mm_s, table.speed_mm_s());
+            assert_eq!(doc.joint_order.len(), 12);
+            assert_eq!(doc.joint_order[3], LegId::ALL[1].joint_name(1));
+            let back = GaitTable::from_document(&doc, &robot).unwrap();
+            assert_eq!(back.reach, table.reach);
+            assert_eq!(back.swing_order, table.swing_order);
+            assert_eq!((back.push, back.knee), (table.push, table.knee));
+            assert_eq!(back.notes, table.notes);
+            assert_eq!(
+                back.min_swing_clearance_mm,
+                crate::gait::DEFAULT_MIN_SWING_CLEARANCE_MM
+            );
+            match (back.turn, table.turn) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    assert_eq!(a.centre_body_mm, b.centre_body_mm);
+                    assert!((a.angle_rad - b.angle_rad).abs() < 1e-15);
+                }
+                other => panic!("{other:?}"),
+            }
+            assert_eq!(back.frames.len(), table.frames.len());
+            for (a, b) in back.frames.iter().zip(&table.frames) {
+                assert_eq!(
+                    (a.index, a.time_ms, a.phase, a.swing_leg, a.stance),
+                    (b.index, b.time_ms, b.phase, b.swing_leg, b.stance)
+                );
+                assert_eq!(a.body_world_mm, b.body_world_mm);
+                assert!((a.body_yaw_rad - b.body_yaw_rad).abs() < 1e-15);
+                assert_eq!(a.feet_body_mm, b.feet_body_mm);
+                assert_eq!(a.stability_margin_mm, b.stability_margin_mm);
+                for leg in 0..4 {
+                    let (p, q) = (a.joints_rad[leg].unwrap(), b.joints_rad[leg].unwrap());
+                    assert!(p.iter().zip(q).all(|(x, y)| (x - y).abs() < 1e-14));
+                    assert_eq!(a.sag_offset_rad.is_some(), b.sag_offset_rad.is_some());
+                    let (s, t) = (
+                        a.skeleton_body_mm[leg].unwrap(),
+                        b.skeleton_body_mm[leg].unwrap(),
+                    );
+                    for (x, y) in s.iter().zip(&t) {
+                        assert!(
+                            close(x, y, 1e-9),
+                            "{} frame {} leg {leg}",
+                            table.gait_name,
+                            a.index
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// A document's used parts, which it does not state, follow from the
+    /// neutral feet: ahead of the body centre along the travel direction
+    /// leading, behind trailing; for a turn about the body centre, middle.
+    #[test]
+    fn a_document_s_used_parts_follow_from_its_neutral_feet() {
+        let (robot, forward, turn) = forward_and_turn();
+        let parts = |t: &GaitTable| t.reach.map(|r| r.used_part);
+        let back = GaitTable::from_document(&forward.document(), &robot).unwrap();
+        let (lead, trail) = (UsedPart::Leading, UsedPart::Trailing);
+        assert_eq!(parts(&back), [lead, lead, trail, trail]);
+        let back = GaitTable::from_document(&turn.document(), &robot).unwrap();
+        assert_eq!(parts(&back), [UsedPart::Middle; 4]);
+        let mut doc = forward.document();
+        doc.direction_body = [-1.0, 0.0];
+        let back = GaitTable::from_document(&doc, &robot).unwrap();
+        assert_eq!(parts(&back), [trail, trail, lead, lead]);
+    }
+
+    /// What a document cannot say: each refused with what is wrong.
+    #[test]
+    fn a_bad_document_is_refused_naming_the_value() {
+        let (robot, forward, _) = forward_and_turn();
+        let refused = |edit: &dyn Fn(&mut TableDocument)| {
+            let mut doc = forward.document();
+            edit(&mut doc);
+            GaitTable::from_document(&doc, &robot).unwrap_err().0
+        };
+        assert_eq!(refused(&|d| d.swing_order[2] = 5), "leg 5 is not 1..4");
+        assert_eq!(refused(&|d| d.reach[1].leg = 0), "leg 0 is not 1..4");
+        assert_eq!(refused(&|d| d.reach.truncate(3)), "3 reach entries, not 4");
+        assert_eq!(
+            refused(&|d| d.push = "both".into()),
+            "push 'both' is not single or shared"
+        );
+        assert_eq!(
+            refused(&|d| d.knee = "side".into()),
+            "knee 'side' is not up or down"
+        );
+        assert_eq!(
+            refused(&|d| d.frames[7].phase = "hop".into()),
+            "frame 7: phase 'hop' is unknown"
+        );
+        assert_eq!(
+            refused(&|d| d.frames[9].swing_leg = Some(6)),
+            "frame 9: swing leg 6 is not 1..4"
+        );
+        let mut doc = forward.document();
+        doc.push = "shared".into();
+        doc.knee = "down".into();
+        let back = GaitTable::from_document(&doc, &robot).unwrap();
+        assert_eq!((back.push, back.knee), (PushStyle::Shared, Knee::Down));
+    }
+}
