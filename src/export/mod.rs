@@ -527,7 +527,7 @@ mod tests {
             let enc = encode(&robot, &table, units).unwrap();
             let mut worst: f64 = 0.0;
             for (f, v) in table.frames.iter().zip(&enc.values) {
-                for k in 0..JOINTS {
+                for (k, &value) in v.iter().enumerate() {
                     let q = f.joints_rad[k / 3].unwrap()[k % 3];
                     let s = &robot.legs[k / 3].servo[k % 3];
                     let step = match units {
@@ -535,7 +535,7 @@ mod tests {
                         ValueUnit::CentiDegrees => 0.01f64.to_radians(),
                         ValueUnit::TenThousandthRadians => 1e-4,
                     };
-                    let e = (decode_angle_rad(&robot, units, k, v[k]) - q).abs();
+                    let e = (decode_angle_rad(&robot, units, k, value) - q).abs();
                     assert!(e <= 0.5 * step + 1e-12, "{units:?} joint {k}: {e}");
                     worst = worst.max(e / step);
                 }
@@ -557,9 +557,9 @@ mod tests {
         let q = quantisation(&robot, &centideg);
         let mut worst: f64 = 0.0;
         for (f, v) in table.frames.iter().zip(&centideg.values) {
-            for k in 0..JOINTS {
+            for (k, &value) in v.iter().enumerate() {
                 let deg = f.joints_rad[k / 3].unwrap()[k % 3].to_degrees();
-                worst = worst.max((f64::from(v[k]) / 100.0 - deg).abs());
+                worst = worst.max((f64::from(value) / 100.0 - deg).abs());
             }
         }
         assert!(
