@@ -684,6 +684,15 @@ mod tests {
         (robot, forward, turn)
     }
 
+    /// The shipped turn with its centre moved off the body, 300 mm to the
+    /// left: a curve, so that turning moves the body as well as the feet
+    /// (geometry only; not a table the planner would make).
+    fn curved(turn: &GaitTable) -> GaitTable {
+        let mut t = turn.clone();
+        t.turn.as_mut().unwrap().centre_body_mm = Point2::new(0.0, 300.0);
+        t
+    }
+
     fn close(a: &Point3<f64>, b: &Point3<f64>, tol: f64) -> bool {
         (a - b).norm() <= tol
     }
@@ -703,6 +712,17 @@ mod tests {
         }
         assert_eq!(b, [-1.25, 1.0, -1.0]);
         assert_eq!(TableFrame::planned(&joints, None), joints);
+
+        let (_, forward, _) = forward_and_turn();
+        let f = &forward.frames[10];
+        let (q, o) = (f.planned_rad(), f.sag_offset_rad.unwrap());
+        for leg in 0..4 {
+            let (q, c) = (q[leg].unwrap(), f.joints_rad[leg].unwrap());
+            for j in 0..3 {
+                assert!((q[j] + o[leg][j] - c[j]).abs() < 1e-15);
+            }
+            assert!(o[leg].iter().any(|d| d.abs() > 1e-4), "{o:?}");
+        }
     }
 
     #[test]
@@ -775,7 +795,8 @@ mod tests {
     #[test]
     fn frames_move_by_cycles_and_the_loop_closes() {
         let (_, forward, turn) = forward_and_turn();
-        for table in [&forward, &turn] {
+        let curve = curved(&turn);
+        for table in [&forward, &turn, &curve] {
             let last = table.frames.last().unwrap();
             for cycles in [1.0, -1.0, 0.5] {
                 let g = table.frame_cycles_on(last, cycles);
@@ -793,6 +814,10 @@ mod tests {
                     (g.body_world_mm - last.body_world_mm).norm() > 1.0 || table.turn.is_some()
                 );
                 assert!((g.feet_world_mm[0] - last.feet_world_mm[0]).norm() > 1.0);
+            }
+            if std::ptr::eq(table, &curve) {
+                // The curve's centre is not where the turn's feet close the loop.
+                continue;
             }
             let before = table.frame_cycles_on(last, -1.0);
             let first = &table.frames[0];
@@ -837,11 +862,19 @@ mod tests {
     #[test]
     fn the_start_body_is_the_last_frame_s_one_cycle_back() {
         let (_, mut forward, turn) = forward_and_turn();
-        for table in [&forward, &turn] {
+        let curve = curved(&turn);
+        for table in [&forward, &turn, &curve] {
             let last = table.frames.last().unwrap();
             let back = table.frame_cycles_on(last, -1.0).body_world_mm;
             assert!(close(&table.start_body_world_mm(), &back, 1e-12));
         }
+        // Off the centre, the turn back moves the body (by 2·300·sin 15°).
+        let last = curve.frames.last().unwrap().body_world_mm;
+        let moved = (curve.start_body_world_mm() - last).norm();
+        assert!(
+            (moved - 600.0 * 15f64.to_radians().sin()).abs() < 1e-9,
+            "{moved}"
+        );
         // The world frame is the start pose's body frame on the ground.
         let start = forward.start_body_world_mm();
         assert!(start.x.abs() < 1e-9 && start.y.abs() < 1e-9, "{start}");
@@ -880,6 +913,27 @@ mod tests {
             // All four feet down, and each of the four three-legged stances.
             assert_eq!(masks.into_iter().collect::<Vec<_>>(), [7, 11, 13, 14, 15]);
             assert!(records.iter().any(|r| r.body_um[0].abs() > 10_000));
+        }
+        // Records are relative to the start pose: a table moved as a whole,
+        // by part of a cycle (so that its start pose turns too), has the
+        // same ones.
+        for table in [&forward, &turn, &curved(&turn)] {
+            let mut moved = table.clone();
+            for f in &mut moved.frames {
+                *f = table.frame_cycles_on(f, 0.5);
+            }
+            let start = moved.frame_cycles_on(moved.frames.last().unwrap(), -1.0);
+            assert!(table.turn.is_none() || start.body_yaw_rad.abs() > 0.2);
+            for (a, b) in moved.frame_records().iter().zip(table.frame_records()) {
+                assert_eq!(
+                    (a.stance_mask, a.phase, a.swing_leg),
+                    (b.stance_mask, b.phase, b.swing_leg)
+                );
+                assert!((a.yaw_urad - b.yaw_urad).abs() <= 1);
+                for (x, y) in a.body_um.iter().zip(b.body_um) {
+                    assert!((x - y).abs() <= 1, "{} {a:?} {b:?}", table.gait_name);
+                }
+            }
         }
         assert!(forward.frame_records().iter().all(|r| r.yaw_urad == 0));
         assert!(turn.frame_records().iter().any(|r| r.yaw_urad > 100_000));
