@@ -1033,4 +1033,33 @@ mod tests {
             other => panic!("{:?}", other.map(|(_, s)| s)),
         }
     }
+
+    /// Every leg's stroke is one stride along the travel direction, from
+    /// lift-off to touch-down, centred in the part of its segment it may
+    /// use; the shortest part is the stride.
+    #[test]
+    fn the_strokes_are_the_stride_centred_in_each_used_part() {
+        let robot = crate::test_support::shipped_robot();
+        let spec = crate::test_support::shipped_gait("forward");
+        let (reach, stride) = stride_plan(&robot, &spec, robot.default_knee).unwrap();
+        let d = spec.direction.unit_body;
+        let d3 = Vector3::new(d.x, d.y, 0.0);
+        let mut parts = Vec::new();
+        for r in &reach {
+            let along = r.stroke_front_mm - r.stroke_back_mm;
+            assert!((along - d3 * stride).norm() < 1e-9, "{:?}: {along}", r.leg);
+            let centre = |a: &Point3<f64>, b: &Point3<f64>| (a.coords + b.coords) / 2.0;
+            let (used, stroke) = (
+                centre(&r.used_start_mm, &r.used_end_mm),
+                centre(&r.stroke_back_mm, &r.stroke_front_mm),
+            );
+            assert!((used - stroke).norm() < 1e-9, "{:?}", r.leg);
+            parts.push((r.used_end_mm - r.used_start_mm).norm());
+        }
+        let shortest = parts.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(
+            (shortest - stride).abs() < 1e-9 && stride > 10.0,
+            "{parts:?} {stride}"
+        );
+    }
 }
