@@ -572,6 +572,14 @@ mod tests {
         );
         let pwm = quantisation(&robot, &encode(&robot, &table, UNITS[0]).unwrap());
         assert!(pwm.max_foot_error_mm > q.max_foot_error_mm && pwm.max_foot_error_mm < 1.0);
-        assert!(pwm.max_joint_error_deg > 0.04, "{pwm:?}");
+        // Half a microsecond at the finest servo's scale, at most.
+        let finest = robot
+            .legs
+            .iter()
+            .flat_map(|l| &l.servo)
+            .map(|s| s.us_per_deg);
+        let half_step_deg = 0.5 / finest.fold(f64::INFINITY, f64::min);
+        assert!(pwm.max_joint_error_deg > 0.8 * half_step_deg, "{pwm:?}");
+        assert!(pwm.max_joint_error_deg <= half_step_deg + 1e-9, "{pwm:?}");
     }
 }
