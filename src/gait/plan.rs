@@ -1062,4 +1062,87 @@ mod tests {
             "{parts:?} {stride}"
         );
     }
+
+    /// The start pose: the body at the stance height over the origin, each
+    /// foot at the back of its stroke; with a shared push, the k-th leg of
+    /// the swing order a quarter of the cycle's motion further on per
+    /// place (along the stride, or turned about the centre).
+    #[test]
+    fn start_feet_stand_at_the_back_of_their_strokes_staggered_by_the_swing_order() {
+        let robot = crate::test_support::shipped_robot();
+        let knee = robot.default_knee;
+        for name in ["forward", "turn-left"] {
+            for push in [PushStyle::Shared, PushStyle::Single] {
+                let mut spec = crate::test_support::shipped_gait(name);
+                spec.push = push;
+                let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
+                let start = start_pose(&spec, &reach, &motion);
+                let body0 = Point3::new(0.0, 0.0, -spec.stance_height_mm);
+                assert_eq!((start.body, start.yaw), (body0, 0.0));
+                for (k, leg) in spec.swing_order.into_iter().enumerate() {
+                    let back = reach[leg.index()].stroke_back_mm;
+                    let foot = Point3::from(start.feet[leg.index()] - body0);
+                    let places = match push {
+                        PushStyle::Shared => k as f64,
+                        PushStyle::Single => 0.0,
+                    };
+                    match motion {
+                        CycleMotion::Straight { d3, stride } => {
+                            let moved = back + d3 * (stride * places / 4.0);
+                            assert!((foot - moved).norm() < 1e-9, "{name} {leg:?}");
+                        }
+                        CycleMotion::Turn(t) => {
+                            let c = t.centre_body_mm;
+                            let (u, v) = (back.xy() - c, foot.xy() - c);
+                            let turned = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
+                            let expected = t.angle_rad * places / 4.0;
+                            assert!((turned - expected).abs() < 1e-12, "{name} {leg:?}");
+                            assert!((u.norm() - v.norm()).abs() < 1e-9);
+                            assert!((foot.z - back.z).abs() < 1e-12);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A swing: lift straight up by the lift height, carry over the landing
+    /// at that height, place; a quarter of its frames (at least one) each
+    /// for lift and place, the rest for the carry; the other feet and the
+    /// body still.
+    #[test]
+    fn a_swing_lifts_carries_and_places_in_its_frames() {
+        let feet = [0.0, 1.0, 2.0, 3.0].map(|k| Point3::new(10.0 * k, 5.0, 0.0));
+        let pose = Pose {
+            body: Point3::new(1.0, 2.0, 100.0),
+            yaw: 0.0,
+            feet,
+        };
+        let leg = LegId::ALL[2];
+        let landing = Point3::new(60.0, 8.0, 0.0);
+        for (swing, counts) in [(28, [7, 14, 7]), (13, [3, 7, 3]), (3, [1, 1, 1])] {
+            let (segs, end) = swing_segments(pose, leg, landing, 24.0, swing);
+            assert_eq!(segs.each_ref().map(|s| s.frames), counts);
+            assert_eq!(
+                segs.each_ref().map(|s| s.phase),
+                [Phase::Lift, Phase::Carry, Phase::Place]
+            );
+            assert!(segs.iter().all(|s| s.leg == Some(leg)));
+            let up = Point3::new(20.0, 5.0, 24.0);
+            let over = Point3::new(60.0, 8.0, 24.0);
+            let ends = [up, over, landing];
+            for (s, to) in segs.iter().zip(ends) {
+                assert_eq!(s.to.feet[2], to);
+                assert_eq!(s.to.body, pose.body);
+                for other in [0, 1, 3] {
+                    assert_eq!(s.to.feet[other], feet[other]);
+                }
+            }
+            assert_eq!(
+                (segs[0].from, segs[1].from, segs[2].from),
+                (pose, segs[0].to, segs[1].to)
+            );
+            assert_eq!(end, segs[2].to);
+        }
+    }
 }
