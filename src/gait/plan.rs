@@ -1145,4 +1145,72 @@ mod tests {
             assert_eq!(end, segs[2].to);
         }
     }
+
+    /// The search for the fewest frames finds what counting up from the
+    /// floor finds: the first count that fits, whether its jumps land on
+    /// it or past it (then it steps back); never below the floor; the cap
+    /// when nothing fits.
+    #[test]
+    fn the_fewest_frames_are_the_first_count_from_the_floor_that_fits() {
+        let (robot, spec, timing) = example();
+        let knee = robot.default_knee;
+        let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
+        let start = start_pose(&spec, &reach, &motion);
+        let (segments, _) = cycle_segments(&robot, knee, &spec, start, &motion, false);
+        let (mut cases, mut overshot, mut above_floor) = (0, 0, 0);
+        for limit_fraction in [0.2, 0.3, 0.45, 0.6, 0.75, 0.9] {
+            let timing = ServoTiming {
+                limit_fraction,
+                ..timing
+            };
+            for seg in &segments {
+                for ease in Ease::SERVO_CANDIDATES {
+                    let seg = Segment {
+                        ease,
+                        ..seg.clone()
+                    };
+                    let fits = |n| worst_ratio(&robot, knee, &spec, &timing, &seg, n) <= 1.0;
+                    for floor in [1, 2, 5] {
+                        let first = (floor..=MAX_SEGMENT_FRAMES).find(|&n| fits(n)).unwrap();
+                        let found = fewest_frames(&robot, knee, &spec, &timing, &seg, floor);
+                        assert_eq!(found, first, "{limit_fraction} {ease:?} floor {floor}");
+                        cases += 1;
+                        // Where the jumps alone would stop.
+                        let mut n = floor;
+                        loop {
+                            let r = worst_ratio(&robot, knee, &spec, &timing, &seg, n);
+                            if r <= 1.0 || n >= MAX_SEGMENT_FRAMES {
+                                break;
+                            }
+                            n = ((f64::from(n) * r).ceil() as u32)
+                                .min(MAX_SEGMENT_FRAMES)
+                                .max(n + 1);
+                        }
+                        overshot += usize::from(n > first);
+                        above_floor += usize::from(first > floor);
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 2160);
+        assert!(
+            overshot > 10 && above_floor > 100,
+            "{overshot} {above_floor}"
+        );
+
+        // A floor above the fewest is kept; a segment that cannot fit gets the cap.
+        let seg = &segments[1];
+        let fewest = fewest_frames(&robot, knee, &spec, &timing, seg, 1);
+        let floor = fewest + 7;
+        assert_eq!(
+            fewest_frames(&robot, knee, &spec, &timing, seg, floor),
+            floor
+        );
+        let hopeless = ServoTiming {
+            limit_fraction: 1e-9,
+            ..timing
+        };
+        let capped = fewest_frames(&robot, knee, &spec, &hopeless, seg, 1);
+        assert_eq!(capped, MAX_SEGMENT_FRAMES);
+    }
 }
