@@ -1213,4 +1213,49 @@ mod tests {
         let capped = fewest_frames(&robot, knee, &spec, &hopeless, seg, 1);
         assert_eq!(capped, MAX_SEGMENT_FRAMES);
     }
+
+    /// The servo-timed example cycles in docs/gaits.md's 6.52 s (326
+    /// frames of 20 ms), and every joint, measured from the table's angles
+    /// rather than by `worst_ratio`, keeps within 60 % of its servo's
+    /// speed and acceleration over the cycle and its wrap.
+    #[test]
+    fn the_servo_timed_example_keeps_within_its_limits_in_6_52_s() {
+        let (robot, spec, timing) = example();
+        let table = plan(&robot, &spec).unwrap();
+        assert_eq!(table.frames.len(), 326);
+        assert!((table.cycle_time_ms - 6520.0).abs() < 1e-9);
+        let p_s = timing.frame_period_ms / 1000.0;
+        let f = timing.limit_fraction;
+        let n = table.frames.len();
+        let (mut fastest, mut hardest): (f64, f64) = (0.0, 0.0);
+        for leg in LegId::ALL {
+            let l = robot.leg(leg);
+            for j in 0..3 {
+                let q =
+                    |k: usize| table.frames[k % n].joints_rad[leg.index()].unwrap()[j].to_degrees();
+                let v_max = f * l.max_speed_deg_s[j] * p_s;
+                let a_max = f * l.dynamics[j].max_accel_deg_s2 * p_s * p_s;
+                for k in n..2 * n {
+                    let step = (q(k + 1) - q(k)).abs();
+                    let second = (q(k + 1) - 2.0 * q(k) + q(k - 1)).abs();
+                    assert!(
+                        step <= v_max * (1.0 + 1e-9),
+                        "{leg:?} q{} frame {}",
+                        j + 1,
+                        k - n
+                    );
+                    assert!(
+                        second <= a_max * (1.0 + 1e-9),
+                        "{leg:?} q{} frame {}",
+                        j + 1,
+                        k - n
+                    );
+                    fastest = fastest.max(step / v_max);
+                    hardest = hardest.max(second / a_max);
+                }
+            }
+        }
+        // The limits bind: some joint comes close to one of them.
+        assert!(fastest.max(hardest) > 0.9, "{fastest} {hardest}");
+    }
 }
