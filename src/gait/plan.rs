@@ -1258,4 +1258,37 @@ mod tests {
         // The limits bind: some joint comes close to one of them.
         assert!(fastest.max(hardest) > 0.9, "{fastest} {hardest}");
     }
+
+    /// A cycle shorter than the floor is stretched in proportion, each
+    /// segment's frames rounded up (and capped); one that lasts the floor
+    /// or longer is left alone.
+    #[test]
+    fn a_cycle_below_the_floor_is_stretched_in_proportion() {
+        let pose = Pose {
+            body: Point3::origin(),
+            yaw: 0.0,
+            feet: [Point3::origin(); 4],
+        };
+        let segments = |counts: [u32; 3]| {
+            counts.map(|frames| Segment {
+                phase: Phase::Push,
+                leg: None,
+                frames,
+                ease: Ease::Smoothstep,
+                from: pose,
+                to: pose,
+            })
+        };
+        let stretched = |floor_ms: f64| {
+            let mut s = segments([3, 5, 2]);
+            stretch_to(&mut s, floor_ms, 20.0);
+            s.map(|s| s.frames)
+        };
+        // 10 frames of 20 ms: 200 ms.
+        assert_eq!(stretched(150.0), [3, 5, 2]);
+        assert_eq!(stretched(200.0), [3, 5, 2]);
+        assert_eq!(stretched(300.0), [5, 8, 3]);
+        assert_eq!(stretched(201.0), [4, 6, 3]);
+        assert_eq!(stretched(1e6), [MAX_SEGMENT_FRAMES; 3]);
+    }
 }
