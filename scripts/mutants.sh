@@ -29,25 +29,37 @@ command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
 common=(--in-place --profile mutants --timeout-multiplier 3 --minimum-test-timeout 30 --build-timeout 300 --no-shuffle)
 report=target/mutants-report
 
+# The library's unit tests and the named integration test targets, given to
+# every cargo command cargo-mutants runs (`--cargo-arg`), so that each
+# mutant's build compiles only those targets. After `--` they would reach
+# the test run alone, and every build would compile every test target (the
+# planner's runs of 2026-12-22: 13-21 s a build with `-- --lib`, 6 s with
+# `--cargo-arg=--lib`).
+targets() {
+  local t out="--cargo-arg=--lib"
+  for t in "$@"; do out="$out --cargo-arg=--test=$t"; done
+  echo "$out"
+}
+
 group_args() {
   case "$1" in
     table) echo "-p spider-table" ;;
-    calibrate) echo "--file src/calibrate/mod.rs -- --lib --test calibrate" ;;
+    calibrate) echo "--file src/calibrate/mod.rs $(targets calibrate)" ;;
     kinematics)
       echo "--file src/kinematics/*.rs --file src/reach.rs" \
-        "-- --lib --test kinematics --test batch --test gait --test urdf --test hostile" ;;
+        "$(targets kinematics batch gait urdf hostile)" ;;
     gait)
       echo "--file src/geometry.rs --file src/gait/plan.rs --file src/gait/check.rs" \
         "--file src/gait/stability.rs --file src/gait/sway.rs --file src/gait/transition.rs" \
         "--file src/gait/statics.rs --file src/gait/zmp.rs --file src/gait/sag.rs --file src/gait/turn.rs" \
-        "-- --lib --test gait --test independent_check --test runtime" ;;
+        "$(targets gait independent_check runtime)" ;;
     export)
       echo "--file src/table/mod.rs --file src/export/*.rs" \
-        "-- --lib --test export --test keys --test independent_check" ;;
+        "$(targets export keys independent_check)" ;;
     runtime)
       echo "--file src/runtime/controller.rs --file src/runtime/policy.rs" \
         "--file src/runtime/tables.rs --file src/runtime/mod.rs --file src/runtime/run.rs" \
-        "-- --lib --test runtime" ;;
+        "$(targets runtime)" ;;
     *) echo "mutants.sh: unknown group $1" >&2; exit 2 ;;
   esac
 }
