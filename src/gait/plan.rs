@@ -852,6 +852,17 @@ mod tests {
         (robot, spec, timing)
     }
 
+    /// The servo-timed example's segments as the gait file frames them,
+    /// before servo timing.
+    fn example_segments() -> (Robot, GaitSpec, ServoTiming, Vec<Segment>) {
+        let (robot, spec, timing) = example();
+        let knee = robot.default_knee;
+        let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
+        let start = start_pose(&spec, &reach, &motion);
+        let (segments, _) = cycle_segments(&robot, knee, &spec, start, &motion, false);
+        (robot, spec, timing, segments)
+    }
+
     #[test]
     fn the_trapezoid_runs_from_zero_to_one_continuously_at_its_peak_speed() {
         for r in [0.1, 0.25, 0.5] {
@@ -880,11 +891,8 @@ mod tests {
     /// Each segment fits its limits, and with one frame fewer no ease fits.
     #[test]
     fn servo_timing_gives_each_segment_its_fewest_frames() {
-        let (robot, spec, timing) = example();
+        let (robot, spec, timing, mut segments) = example_segments();
         let knee = robot.default_knee;
-        let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
-        let start = start_pose(&spec, &reach, &motion);
-        let (mut segments, _) = cycle_segments(&robot, knee, &spec, start, &motion, false);
         servo_frames(&robot, knee, &spec, &timing, &mut segments);
         assert_eq!(segments.len(), 20);
         for (k, seg) in segments.iter().enumerate() {
@@ -1152,11 +1160,8 @@ mod tests {
     /// when nothing fits.
     #[test]
     fn the_fewest_frames_are_the_first_count_from_the_floor_that_fits() {
-        let (robot, spec, timing) = example();
+        let (robot, spec, timing, segments) = example_segments();
         let knee = robot.default_knee;
-        let (reach, _, motion) = motion_plan(&robot, &spec, knee).unwrap();
-        let start = start_pose(&spec, &reach, &motion);
-        let (segments, _) = cycle_segments(&robot, knee, &spec, start, &motion, false);
         let (mut cases, mut overshot, mut above_floor) = (0, 0, 0);
         for limit_fraction in [0.2, 0.3, 0.45, 0.6, 0.75, 0.9] {
             let timing = ServoTiming {
