@@ -713,3 +713,390 @@ pub fn corrected_robot(robot: &Robot, report: &CalibrationReport) -> (Robot, Cha
     }
     (out, changes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::foot_body;
+    use crate::test_support::shipped_robot;
+
+    fn measurement(line: u64, leg: LegId, q_cmd_deg: [f64; 3], foot: [f64; 3]) -> Measurement {
+        Measurement {
+            line,
+            leg,
+            q_cmd_deg,
+            foot_body_mm: Point3::from(foot),
+        }
+    }
+
+    #[test]
+    fn each_parameter_set_names_and_starts_its_parameters() {
+        let robot = shipped_robot();
+        let leg = robot.leg(LegId::BackLeft);
+        let all_names = [
+            ("L31 offset", "deg"),
+            ("L32 offset", "deg"),
+            ("L33 offset", "deg"),
+            ("a1 (L1)", "mm"),
+            ("a2 (L2)", "mm"),
+            ("a3 (L3)", "mm"),
+            ("mount x", "mm"),
+            ("mount y", "mm"),
+            ("mount z", "mm"),
+        ];
+        let (d, m) = (leg.dh, leg.mount);
+        let all_nominal = [
+            0.0, 0.0, 0.0, d[0].a_mm, d[1].a_mm, d[2].a_mm, m.x_mm, m.y_mm, m.z_mm,
+        ];
+        for (set, n, name) in [
+            (ParamSet::Offsets, 3, "offsets"),
+            (ParamSet::OffsetsLinks, 6, "offsets+links"),
+            (ParamSet::All, 9, "all"),
+        ] {
+            assert_eq!((set.count(), set.name()), (n, name));
+            let got: Vec<(String, &str)> = names(leg.id, set);
+            let want: Vec<(String, &str)> = all_names[..n]
+                .iter()
+                .map(|&(s, u)| (s.to_string(), u))
+                .collect();
+            assert_eq!(got, want, "{name}");
+            assert_eq!(nominal(leg, set), all_nominal[..n], "{name}");
+        }
+    }
+
+    #[test]
+    fn leg_with_applies_the_links_and_the_mount_only_in_their_sets() {
+        let robot = shipped_robot();
+        let leg = robot.leg(LegId::FrontLeft);
+        let mut p = nominal(leg, ParamSet::All);
+        for (k, v) in p.iter_mut().enumerate() {
+            *v += 0.5 + k as f64;
+        }
+        let a = |l: &Leg| l.dh.map(|d| d.a_mm);
+        let mount = |l: &Leg| [l.mount.x_mm, l.mount.y_mm, l.mount.z_mm, l.mount.yaw_rad];
+        let offsets = leg_with(leg, ParamSet::Offsets, &p);
+        assert_eq!((a(&offsets), mount(&offsets)), (a(leg), mount(leg)));
+        let links = leg_with(leg, ParamSet::OffsetsLinks, &p);
+        assert_eq!(a(&links), [p[3], p[4], p[5]]);
+        assert_eq!(mount(&links), mount(leg));
+        let all = leg_with(leg, ParamSet::All, &p);
+        assert_eq!(a(&all), [p[3], p[4], p[5]]);
+        assert_eq!(mount(&all), [p[6], p[7], p[8], leg.mount.yaw_rad]);
+        // The offsets are not joint angles of the leg: its DH offsets stay.
+        assert_eq!(
+            all.dh.map(|d| d.theta_offset_rad),
+            leg.dh.map(|d| d.theta_offset_rad)
+        );
+    }
+
+    #[test]
+    fn the_model_is_the_fk_and_its_jacobian_is_its_derivative() {
+        let robot = shipped_robot();
+        for id in LegId::ALL {
+            let leg = robot.leg(id);
+            for q_deg in [
+                [10.0, 20.0, -60.0],
+                [-25.0, 5.0, -30.0],
+                [0.0, -10.0, -90.0],
+            ] {
+                let q = q_deg.map(deg_to_rad);
+                let p0 = nominal(leg, ParamSet::All);
+                let (foot, _) = model(leg, ParamSet::All, &p0, q);
+                assert!((foot - foot_body(&robot, id, &q)).norm() < 1e-12, "{id}");
+                // Offsets add to the commanded angles.
+                let mut p = p0.clone();
+                let delta = [0.01, -0.02, 0.03];
+                p[..3].copy_from_slice(&delta);
+                let moved = foot_body(&robot, id, &[q[0] + 0.01, q[1] - 0.02, q[2] + 0.03]);
+                assert!((model(leg, ParamSet::All, &p, q).0 - moved).norm() < 1e-12);
+                for set in [ParamSet::Offsets, ParamSet::OffsetsLinks, ParamSet::All] {
+                    let p = nominal(leg, set);
+                    let (_, cols) = model(leg, set, &p, q);
+                    assert_eq!(cols.len(), set.count());
+                    for (c, col) in cols.iter().enumerate() {
+                        let h = 1e-6;
+                        let mut hi = p.clone();
+                        let mut lo = p.clone();
+                        hi[c] += h;
+                        lo[c] -= h;
+                        let fd =
+                            (model(leg, set, &hi, q).0 - model(leg, set, &lo, q).0) / (2.0 * h);
+                        assert!(
+                            (col - fd).norm() < 1e-5 * (1.0 + fd.norm()),
+                            "{id} {q_deg:?} {} column {c}: {col:?} vs {fd:?}",
+                            set.name()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn residuals_stack_the_errors_and_the_jacobian_rows_per_measurement() {
+        let robot = shipped_robot();
+        let leg = robot.leg(LegId::FrontRight);
+        let q = [[10.0, 20.0, -60.0], [-20.0, 0.0, -40.0]];
+        let data: Vec<Measurement> = q
+            .iter()
+            .enumerate()
+            .map(|(k, q)| measurement(k as u64 + 2, leg.id, *q, [100.0, -50.0 * k as f64, -80.0]))
+            .collect();
+        let refs: Vec<&Measurement> = data.iter().collect();
+        let p = nominal(leg, ParamSet::OffsetsLinks);
+        let (r, j) = residuals(leg, ParamSet::OffsetsLinks, &p, &refs);
+        assert_eq!((r.len(), j.shape()), (6, (6, 6)));
+        for (k, m) in data.iter().enumerate() {
+            let (foot, cols) = model(leg, ParamSet::OffsetsLinks, &p, m.q_cmd_deg.map(deg_to_rad));
+            for i in 0..3 {
+                assert_eq!(r[3 * k + i], foot[i] - m.foot_body_mm[i]);
+                for (c, col) in cols.iter().enumerate() {
+                    assert_eq!(j[(3 * k + i, c)], col[i]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stats_give_the_rms_and_the_first_worst_line() {
+        let data = [
+            measurement(5, LegId::FrontRight, [0.0; 3], [0.0; 3]),
+            measurement(9, LegId::FrontRight, [0.0; 3], [0.0; 3]),
+            measurement(12, LegId::FrontRight, [0.0; 3], [0.0; 3]),
+        ];
+        let refs: Vec<&Measurement> = data.iter().collect();
+        let r = DVector::from_vec(vec![0.0, 0.0, 3.0, 3.0, 4.0, 0.0, 1.0, 2.0, 2.0]);
+        let s = stats(&r, &refs);
+        assert_eq!((s.worst_mm, s.worst_line), (5.0, 9));
+        assert!((s.rms_mm - (43.0f64 / 3.0).sqrt()).abs() < 1e-15, "{s:?}");
+        // Ties keep the first; all zero keeps none.
+        let r = DVector::from_vec(vec![0.0, 2.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(stats(&r, &refs).worst_line, 5);
+        let s = stats(&DVector::zeros(9), &refs);
+        assert_eq!((s.rms_mm, s.worst_mm, s.worst_line), (0.0, 0.0, 0));
+    }
+
+    #[test]
+    fn poses_within_the_tolerance_in_every_joint_count_once() {
+        let count = |poses: &[[f64; 3]]| {
+            let data: Vec<Measurement> = poses
+                .iter()
+                .map(|&q| measurement(0, LegId::FrontRight, q, [0.0; 3]))
+                .collect();
+            distinct_poses(&data.iter().collect::<Vec<_>>())
+        };
+        let base = [30.0, -20.0, 40.0];
+        assert_eq!(count(&[base, base]), 1);
+        for j in 0..3 {
+            for (d, want) in [(0.09, 1), (-0.09, 1), (0.11, 2), (-0.11, 2), (0.5, 2)] {
+                let mut p = base;
+                p[j] += d;
+                assert_eq!(count(&[base, p]), want, "joint {j} off by {d}");
+                assert_eq!(count(&[p, base]), want, "joint {j} off by {d}, reversed");
+            }
+        }
+        // Exactly the tolerance apart: distinct.
+        assert_eq!(count(&[[0.0; 3], [0.0, 0.0, POSE_TOLERANCE_DEG]]), 2);
+        // A kept pose two back in q1 order still merges a later one.
+        assert_eq!(
+            count(&[[30.0, 0.0, 0.0], [30.05, 5.0, 0.0], [30.08, 0.0, 0.0]]),
+            2
+        );
+        assert_eq!(
+            count(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.05]]),
+            3
+        );
+    }
+
+    /// A small full-rank Jacobian and residual (6 equations, 3 unknowns).
+    fn system() -> (DMatrix<f64>, DVector<f64>) {
+        let j = DMatrix::from_row_slice(
+            6,
+            3,
+            &[
+                1.0, 2.0, 0.5, //
+                -3.0, 0.0, 1.0, //
+                0.5, 4.0, -2.0, //
+                2.0, -1.0, 3.0, //
+                0.0, 1.5, 1.0, //
+                1.0, 1.0, -1.0,
+            ],
+        );
+        let r = DVector::from_vec(vec![0.3, -0.2, 0.5, 0.1, -0.4, 0.25]);
+        (j, r)
+    }
+
+    #[test]
+    fn an_lm_step_solves_the_damped_scaled_normal_equations() {
+        let (j, r) = system();
+        let scale = column_scale(&j);
+        for (c, s) in scale.iter().enumerate() {
+            assert!((s - j.column(c).norm()).abs() < 1e-15);
+        }
+        let d2 = DMatrix::from_diagonal(&DVector::from_iterator(3, scale.iter().map(|s| s * s)));
+        for lambda in [0.0, 1e-3, 0.5, 10.0] {
+            let step = lm_step(&j, &r, &scale, lambda);
+            // (JᵀJ + λ D²) Δ = −Jᵀ r
+            let lhs = (j.transpose() * &j + &d2 * lambda) * &step;
+            let rhs = -(j.transpose() * &r);
+            assert!(
+                (lhs - &rhs).norm() < 1e-12 * (1.0 + rhs.norm()),
+                "λ = {lambda}"
+            );
+        }
+        // A zero column is scaled by the floor, not by zero.
+        let zero = DMatrix::zeros(4, 2);
+        assert_eq!(column_scale(&zero), [1e-12, 1e-12]);
+    }
+
+    #[test]
+    fn the_scaled_svd_gives_rank_condition_and_the_covariance_errors() {
+        let (j, r) = system();
+        let scale = column_scale(&j);
+        let mut warnings = Vec::new();
+        let svd = ScaledSvd::of(&j, &scale, &mut warnings);
+        assert!(warnings.is_empty());
+        let js = DMatrix::from_fn(6, 3, |i, c| j[(i, c)] / scale[c]);
+        let s = js.clone().svd(false, false).singular_values;
+        let (s_max, s_min) = (s.max(), s.min());
+        assert_eq!(svd.rank, 3);
+        assert!((svd.condition_number - s_max / s_min).abs() < 1e-9 * s_max / s_min);
+        let mut sorted = svd.singular_values.clone();
+        sorted.sort_by(|a, b| b.total_cmp(a));
+        assert_eq!(sorted, svd.singular_values, "largest first");
+        // σ² (JᵀJ)⁻¹ with σ² = RSS / (m − n).
+        let cov = (j.transpose() * &j).try_inverse().expect("full rank") * (r.norm_squared() / 3.0);
+        let se = svd.standard_errors(&r, &scale, 6);
+        for i in 0..3 {
+            let want = cov[(i, i)].sqrt();
+            let got = se[i].expect("an error");
+            assert!((got - want).abs() < 1e-9 * want, "{i}: {got} vs {want}");
+        }
+        // No more equations than parameters: no errors.
+        assert_eq!(svd.standard_errors(&r, &scale, 3), vec![None; 3]);
+    }
+
+    #[test]
+    fn a_rank_deficient_jacobian_names_the_parameters_it_mixes() {
+        let (mut j, _) = system();
+        // Column 3 a multiple of column 1: parameters 1 and 3 mix, 2 does not.
+        for i in 0..6 {
+            j[(i, 2)] = 2.0 * j[(i, 0)];
+        }
+        let scale = column_scale(&j);
+        let mut warnings = Vec::new();
+        let svd = ScaledSvd::of(&j, &scale, &mut warnings);
+        assert_eq!((svd.rank, svd.condition_number), (2, f64::INFINITY));
+        let names: Vec<(String, &'static str)> =
+            ["A", "B", "C"].map(|s| (s.to_string(), "mm")).into();
+        assert_eq!(
+            svd.not_identifiable(&names, 6),
+            "not identifiable from these measurements: 6 equations for 3 parameters, rank 2, \
+             condition number infinite; the data cannot separate A, C"
+        );
+        // Nearly dependent: full rank, but a condition number beyond the
+        // limit, printed.
+        let (mut j, _) = system();
+        for i in 0..6 {
+            j[(i, 2)] = 2.0 * j[(i, 0)] + 1e-8 * j[(i, 1)] * (i as f64 - 2.5);
+        }
+        let scale = column_scale(&j);
+        let svd = ScaledSvd::of(&j, &scale, &mut warnings);
+        assert_eq!(svd.rank, 3);
+        assert!(svd.condition_number > MAX_CONDITION && svd.condition_number.is_finite());
+        let msg = svd.not_identifiable(&names, 6);
+        assert!(
+            msg.contains(&format!(
+                "rank 3, condition number {:.3e};",
+                svd.condition_number
+            )),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn too_few_distinct_poses_make_a_leg_not_identifiable() {
+        let robot = shipped_robot();
+        let id = LegId::BackRight;
+        let leg = robot.leg(id);
+        let poses = [
+            [10.0, 20.0, -60.0],
+            [-25.0, 5.0, -30.0],
+            [0.0, -10.0, -90.0],
+            [20.0, 30.0, -45.0],
+        ];
+        // Exact measurements of the leg with offsets (1°, −2°, 1.5°).
+        let delta = [1.0, -2.0, 1.5];
+        let data: Vec<Measurement> = poses
+            .iter()
+            .enumerate()
+            .map(|(k, q)| {
+                let q_true = [0, 1, 2].map(|j| deg_to_rad(q[j] + delta[j]));
+                let p = foot_body(&robot, id, &q_true);
+                measurement(k as u64 + 2, id, *q, [p.x, p.y, p.z])
+            })
+            .collect();
+        let refs: Vec<&Measurement> = data.iter().collect();
+        // Offsets need two poses.
+        let two = calibrate_leg(leg, &refs[..2], ParamSet::Offsets);
+        assert!(two.identifiable, "{:?}", two.warnings);
+        for (p, d) in two.params.iter().zip(delta) {
+            assert!((p.estimate - d).abs() < 1e-7, "{p:?}");
+        }
+        assert!(two.after.worst_mm < 1e-9 && two.before.worst_mm > 1.0);
+        let one = calibrate_leg(leg, &refs[..1], ParamSet::Offsets);
+        assert!(!one.identifiable);
+        assert!(
+            one.warnings.iter().any(|w| w
+                == "not identifiable: 1 distinct pose for 3 parameters; measure at least 2 \
+                    different poses, spread over the joint ranges"),
+            "{:?}",
+            one.warnings
+        );
+        assert_eq!(
+            one.params.iter().map(|p| p.std_error).collect::<Vec<_>>(),
+            [None; 3]
+        );
+        // All nine need four.
+        let three = calibrate_leg(leg, &refs[..3], ParamSet::All);
+        assert!(!three.identifiable);
+        assert!(
+            three.warnings.iter().any(|w| w.starts_with(
+                "not identifiable: 3 distinct poses for 9 parameters; measure at least 4"
+            )),
+            "{:?}",
+            three.warnings
+        );
+        assert_eq!(three.distinct_poses, 3);
+        assert_eq!(three.measurements, 3);
+    }
+
+    #[test]
+    fn levenberg_marquardt_converges_fast_from_the_nominal_values() {
+        let robot = shipped_robot();
+        let id = LegId::FrontLeft;
+        let leg = robot.leg(id);
+        let delta = [2.0, -1.0, 3.0];
+        let data: Vec<Measurement> = (0..12)
+            .map(|k| {
+                let k = k as f64;
+                let q = [-30.0 + 5.0 * k, 25.0 - 3.0 * k, -90.0 + 4.0 * k];
+                let q_true = [0, 1, 2].map(|j| deg_to_rad(q[j] + delta[j]));
+                let p = foot_body(&robot, id, &q_true);
+                measurement(0, id, q, [p.x, p.y, p.z])
+            })
+            .collect();
+        let refs: Vec<&Measurement> = data.iter().collect();
+        let p0 = nominal(leg, ParamSet::Offsets);
+        let (p, iterations) = levenberg_marquardt(leg, ParamSet::Offsets, &p0, &refs);
+        for j in 0..3 {
+            assert!((rad_to_deg(p[j]) - delta[j]).abs() < 1e-9, "{p:?}");
+        }
+        // Gauss–Newton near the answer: a handful of iterations, not the cap.
+        assert!(iterations <= 10, "{iterations} iterations");
+        // Already at the answer: one iteration, no step.
+        let (again, n) = levenberg_marquardt(leg, ParamSet::Offsets, p.as_slice(), &refs);
+        assert!(n <= 2, "{n}");
+        assert!((again - &p).norm() < 1e-12);
+    }
+}
