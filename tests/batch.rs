@@ -552,7 +552,8 @@ fn headers_are_checked_and_an_input_without_rows_gives_only_a_header() {
 #[test]
 fn progress_reports_each_chunk_up_to_the_whole_input() {
     let robot = shipped();
-    let (csv, _) = input(CHUNK_ROWS * 2 + 5);
+    // Two whole chunks and one row: three chunks, the last of one row.
+    let (csv, _) = input(CHUNK_ROWS * 2 + 1);
     let mut seen = Vec::new();
     let mut out = Vec::new();
     solve_stream(
@@ -563,9 +564,19 @@ fn progress_reports_each_chunk_up_to_the_whole_input() {
         &mut |b| seen.push(b),
     )
     .expect("the batch runs");
-    assert_eq!(seen.len(), 3, "{seen:?}");
-    assert!(seen.windows(2).all(|w| w[0] < w[1]), "{seen:?}");
-    assert_eq!(seen[2], csv.len() as u64);
+    // The byte after each chunk's last row (line 1 is the header).
+    let line_ends: Vec<u64> = csv
+        .iter()
+        .enumerate()
+        .filter(|&(_, &b)| b == b'\n')
+        .map(|(i, _)| i as u64 + 1)
+        .collect();
+    let want = [
+        line_ends[CHUNK_ROWS],
+        line_ends[2 * CHUNK_ROWS],
+        csv.len() as u64,
+    ];
+    assert_eq!(seen, want);
 }
 
 /// A writer that fails after `ok_writes` writes, or only when flushed.
