@@ -356,9 +356,9 @@ fn read_chunks<R: Read, const N: usize>(
     }
 }
 
-/// One output row: `leg`, the named values, `status`. The same row is
-/// written as CSV fields or as a JSON object (every field present;
-/// unknown or non-finite numbers are `null` in JSON).
+/// One output row of JSON lines: `leg`, the named values, `status`, as a
+/// JSON object (every field present; unknown or non-finite numbers are
+/// `null`). CSV rows are written by [`Formatter`] directly.
 struct Row<'a> {
     names: &'a [&'static str],
     leg: Option<LegId>,
@@ -439,31 +439,28 @@ impl Formatter {
 
     fn rows<const N: usize>(&mut self, chunk: &Chunk<N>, layout: &Layout) {
         for (input, outcome) in chunk.rows.iter().zip(&chunk.outcomes) {
-            match (&input.parsed, outcome) {
-                (Ok((leg, _)), Some(out)) if self.format == BatchFormat::Csv => {
+            match (&input.parsed, outcome, self.format) {
+                (Ok((leg, _)), Some(out), BatchFormat::Csv) => {
                     self.parsed_csv_row(chunk, input, *leg, out)
                 }
-                (Ok((leg, given)), Some(out)) => {
+                (_, _, BatchFormat::Csv) => self.malformed_csv_row(chunk, input, layout),
+                (Ok((leg, given)), Some(out), BatchFormat::JsonLines) => {
                     let mut values = [None; 12];
                     values[..3].copy_from_slice(&given.map(Some));
                     values[3..3 + N].copy_from_slice(&out.values);
-                    let row = Row {
+                    self.json_row(&Row {
                         names: layout.header_out,
                         leg: Some(*leg),
                         values: &values[..3 + N],
                         status: out.status,
-                    };
-                    self.row(chunk, input, &row);
+                    });
                 }
-                _ => {
-                    let row = Row {
-                        names: layout.header_out,
-                        leg: None,
-                        values: &[],
-                        status: "malformed",
-                    };
-                    self.row(chunk, input, &row);
-                }
+                (_, _, BatchFormat::JsonLines) => self.json_row(&Row {
+                    names: layout.header_out,
+                    leg: None,
+                    values: &[],
+                    status: "malformed",
+                }),
             }
         }
     }
@@ -494,39 +491,33 @@ impl Formatter {
         self.buf.push(b'\n');
     }
 
-    /// Formats one row. In CSV the input columns are echoed from `chunk`.
-    fn row<const N: usize>(&mut self, chunk: &Chunk<N>, input: &InRow, row: &Row<'_>) {
-        match self.format {
-            BatchFormat::Csv => {
-                let echoed = input.field_count.min(4);
-                match row.leg {
-                    Some(leg) => self.buf.extend_from_slice(leg_text(leg)),
-                    None => push_csv_field(&mut self.buf, chunk.field(input, 0)),
-                }
-                for i in 1..4 {
-                    self.buf.push(b',');
-                    if i < echoed {
-                        push_csv_field(&mut self.buf, chunk.field(input, i));
-                    }
-                }
-                let computed = row.names.len() - 5;
-                for k in 0..computed {
-                    self.buf.push(b',');
-                    if let Some(Some(v)) = row.values.get(3 + k) {
-                        self.buf.extend_from_slice(self.float.format(*v).as_bytes());
-                    }
-                }
-                self.buf.push(b',');
-                self.buf.extend_from_slice(row.status.as_bytes());
-                self.buf.push(b'\n');
-            }
-            BatchFormat::JsonLines => {
-                // Serialising a map of numbers, strings and nulls into a
-                // Vec cannot fail.
-                let _ = serde_json::to_writer(&mut self.buf, row);
-                self.buf.push(b'\n');
-            }
+    /// A CSV row whose input did not parse: its first four fields echoed
+    /// (quoted where they need it; a row with fewer has empty ranges for
+    /// the missing ones, so they come out empty), the computed columns
+    /// empty, and the status.
+    fn malformed_csv_row<const N: usize>(
+        &mut self,
+        chunk: &Chunk<N>,
+        input: &InRow,
+        layout: &Layout,
+    ) {
+        push_csv_field(&mut self.buf, chunk.field(input, 0));
+        for i in 1..4 {
+            self.buf.push(b',');
+            push_csv_field(&mut self.buf, chunk.field(input, i));
         }
+        // The output columns but the echoed four and the status.
+        let computed = layout.header_out.len() - 5;
+        self.buf.extend(std::iter::repeat_n(b',', computed));
+        self.buf.extend_from_slice(b",malformed\n");
+    }
+
+    /// One row as a JSON object on its line.
+    fn json_row(&mut self, row: &Row<'_>) {
+        // Serialising a map of numbers, strings and nulls into a Vec cannot
+        // fail.
+        let _ = serde_json::to_writer(&mut self.buf, row);
+        self.buf.push(b'\n');
     }
 }
 
