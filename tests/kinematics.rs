@@ -1002,3 +1002,73 @@ mod reach_segments {
         }
     }
 }
+
+/// When both coxa candidates miss only their joint limits and by exactly
+/// as much, the direct one (the natural posture) is reported.
+#[test]
+fn an_exact_tie_between_the_coxa_candidates_reports_the_direct_one() {
+    use spider_kit::robot::JointLimits;
+    let mut robot = robots()[1].clone();
+    let leg_id = LegId::FrontRight;
+    // A target on the leg frame's y axis: the direct coxa angle is +90°,
+    // the turned one −90° (no θ1 offset), each 30° beyond ±60°.
+    robot.legs[leg_id.index()].dh[0].theta_offset_rad = 0.0;
+    let wide = robot.leg(leg_id).clone();
+    let p = Point3::new(0.0, 20.0, -120.0);
+    let knee = Knee::Up;
+    let direct = solve_leg(&wide, &p, knee).expect("reachable with wide limits");
+    assert!(!direct.coxa_turned);
+    assert_eq!(direct.q_rad[0], std::f64::consts::FRAC_PI_2);
+    let mut pinned = wide.clone();
+    pinned.limits[0] = JointLimits {
+        min_rad: -std::f64::consts::FRAC_PI_2 - 1e-9,
+        max_rad: -std::f64::consts::FRAC_PI_2 + 1e-9,
+    };
+    let turned = solve_leg(&pinned, &p, knee).expect("the turned candidate reaches");
+    assert!(turned.coxa_turned);
+    assert_eq!(turned.q_rad[0], -std::f64::consts::FRAC_PI_2);
+    let mut tight = wide.clone();
+    tight.limits[0] = JointLimits {
+        min_rad: (-60.0f64).to_radians(),
+        max_rad: 60.0f64.to_radians(),
+    };
+    let ex = |q: f64| tight.limits[0].excess_rad(q);
+    assert_eq!(ex(direct.q_rad[0]), ex(turned.q_rad[0]), "an exact tie");
+    match solve_leg(&tight, &p, knee) {
+        Err(IkError::Unreachable {
+            reason: Reason::JointLimit {
+                joint, value_rad, ..
+            },
+            ..
+        }) => assert_eq!((joint, value_rad), (1, std::f64::consts::FRAC_PI_2)),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// `solve_body` bounds its target in the body frame, before the change to
+/// the leg frame: the error names the body-frame axis and value as given.
+#[test]
+fn solve_body_bounds_its_target_before_the_frame_change() {
+    use spider_kit::kinematics::MAX_TARGET_MM;
+    let robot = shipped();
+    for leg in LegId::ALL {
+        for axis in 0..3 {
+            for v in [1.5 * MAX_TARGET_MM, -1.5 * MAX_TARGET_MM, 1e308, -1e308] {
+                let mut p = [100.0, 50.0, -100.0];
+                p[axis] = v;
+                match solve_body(&robot, leg, &Point3::from(p), Knee::Up) {
+                    Err(IkError::OutOfRange { axis: a, value, .. }) => {
+                        assert_eq!((a, value), (['x', 'y', 'z'][axis], v), "{leg}")
+                    }
+                    other => panic!("{leg} {p:?}: {other:?}"),
+                }
+            }
+            let mut p = [100.0, 50.0, -100.0];
+            p[axis] = f64::NEG_INFINITY;
+            match solve_body(&robot, leg, &Point3::from(p), Knee::Up) {
+                Err(IkError::NonFinite { axis: a, .. }) => assert_eq!(a, ['x', 'y', 'z'][axis]),
+                other => panic!("{leg} {p:?}: {other:?}"),
+            }
+        }
+    }
+}
