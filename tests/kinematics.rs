@@ -236,8 +236,18 @@ fn hand_computed_ik_of_the_shipped_leg() {
 /// at ±90°. The corrected solver round-trips.
 #[test]
 fn printed_eq5_fails_and_the_corrected_one_round_trips() {
-    let printed = spider_kit::kinematics::ik::paper_eq5_as_printed(1.0, 1.0, 1.0, -1.0);
+    use spider_kit::kinematics::ik::paper_eq5_as_printed;
+    let printed = paper_eq5_as_printed(1.0, 1.0, 1.0, -1.0);
     assert_relative_eq!(printed, 0.0, epsilon = 1e-12);
+    // The formula as printed, elsewhere: acos((r² + z² + L2² − L3²) / (2 L2 L3)),
+    // NaN where that leaves [−1, 1].
+    let c = 75.0f64.powi(2) + 110.0f64.powi(2) + 80.0f64.powi(2) - 125.0f64.powi(2);
+    assert_relative_eq!(
+        paper_eq5_as_printed(80.0, 125.0, 75.0, -110.0),
+        (c / (2.0 * 80.0 * 125.0)).acos(),
+        epsilon = 1e-15
+    );
+    assert!(paper_eq5_as_printed(1.0, 1.0, 2.0, 0.0).is_nan());
 
     let yaml = r#"
 name: unit-leg
@@ -1060,6 +1070,20 @@ fn solve_body_bounds_its_target_before_the_frame_change() {
                     Err(IkError::OutOfRange { axis: a, value, .. }) => {
                         assert_eq!((a, value), (['x', 'y', 'z'][axis], v), "{leg}")
                     }
+                    other => panic!("{leg} {p:?}: {other:?}"),
+                }
+            }
+            // At the bound itself the body-frame check passes; the target is
+            // too far, or out of range only in the leg frame (another value).
+            for v in [MAX_TARGET_MM, -MAX_TARGET_MM] {
+                let mut p = [100.0, 50.0, -100.0];
+                p[axis] = v;
+                match solve_body(&robot, leg, &Point3::from(p), Knee::Up) {
+                    Err(IkError::Unreachable {
+                        reason: Reason::TooFar { .. },
+                        ..
+                    }) => {}
+                    Err(IkError::OutOfRange { value, .. }) => assert_ne!(value, v, "{leg} {p:?}"),
                     other => panic!("{leg} {p:?}: {other:?}"),
                 }
             }
