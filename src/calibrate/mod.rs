@@ -730,6 +730,55 @@ mod tests {
     }
 
     #[test]
+    fn measurement_files_are_read_within_their_bounds() {
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        let path = dir.path().join("m.csv");
+        let head = "leg,q1,q2,q3,x,y,z\n";
+        // At the bounds: a turn either way, 10 m; a foot at 400 mm is no angle.
+        std::fs::write(
+            &path,
+            format!("{head}FL,360,-360,0,10000,-10000,400\n2,1,2,3,4,5,6\n"),
+        )
+        .expect("written");
+        let got = read_measurements(&path).expect("a good file");
+        let want = [
+            measurement(
+                2,
+                LegId::FrontLeft,
+                [360.0, -360.0, 0.0],
+                [10000.0, -10000.0, 400.0],
+            ),
+            measurement(3, LegId::FrontLeft, [1.0, 2.0, 3.0], [4.0, 5.0, 6.0]),
+        ];
+        assert_eq!(got, want);
+        let missing = dir.path().join("none.csv");
+        let e = read_measurements(&missing).expect_err("no such file");
+        assert!(e.to_string().contains("none.csv"), "{e}");
+        for (row, want) in [
+            (
+                "1,360.5,0,0,0,0,0",
+                "m.csv:2: q1 360.5 must lie within [-360, 360] deg",
+            ),
+            (
+                "1,0,0,-400,0,0,0",
+                "m.csv:2: q3 -400 must lie within [-360, 360] deg",
+            ),
+            (
+                "1,0,0,0,-10000.5,0,0",
+                "m.csv:2: x -10000.5 must lie within [-10000, 10000] mm",
+            ),
+            (
+                "1,0,0,0,0,0,10001",
+                "m.csv:2: z 10001 must lie within [-10000, 10000] mm",
+            ),
+        ] {
+            let text = format!("{head}{row}\n");
+            let e = parse_measurements(text.as_bytes(), Path::new("m.csv")).expect_err(row);
+            assert_eq!(e.to_string(), want);
+        }
+    }
+
+    #[test]
     fn each_parameter_set_names_and_starts_its_parameters() {
         let robot = shipped_robot();
         let leg = robot.leg(LegId::BackLeft);
