@@ -1118,6 +1118,26 @@ mod tests {
         );
         assert_eq!(three.distinct_poses, 3);
         assert_eq!(three.measurements, 3);
+
+        // The report covers the legs that have measurements, Leg1 first,
+        // and is identifiable only when every one of them is.
+        let report = calibrate(&robot, &data[..2], ParamSet::Offsets);
+        assert_eq!(report.params, "offsets");
+        assert_eq!(report.legs.len(), 1);
+        assert_eq!(report.legs[0], two);
+        assert!(report.identifiable());
+        let mut more = data[..2].to_vec();
+        more.push(measurement(
+            9,
+            LegId::FrontRight,
+            poses[0],
+            [150.0, -100.0, -90.0],
+        ));
+        let report = calibrate(&robot, &more, ParamSet::Offsets);
+        let legs: Vec<u8> = report.legs.iter().map(|l| l.leg).collect();
+        assert_eq!(legs, [1, 4]);
+        assert!(!report.legs[0].identifiable && report.legs[1].identifiable);
+        assert!(!report.identifiable());
     }
 
     #[test]
