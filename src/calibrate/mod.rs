@@ -1161,11 +1161,82 @@ mod tests {
         for j in 0..3 {
             assert!((rad_to_deg(p[j]) - delta[j]).abs() < 1e-9, "{p:?}");
         }
-        // Gauss–Newton near the answer: a handful of iterations, not the cap.
-        assert!(iterations <= 10, "{iterations} iterations");
+        // Gauss–Newton near the answer: a handful of iterations (6 on this
+        // machine; faer picks its SIMD path at run time, so the last bits,
+        // and where the count stops, may differ on another), not the cap.
+        assert!((2..=8).contains(&iterations), "{iterations} iterations");
         // Already at the answer: one iteration, no step.
         let (again, n) = levenberg_marquardt(leg, ParamSet::Offsets, p.as_slice(), &refs);
-        assert!(n <= 2, "{n}");
+        assert_eq!(n, 1);
         assert!((again - &p).norm() < 1e-12);
+
+        // With noise the fit is the least-squares minimum: Gauss–Newton's
+        // fixed point, computed here with nalgebra's normal equations.
+        let noisy: Vec<Measurement> = data
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let e = [0.3, -0.2, 0.25].map(|a| a * ((k * 7 % 5) as f64 - 2.0));
+                let mut m = *m;
+                m.foot_body_mm += Vector3::from(e);
+                m
+            })
+            .collect();
+        let refs: Vec<&Measurement> = noisy.iter().collect();
+        let (p, iterations) = levenberg_marquardt(
+            leg,
+            ParamSet::OffsetsLinks,
+            &nominal(leg, ParamSet::OffsetsLinks),
+            &refs,
+        );
+        let mut gn = DVector::from_vec(nominal(leg, ParamSet::OffsetsLinks));
+        for _ in 0..50 {
+            let (r, j) = residuals(leg, ParamSet::OffsetsLinks, gn.as_slice(), &refs);
+            let jt = j.transpose();
+            let step = (&jt * &j).lu().solve(&(-(&jt * &r))).expect("full rank");
+            gn += step;
+        }
+        let m = 3 * noisy.len();
+        let (r, _) = residuals(leg, ParamSet::OffsetsLinks, p.as_slice(), &refs);
+        let (r_gn, _) = residuals(leg, ParamSet::OffsetsLinks, gn.as_slice(), &refs);
+        assert!(
+            (r.norm_squared() - r_gn.norm_squared()).abs() < 1e-9 * r_gn.norm_squared(),
+            "{m}"
+        );
+        for c in 0..6 {
+            assert!(
+                (p[c] - gn[c]).abs() < 1e-6,
+                "parameter {c}: {} vs {}",
+                p[c],
+                gn[c]
+            );
+        }
+        // 15 on this machine; not the cap of 200.
+        assert!((2..=30).contains(&iterations), "{iterations} iterations");
+    }
+
+    #[test]
+    fn the_warning_counts_the_equations_and_the_parameters() {
+        let robot = shipped_robot();
+        let id = LegId::FrontRight;
+        let leg = robot.leg(id);
+        // One pose measured three times: nine equations for nine parameters
+        // that two of them cannot separate.
+        let q = [10.0, 20.0, -60.0];
+        let p = foot_body(&robot, id, &q.map(deg_to_rad));
+        let data: Vec<Measurement> = (0..3)
+            .map(|k| measurement(k + 2, id, q, [p.x, p.y, p.z]))
+            .collect();
+        let refs: Vec<&Measurement> = data.iter().collect();
+        let report = calibrate_leg(leg, &refs, ParamSet::All);
+        assert!(!report.identifiable);
+        assert!(
+            report.warnings.iter().any(|w| w.starts_with(
+                "not identifiable from these measurements: 9 equations for 9 parameters, rank "
+            )),
+            "{:?}",
+            report.warnings
+        );
+        assert_eq!(report.distinct_poses, 1);
     }
 }
