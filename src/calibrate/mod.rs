@@ -1026,6 +1026,16 @@ mod tests {
     }
 
     #[test]
+    fn a_jacobian_of_zeros_has_rank_zero_and_an_infinite_condition_number() {
+        let j = DMatrix::zeros(6, 3);
+        let scale = column_scale(&j);
+        let mut warnings = Vec::new();
+        let svd = ScaledSvd::of(&j, &scale, &mut warnings);
+        assert_eq!(svd.singular_values, [0.0; 3]);
+        assert_eq!((svd.rank, svd.condition_number), (0, f64::INFINITY));
+    }
+
+    #[test]
     fn a_rank_deficient_jacobian_names_the_parameters_it_mixes() {
         let (mut j, _) = system();
         // Column 3 a multiple of column 1: parameters 1 and 3 mix, 2 does not.
