@@ -729,6 +729,15 @@ mod tests {
         }
     }
 
+    /// Asserts that one of the leg's warnings begins with `prefix`.
+    fn assert_warns(report: &LegReport, prefix: &str) {
+        assert!(
+            report.warnings.iter().any(|w| w.starts_with(prefix)),
+            "no warning '{prefix}…' in {:?}",
+            report.warnings
+        );
+    }
+
     #[test]
     fn measurement_files_are_read_within_their_bounds() {
         let dir = tempfile::tempdir().expect("a temporary directory");
@@ -1119,12 +1128,9 @@ mod tests {
         // All nine need four.
         let three = calibrate_leg(leg, &refs[..3], ParamSet::All);
         assert!(!three.identifiable);
-        assert!(
-            three.warnings.iter().any(|w| w.starts_with(
-                "not identifiable: 3 distinct poses for 9 parameters; measure at least 4"
-            )),
-            "{:?}",
-            three.warnings
+        assert_warns(
+            &three,
+            "not identifiable: 3 distinct poses for 9 parameters; measure at least 4",
         );
         assert_eq!(three.distinct_poses, 3);
         assert_eq!(three.measurements, 3);
@@ -1240,12 +1246,9 @@ mod tests {
         let refs: Vec<&Measurement> = data.iter().collect();
         let report = calibrate_leg(leg, &refs, ParamSet::All);
         assert!(!report.identifiable);
-        assert!(
-            report.warnings.iter().any(|w| w.starts_with(
-                "not identifiable from these measurements: 9 equations for 9 parameters, rank "
-            )),
-            "{:?}",
-            report.warnings
+        assert_warns(
+            &report,
+            "not identifiable from these measurements: 9 equations for 9 parameters, rank ",
         );
         assert_eq!(report.distinct_poses, 1);
     }
