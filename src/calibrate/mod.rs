@@ -1142,6 +1142,12 @@ mod tests {
         assert_eq!(report.legs.len(), 1);
         assert_eq!(report.legs[0], two);
         assert!(report.identifiable());
+        // Offsets alone change the servo centres and nothing else.
+        let (_, changes) = corrected_robot(&robot, &report);
+        assert_eq!(changes.len(), 3, "{changes:?}");
+        for (j, line) in changes.iter().enumerate() {
+            assert!(line.starts_with(&format!("L4{}: offset ", j + 1)), "{line}");
+        }
         let mut more = data[..2].to_vec();
         more.push(measurement(
             9,
