@@ -169,12 +169,11 @@ fn run_text(
     opts: &BatchOptions,
     fk: bool,
 ) -> (Result<BatchSummary, BatchError>, String) {
+    if !fk {
+        return run(robot, csv.as_bytes(), opts);
+    }
     let mut out = Vec::new();
-    let result = if fk {
-        fk_stream(robot, csv.as_bytes(), &mut out, opts, &mut |_| {})
-    } else {
-        solve_stream(robot, csv.as_bytes(), &mut out, opts, &mut |_| {})
-    };
+    let result = fk_stream(robot, csv.as_bytes(), &mut out, opts, &mut |_| {});
     (result, String::from_utf8(out).expect("UTF-8 output"))
 }
 

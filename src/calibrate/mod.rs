@@ -729,6 +729,20 @@ mod tests {
         }
     }
 
+    /// The exact measurement of the leg at commanded `q_cmd_deg` when its
+    /// joints stand `offsets_deg` off.
+    fn exact(
+        robot: &Robot,
+        id: LegId,
+        line: u64,
+        q_cmd_deg: [f64; 3],
+        offsets_deg: [f64; 3],
+    ) -> Measurement {
+        let q_true = [0, 1, 2].map(|j| deg_to_rad(q_cmd_deg[j] + offsets_deg[j]));
+        let p = foot_body(robot, id, &q_true);
+        measurement(line, id, q_cmd_deg, [p.x, p.y, p.z])
+    }
+
     /// Asserts that one of the leg's warnings begins with `prefix`.
     fn assert_warns(report: &LegReport, prefix: &str) {
         assert!(
@@ -1098,11 +1112,7 @@ mod tests {
         let data: Vec<Measurement> = poses
             .iter()
             .enumerate()
-            .map(|(k, q)| {
-                let q_true = [0, 1, 2].map(|j| deg_to_rad(q[j] + delta[j]));
-                let p = foot_body(&robot, id, &q_true);
-                measurement(k as u64 + 2, id, *q, [p.x, p.y, p.z])
-            })
+            .map(|(k, q)| exact(&robot, id, k as u64 + 2, *q, delta))
             .collect();
         let refs: Vec<&Measurement> = data.iter().collect();
         // Offsets need two poses.
@@ -1172,9 +1182,7 @@ mod tests {
             .map(|k| {
                 let k = k as f64;
                 let q = [-30.0 + 5.0 * k, 25.0 - 3.0 * k, -90.0 + 4.0 * k];
-                let q_true = [0, 1, 2].map(|j| deg_to_rad(q[j] + delta[j]));
-                let p = foot_body(&robot, id, &q_true);
-                measurement(0, id, q, [p.x, p.y, p.z])
+                exact(&robot, id, 0, q, delta)
             })
             .collect();
         let refs: Vec<&Measurement> = data.iter().collect();
